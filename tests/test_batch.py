@@ -29,7 +29,7 @@ from acrobot import (
 )
 from acrobot.batch import CONTROL_KINDS, kernels, simulate_many
 from acrobot.batch import engine as batch_engine
-from acrobot.controllers import ComSipThenLQR, NonCollocatedPFL, SpongSwingUp
+from acrobot.controllers import ComSipThenLQR, EnergyLQR, NonCollocatedPFL, SpongSwingUp
 from acrobot.controllers.base import KIND_NAMES
 
 TOL = 1e-10  # see module docstring
@@ -277,6 +277,7 @@ def test_registry_is_wired():
         3: SpongSwingUp(PARAMS).kernel_spec().data,
         4: NonCollocatedPFL(PARAMS).kernel_spec().data,
         5: ComSipThenLQR.from_params(PARAMS).kernel_spec().data,
+        6: EnergyLQR(PARAMS).kernel_spec().data,
     }
     assert set(CONTROL_KINDS) == set(datas)  # a new kind needs a case here too
     for kind, (_, fn) in CONTROL_KINDS.items():

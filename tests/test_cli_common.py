@@ -25,6 +25,7 @@ from acrobot.controllers import (
     PAPER_GAINS,
     ComSip,
     ComSipThenLQR,
+    EnergyLQR,
     NonCollocatedPFL,
     Saturated,
     SpongSwingUp,
@@ -40,6 +41,7 @@ TYPES = {
     "spong": SpongSwingUp,
     "ncpfl": NonCollocatedPFL,
     "comsip_then_lqr": ComSipThenLQR,
+    "energy_lqr": EnergyLQR,
 }
 
 

@@ -58,6 +58,7 @@ from numba import njit, prange
 from .._jit import jit
 from ..controllers.base import Saturated
 from ..controllers.com_sip import _comsip
+from ..controllers.energy import _kernel as _ctrl_energy_lqr
 from ..controllers.lqr import _lqr
 from ..controllers.pfl import _kernel as _ctrl_ncpfl
 from ..controllers.spong import _kernel as _ctrl_spong
@@ -119,6 +120,7 @@ CONTROL_KINDS = {
     3: ("spong", _ctrl_spong),
     4: ("ncpfl", _ctrl_ncpfl),
     5: ("comsip_then_lqr", _ctrl_comsip_then_lqr),
+    6: ("energy_lqr", _ctrl_energy_lqr),
 }
 
 
@@ -139,6 +141,8 @@ def _control(kind, data, t, thp, tha, dthp, dtha):
         return _ctrl_ncpfl(data, t, thp, tha, dthp, dtha)
     elif kind == 5:
         return _ctrl_comsip_then_lqr(data, t, thp, tha, dthp, dtha)
+    elif kind == 6:
+        return _ctrl_energy_lqr(data, t, thp, tha, dthp, dtha)
     elif kind == KIND_PASSIVE:
         return _ctrl_passive(data, t, thp, tha, dthp, dtha)
     return math.nan

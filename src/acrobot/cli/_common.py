@@ -34,6 +34,7 @@ from ..controllers import (
     VARIANTS,
     ComSip,
     ComSipThenLQR,
+    EnergyLQR,
     NonCollocatedPFL,
     Saturated,
     SpongSwingUp,
@@ -380,6 +381,11 @@ def controller_label(ctrl: Any) -> str:
         )
     if isinstance(ctrl, NonCollocatedPFL):
         return f"ncpfl (k_p = {ctrl.k_p:g}, k_d = {ctrl.k_d:g})"
+    if isinstance(ctrl, EnergyLQR):
+        return (
+            f"energy_lqr (k_p = {ctrl.k_p:.4g}, k_d = {ctrl.k_d:.4g}, k_v = {ctrl.k_v:.4g}, "
+            f"kick = {ctrl.kick:g} N m; LQR when x̃ᵀ S x̃ < {ctrl.threshold:g})"
+        )
     return repr(ctrl)
 
 

@@ -2,9 +2,20 @@
 
 from .base import Controller, KernelSpec, Saturated
 from .com_sip import PAPER_GAINS, VARIANTS, ComSip
+from .energy import EnergyLQR, gain_bounds
 from .lqr import LQR, lqr_gain
 from .pfl import NonCollocatedPFL
-from .registry import COMSIP_NAMES, CONTROLLER_NAMES, make_controller
+from .registry import (
+    COMSIP_NAMES,
+    CONTROLLER_NAMES,
+    FAMILIES,
+    Family,
+    Parameter,
+    family,
+    family_of,
+    make_controller,
+    register,
+)
 from .spong import SpongSwingUp
 from .switching import ComSipThenLQR
 
@@ -23,4 +34,12 @@ __all__ = [
     "CONTROLLER_NAMES",
     "COMSIP_NAMES",
     "make_controller",
+    "EnergyLQR",
+    "gain_bounds",
+    "FAMILIES",
+    "Family",
+    "Parameter",
+    "family",
+    "family_of",
+    "register",
 ]

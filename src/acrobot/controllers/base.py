@@ -31,6 +31,7 @@ KIND_NAMES: dict[int, str] = {
     3: "spong",
     4: "ncpfl",
     5: "comsip_then_lqr",
+    6: "energy_lqr",
 }
 
 

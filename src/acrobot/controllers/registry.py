@@ -1,28 +1,424 @@
-"""Controllers by name: :data:`CONTROLLER_NAMES` and the :func:`make_controller` factory.
+"""Controller families by name: what each controller's parameters are and how to build it.
 
-One place that turns a name (as on the command line, or in an analysis configuration) into
-a controller object with its documented defaults, so that the CLI and the analysis code
-build the same thing from the same words.
+One place that turns a name (as on the command line, in a design file, or in an analysis
+configuration) and a parameter vector into a controller object, so that the CLI, the design
+search (:mod:`acrobot.analysis.tune`) and the design files (:mod:`acrobot.design`) build the
+same thing from the same words.
+
+A :class:`Family` is data: its :class:`Parameter` s (name, default, unit, search range and
+scale), its options (e.g. the CoM-SIP ``variant``) and a builder. **Adding a controller family
+is one entry** of :data:`FAMILIES` (or one :func:`register` call): the commands, the search
+and the design files pick it up from there.
+
+Search scales: ``"symlog"`` searches ``z = sign(v) log10(1 + |v|/v0)`` (``v0`` = 1 in the
+parameter's unit: every decade above it gets equal weight, both signs, continuously through
+zero; for gains whose sign is not known to stabilise); ``"log"`` searches ``log10 v`` over a
+positive range; ``"linear"`` searches ``v``. A range may depend on the plant (a callable of
+:class:`~acrobot.params.AcrobotParams`), e.g. the Xin–Kaneda lower bounds.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
 
 from ..params import AcrobotParams
 from .base import Controller
 from .com_sip import PAPER_GAINS, VARIANTS, ComSip
+from .energy import EnergyLQR, gain_bounds
 from .lqr import LQR
 from .pfl import NonCollocatedPFL
 from .spong import SpongSwingUp
 from .switching import ComSipThenLQR
 
-__all__ = ["CONTROLLER_NAMES", "COMSIP_NAMES", "make_controller"]
+__all__ = [
+    "Parameter",
+    "Family",
+    "FAMILIES",
+    "CONTROLLER_NAMES",
+    "COMSIP_NAMES",
+    "SCALES",
+    "register",
+    "family",
+    "make_controller",
+    "family_of",
+]
 
-#: Names accepted by :func:`make_controller`, in the order of the batch engine's kinds 1-5.
-CONTROLLER_NAMES: tuple[str, ...] = ("comsip", "lqr", "spong", "ncpfl", "comsip_then_lqr")
+#: Search scales of a :class:`Parameter` (module docstring).
+SCALES: tuple[str, ...] = ("symlog", "log", "linear")
+
+Bound = float | Callable[[AcrobotParams], float]
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One tunable parameter of a controller family.
+
+    Parameters
+    ----------
+    name : str
+        Name (a Python identifier; the keyword of the family's builder).
+    default : float
+        Value when none is given.
+    low, high : float or callable(AcrobotParams) -> float
+        Default search range, ``low < high``; a callable makes it depend on the plant.
+    scale : {"symlog", "log", "linear"}
+        Search coordinate (module docstring).
+    unit : str
+        Unit, for help texts and reports.
+    doc : str
+        One line of meaning.
+    searched : bool
+        Whether the default search varies it (else it stays at its value).
+    """
+
+    name: str
+    default: float
+    low: Bound
+    high: Bound
+    scale: str = "symlog"
+    unit: str = ""
+    doc: str = ""
+    searched: bool = True
+
+    def __post_init__(self) -> None:
+        if self.scale not in SCALES:
+            raise ValueError(f"unknown scale {self.scale!r} (choose {', '.join(SCALES)})")
+
+    def bounds(self, params: AcrobotParams) -> tuple[float, float]:
+        """The search range ``(low, high)`` on the plant ``params``."""
+        lo = self.low(params) if callable(self.low) else float(self.low)
+        hi = self.high(params) if callable(self.high) else float(self.high)
+        return float(lo), float(hi)
+
+    def to_search(self, v: float) -> float:
+        """Search coordinate of value ``v``."""
+        if self.scale == "symlog":
+            return math.copysign(math.log10(1.0 + abs(v)), v)
+        if self.scale == "log":
+            if not v > 0:
+                raise ValueError(f"{self.name} is searched on a log scale: needs > 0, got {v}")
+            return math.log10(v)
+        return float(v)
+
+    def from_search(self, z: float, digits: int = 4) -> float:
+        """Value of search coordinate ``z``, rounded to ``digits`` significant digits."""
+        if self.scale == "symlog":
+            v = math.copysign(10.0 ** abs(z) - 1.0, z)
+        elif self.scale == "log":
+            v = 10.0**z
+        else:
+            v = z
+        return float(f"{v:.{digits}g}")
+
+
+@dataclass(frozen=True)
+class Family:
+    """A controller family: its parameters, options and how to build it.
+
+    Parameters
+    ----------
+    name : str
+        Registry key (``--controller NAME``).
+    label : str
+        Human-readable name for tables and plots.
+    doc : str
+        One line of what it is.
+    parameters : tuple of Parameter
+        Tunable parameters, in vector order.
+    builder : callable
+        ``builder(params, **values, **options) -> Controller``.
+    options : dict of str to tuple of str
+        Discrete options and their choices, first = default (e.g. ``variant``).
+    cls : type, optional
+        Class of the controllers it builds (:func:`family_of`).
+    """
+
+    name: str
+    label: str
+    doc: str
+    parameters: tuple[Parameter, ...]
+    builder: Callable[..., Controller]
+    options: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    cls: type | None = None
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Parameter names, in vector order."""
+        return tuple(p.name for p in self.parameters)
+
+    def parameter(self, name: str) -> Parameter:
+        """The parameter called ``name``."""
+        for p in self.parameters:
+            if p.name == name:
+                return p
+        raise ValueError(
+            f"{self.name} has no parameter {name!r} (it has {', '.join(self.names) or 'none'})"
+        )
+
+    def defaults(self) -> dict[str, float]:
+        """Every parameter at its default."""
+        return {p.name: float(p.default) for p in self.parameters}
+
+    def values(self, values: Mapping[str, float] | Sequence[float] | None = None) -> dict:
+        """A complete, validated ``{name: value}``: a mapping of some names (the rest at
+        their defaults) or a full vector in :attr:`names` order."""
+        out = self.defaults()
+        if values is None:
+            return out
+        if isinstance(values, Mapping):
+            for k, v in values.items():
+                self.parameter(k)
+                out[k] = float(v)
+        else:
+            vec = [float(v) for v in values]
+            if len(vec) != len(self.parameters):
+                raise ValueError(
+                    f"{self.name} takes {len(self.parameters)} values "
+                    f"({', '.join(self.names)}), got {len(vec)}"
+                )
+            out = dict(zip(self.names, vec, strict=True))
+        bad = [k for k, v in out.items() if not math.isfinite(v)]
+        if bad:
+            raise ValueError(f"{self.name}: {', '.join(bad)} must be finite")
+        return out
+
+    def vector(self, values: Mapping[str, float] | Sequence[float] | None = None) -> np.ndarray:
+        """The parameter vector (:attr:`names` order) of ``values``."""
+        v = self.values(values)
+        return np.array([v[n] for n in self.names], dtype=float)
+
+    def check_options(self, options: Mapping[str, str]) -> dict[str, str]:
+        """Options completed with their defaults; unknown names or choices raise."""
+        out = {k: c[0] for k, c in self.options.items()}
+        for k, v in options.items():
+            if k not in self.options:
+                raise ValueError(f"{self.name} takes no option {k!r}")
+            if v not in self.options[k]:
+                raise ValueError(
+                    f"unknown {k} {v!r} for {self.name} (choose {', '.join(self.options[k])})"
+                )
+            out[k] = v
+        return out
+
+    def build(
+        self,
+        params: AcrobotParams,
+        values: Mapping[str, float] | Sequence[float] | None = None,
+        **options: str,
+    ) -> Controller:
+        """The controller on the model ``params`` with ``values`` (see :meth:`values`)."""
+        return self.builder(params, **self.values(values), **self.check_options(options))
+
+
+#: The registry, in the order of the batch engine's kinds.
+FAMILIES: dict[str, Family] = {}
+
+
+def register(fam: Family) -> Family:
+    """Add ``fam`` to :data:`FAMILIES` (its name must be new); returns it."""
+    if fam.name in FAMILIES:
+        raise ValueError(f"a controller family {fam.name!r} is already registered")
+    FAMILIES[fam.name] = fam
+    return fam
+
+
+def family(name: str) -> Family:
+    """The family called ``name``."""
+    try:
+        return FAMILIES[name]
+    except KeyError:
+        raise ValueError(f"unknown controller {name!r} (choose {', '.join(FAMILIES)})") from None
+
+
+# ------------------------------------------------------------------------- the families
+_GAINS = (
+    Parameter("Kpt", PAPER_GAINS[0], -2000.0, 2000.0, "symlog", "N m/rad", "Kpθ of eq. (27)"),
+    Parameter("Kdt", PAPER_GAINS[1], -2000.0, 2000.0, "symlog", "N m s/rad", "Kdθ of eq. (27)"),
+    Parameter("Kpr", PAPER_GAINS[2], -2000.0, 2000.0, "symlog", "N/m", "Kpr of eq. (28)"),
+    Parameter("Kdr", PAPER_GAINS[3], -2000.0, 2000.0, "symlog", "N s/m", "Kdr of eq. (28)"),
+)
+_LQR_WEIGHTS = (
+    Parameter("q_p", 10.0, 0.1, 1e4, "log", "1/rad²", "LQR weight on θp", searched=False),
+    Parameter("q_a", 10.0, 0.1, 1e4, "log", "1/rad²", "LQR weight on θa", searched=False),
+    Parameter("q_dp", 1.0, 0.01, 1e3, "log", "s²/rad²", "LQR weight on θ̇p", searched=False),
+    Parameter("q_da", 1.0, 0.01, 1e3, "log", "s²/rad²", "LQR weight on θ̇a", searched=False),
+    Parameter("r", 1.0, 1e-4, 1e2, "log", "1/(N m)²", "LQR weight on τa", searched=False),
+)
+
+
+def _qr(v: Mapping[str, float]) -> tuple[np.ndarray | None, float | None]:
+    """LQR weights ``(Q, R)`` from the values; ``(None, None)`` at the defaults, so that the
+    controller is the very object the class builds by default (equal, same repr)."""
+    w = (v["q_p"], v["q_a"], v["q_dp"], v["q_da"], v["r"])
+    if w == tuple(p.default for p in _LQR_WEIGHTS):
+        return None, None
+    return np.diag(w[:4]), float(w[4])
+
+
+def _build_comsip(params, Kpt, Kdt, Kpr, Kdr, variant):
+    return ComSip(params, gains=(Kpt, Kdt, Kpr, Kdr), variant=variant)
+
+
+def _build_lqr(params, **v):
+    q, r = _qr(v)
+    return LQR(params, q, r)
+
+
+def _build_spong(params, k_e, k_p, k_d, threshold, limit, **v):
+    q, r = _qr(v)
+    return SpongSwingUp(params, k_e, k_p, k_d, threshold, limit, q, r)
+
+
+def _build_ncpfl(params, k_p, k_d):
+    return NonCollocatedPFL(params, k_p, k_d)
+
+
+def _build_comsip_then_lqr(params, Kpt, Kdt, Kpr, Kdr, threshold, variant, **v):
+    q, r = _qr(v)
+    return ComSipThenLQR(
+        ComSip(params, gains=(Kpt, Kdt, Kpr, Kdr), variant=variant), LQR(params, q, r), threshold
+    )
+
+
+def _build_energy_lqr(params, k_p, k_d, k_v, threshold, kick, kick_energy, **v):
+    q, r = _qr(v)
+    return EnergyLQR(params, k_p, k_d, k_v, threshold, kick, kick_energy, q, r)
+
+
+def _kp_min(params: AcrobotParams) -> float:
+    return gain_bounds(params)["k_P_min"]
+
+
+def _kd_min(params: AcrobotParams) -> float:
+    return gain_bounds(params)["k_D_min"]
+
+
+_THRESHOLD = "LQR takes over when x̃ᵀSx̃ < threshold"
+
+register(
+    Family(
+        "comsip",
+        "CoM-SIP (paper)",
+        "the paper's CoM-SIP law, eq. (6)-(28)",
+        _GAINS,
+        _build_comsip,
+        {"variant": tuple(VARIANTS)},
+        ComSip,
+    )
+)
+register(
+    Family(
+        "lqr",
+        "LQR",
+        "LQR at upright on the linearisation",
+        _LQR_WEIGHTS,
+        _build_lqr,
+        cls=LQR,
+    )
+)
+register(
+    Family(
+        "spong",
+        "Spong swing-up → LQR",
+        "Spong's energy swing-up with collocated PFL, LQR near upright",
+        (
+            Parameter("k_e", 5.0, 1e-4, 1e2, "log", "N m/(J rad/s)", "energy-shaping gain"),
+            Parameter("k_p", 50.0, 0.1, 1e3, "log", "1/s²", "collocated PD stiffness"),
+            Parameter("k_d", 5.0, 0.01, 1e2, "log", "1/s", "collocated PD damping"),
+            Parameter("threshold", 1e3, 1e-3, 1e5, "log", "", _THRESHOLD),
+            Parameter("limit", 20.0, 1.0, 1e4, "log", "N m", "own torque clip", searched=False),
+            *_LQR_WEIGHTS,
+        ),
+        _build_spong,
+        cls=SpongSwingUp,
+    )
+)
+register(
+    Family(
+        "ncpfl",
+        "non-collocated PFL",
+        "non-collocated partial feedback linearisation of the passive joint",
+        (
+            Parameter("k_p", 25.0, 0.1, 1e3, "log", "1/s²", "PD stiffness on θp"),
+            Parameter("k_d", 10.0, 0.01, 1e2, "log", "1/s", "PD damping on θp"),
+        ),
+        _build_ncpfl,
+        cls=NonCollocatedPFL,
+    )
+)
+register(
+    Family(
+        "comsip_then_lqr",
+        "CoM-SIP → LQR",
+        "the paper's CoM-SIP law far from upright, LQR inside its region",
+        (*_GAINS, Parameter("threshold", 50.0, 1e-3, 1e4, "log", "", _THRESHOLD), *_LQR_WEIGHTS),
+        _build_comsip_then_lqr,
+        {"variant": tuple(VARIANTS)},
+        ComSipThenLQR,
+    )
+)
+register(
+    Family(
+        "energy_lqr",
+        "energy swing-up (Xin–Kaneda) → LQR",
+        "Xin and Kaneda's energy-based swing-up with a hanging-rest kick, LQR near upright",
+        (
+            Parameter(
+                "k_p",
+                0.0,
+                _kp_min,
+                lambda p: 100.0 * _kp_min(p) + 1.0,
+                "log",
+                "J²",
+                "weight of θa² in W (> k_P_min)",
+            ),  # fmt: skip
+            Parameter(
+                "k_d",
+                0.0,
+                _kd_min,
+                lambda p: 100.0 * _kd_min(p),
+                "log",
+                "J² s²",
+                "weight of θ̇a² in W (> k_D_min)",
+            ),  # fmt: skip
+            Parameter("k_v", 1e4, 1.0, 1e7, "log", "J² s", "damping of W"),
+            Parameter("threshold", 500.0, 1e-3, 1e4, "log", "", _THRESHOLD),
+            Parameter("kick", 20.0, -500.0, 500.0, "symlog", "N m", "torque near hanging rest"),
+            Parameter(
+                "kick_energy",
+                1.0,
+                0.0,
+                100.0,
+                "linear",
+                "J",
+                "energy band of the kick",
+                searched=False,
+            ),  # fmt: skip
+            *_LQR_WEIGHTS,
+        ),
+        _build_energy_lqr,
+        cls=EnergyLQR,
+    )
+)
+
+#: Names of the registered families (``--controller`` choices), in registry order.
+CONTROLLER_NAMES: tuple[str, ...] = tuple(FAMILIES)
 #: The names whose controller uses the CoM-SIP gains and the E/G variant.
 COMSIP_NAMES: tuple[str, ...] = ("comsip", "comsip_then_lqr")
+
+
+def _energy_defaults(params: AcrobotParams, values: dict[str, float]) -> dict[str, float]:
+    """``energy_lqr``'s gain defaults depend on the plant: twice the bounds."""
+    b = gain_bounds(params)
+    out = dict(values)
+    out.setdefault("k_p", 2.0 * b["k_P_min"] + 1.0)
+    out.setdefault("k_d", 2.0 * b["k_D_min"])
+    return out
 
 
 def make_controller(
@@ -32,15 +428,17 @@ def make_controller(
     variant: str = "literal",
     *,
     threshold: float | None = None,
+    values: Mapping[str, float] | Sequence[float] | None = None,
 ) -> Controller:
     """The controller called ``name``, on the model ``params``, with its defaults.
 
     Parameters
     ----------
-    name : {"comsip", "lqr", "spong", "ncpfl", "comsip_then_lqr"}
-        ``comsip``: :class:`ComSip`; ``lqr``: :class:`LQR` (``Q = diag(10, 10, 1, 1)``,
-        ``R = 1``); ``spong``: :class:`SpongSwingUp` (Drake's gains); ``ncpfl``:
-        :class:`NonCollocatedPFL`; ``comsip_then_lqr``: :meth:`ComSipThenLQR.from_params`.
+    name : str
+        A key of :data:`FAMILIES`: ``comsip`` (:class:`ComSip`), ``lqr`` (:class:`LQR`,
+        ``Q = diag(10, 10, 1, 1)``, ``R = 1``), ``spong`` (:class:`SpongSwingUp`, Drake's
+        gains), ``ncpfl`` (:class:`NonCollocatedPFL`), ``comsip_then_lqr``
+        (:class:`ComSipThenLQR`), ``energy_lqr`` (:class:`EnergyLQR`).
     params : AcrobotParams
         The model the controller believes in.
     gains : (float, float, float, float), optional
@@ -51,8 +449,10 @@ def make_controller(
         Reading of the paper's E and G. ``"literal"`` (the default) is accepted by every
         controller; ``"consistent"`` only by :data:`COMSIP_NAMES`.
     threshold : float, optional
-        ``comsip_then_lqr`` only: LQR takes over when ``x̃ᵀ S x̃ < threshold``
-        (default 50).
+        The LQR switch level of a family that has one.
+    values : mapping or vector, optional
+        Any of the family's parameters (:meth:`Family.values`); ``gains`` and
+        ``threshold`` override the matching entries.
 
     Returns
     -------
@@ -64,8 +464,7 @@ def make_controller(
     ValueError
         Unknown name or variant, or an option the named controller does not take.
     """
-    if name not in CONTROLLER_NAMES:
-        raise ValueError(f"unknown controller {name!r} (choose {', '.join(CONTROLLER_NAMES)})")
+    fam = family(name)
     if variant not in VARIANTS:
         raise ValueError(f"unknown variant {variant!r} (choose {', '.join(VARIANTS)})")
     if name not in COMSIP_NAMES and (gains is not None or variant != "literal"):
@@ -73,17 +472,36 @@ def make_controller(
             f"gains and variant apply to the controllers {' and '.join(COMSIP_NAMES)} only, "
             f"not {name}"
         )
-    if threshold is not None and name != "comsip_then_lqr":
-        raise ValueError(f"threshold applies to comsip_then_lqr only, not {name}")
-    g = PAPER_GAINS if gains is None else tuple(gains)
-    if name == "comsip":
-        return ComSip(params, gains=g, variant=variant)
-    if name == "comsip_then_lqr":
-        if threshold is None:
-            return ComSipThenLQR.from_params(params, g, variant)
-        return ComSipThenLQR.from_params(params, g, variant, threshold=threshold)
-    if name == "lqr":
-        return LQR(params)
-    if name == "spong":
-        return SpongSwingUp(params)
-    return NonCollocatedPFL(params)
+    if threshold is not None and "threshold" not in fam.names:
+        raise ValueError(f"threshold applies to {name} only if it has one; {name} has none")
+    v: dict[str, float]
+    if values is None:
+        v = {}
+    elif isinstance(values, Mapping):
+        v = dict(values)
+    else:
+        v = fam.values(values)
+    if gains is not None:
+        g = tuple(float(x) for x in gains)
+        if len(g) != 4:
+            raise ValueError(f"gains must be 4 numbers (Kpθ, Kdθ, Kpr, Kdr), got {len(g)}")
+        v.update(zip(("Kpt", "Kdt", "Kpr", "Kdr"), g, strict=True))
+    if threshold is not None:
+        v["threshold"] = float(threshold)
+    if name == "energy_lqr":
+        v = _energy_defaults(params, v)
+    options: dict[str, Any] = {"variant": variant} if "variant" in fam.options else {}
+    return fam.build(params, v, **options)
+
+
+def family_of(controller: Any) -> Family | None:
+    """The family whose builder makes controllers of ``controller``'s class (a
+    :class:`~acrobot.controllers.Saturated` is looked through), or None."""
+    from .base import Saturated
+
+    while isinstance(controller, Saturated):
+        controller = controller.inner
+    for fam in FAMILIES.values():
+        if fam.cls is not None and type(controller) is fam.cls:
+            return fam
+    return None
