@@ -62,8 +62,8 @@ class Parameter:
     ----------
     name : str
         Name (a Python identifier; the keyword of the family's builder).
-    default : float
-        Value when none is given.
+    default : float or callable(AcrobotParams) -> float
+        Value when none is given; a callable makes it depend on the plant.
     low, high : float or callable(AcrobotParams) -> float
         Default search range, ``low < high``; a callable makes it depend on the plant.
     scale : {"symlog", "log", "linear"}
@@ -77,7 +77,7 @@ class Parameter:
     """
 
     name: str
-    default: float
+    default: Bound
     low: Bound
     high: Bound
     scale: str = "symlog"
@@ -88,6 +88,14 @@ class Parameter:
     def __post_init__(self) -> None:
         if self.scale not in SCALES:
             raise ValueError(f"unknown scale {self.scale!r} (choose {', '.join(SCALES)})")
+
+    def default_on(self, params: AcrobotParams | None) -> float:
+        """The default value on the plant ``params`` (needed when it depends on it)."""
+        if callable(self.default):
+            if params is None:
+                raise ValueError(f"the default of {self.name} depends on the plant: give it")
+            return float(self.default(params))
+        return float(self.default)
 
     def bounds(self, params: AcrobotParams) -> tuple[float, float]:
         """The search range ``(low, high)`` on the plant ``params``."""
@@ -160,20 +168,26 @@ class Family:
             f"{self.name} has no parameter {name!r} (it has {', '.join(self.names) or 'none'})"
         )
 
-    def defaults(self) -> dict[str, float]:
-        """Every parameter at its default."""
-        return {p.name: float(p.default) for p in self.parameters}
+    def defaults(self, params: AcrobotParams | None = None) -> dict[str, float]:
+        """Every parameter at its default (on the plant ``params``, for defaults that depend
+        on it)."""
+        return {p.name: p.default_on(params) for p in self.parameters}
 
-    def values(self, values: Mapping[str, float] | Sequence[float] | None = None) -> dict:
+    def values(
+        self,
+        values: Mapping[str, float] | Sequence[float] | None = None,
+        params: AcrobotParams | None = None,
+    ) -> dict[str, float]:
         """A complete, validated ``{name: value}``: a mapping of some names (the rest at
-        their defaults) or a full vector in :attr:`names` order."""
-        out = self.defaults()
-        if values is None:
-            return out
-        if isinstance(values, Mapping):
-            for k, v in values.items():
+        their defaults on ``params``) or a full vector in :attr:`names` order."""
+        if isinstance(values, Mapping) or values is None:
+            given = dict(values or {})
+            for k in given:
                 self.parameter(k)
-                out[k] = float(v)
+            out = {
+                p.name: float(given[p.name]) if p.name in given else p.default_on(params)
+                for p in self.parameters
+            }
         else:
             vec = [float(v) for v in values]
             if len(vec) != len(self.parameters):
@@ -187,9 +201,13 @@ class Family:
             raise ValueError(f"{self.name}: {', '.join(bad)} must be finite")
         return out
 
-    def vector(self, values: Mapping[str, float] | Sequence[float] | None = None) -> np.ndarray:
+    def vector(
+        self,
+        values: Mapping[str, float] | Sequence[float] | None = None,
+        params: AcrobotParams | None = None,
+    ) -> np.ndarray:
         """The parameter vector (:attr:`names` order) of ``values``."""
-        v = self.values(values)
+        v = self.values(values, params)
         return np.array([v[n] for n in self.names], dtype=float)
 
     def check_options(self, options: Mapping[str, str]) -> dict[str, str]:
@@ -212,7 +230,8 @@ class Family:
         **options: str,
     ) -> Controller:
         """The controller on the model ``params`` with ``values`` (see :meth:`values`)."""
-        return self.builder(params, **self.values(values), **self.check_options(options))
+        v = self.values(values, params)
+        return self.builder(params, **v, **self.check_options(options))
 
 
 #: The registry, in the order of the batch engine's kinds.
@@ -370,8 +389,8 @@ register(
         (
             Parameter(
                 "k_p",
-                0.0,
-                _kp_min,
+                lambda p: 2.0 * _kp_min(p) + 1.0,
+                lambda p: 1.01 * _kp_min(p) + 1.0,
                 lambda p: 100.0 * _kp_min(p) + 1.0,
                 "log",
                 "J²",
@@ -379,8 +398,8 @@ register(
             ),  # fmt: skip
             Parameter(
                 "k_d",
-                0.0,
-                _kd_min,
+                lambda p: 2.0 * _kd_min(p),
+                lambda p: 1.01 * _kd_min(p),
                 lambda p: 100.0 * _kd_min(p),
                 "log",
                 "J² s²",
@@ -410,15 +429,6 @@ register(
 CONTROLLER_NAMES: tuple[str, ...] = tuple(FAMILIES)
 #: The names whose controller uses the CoM-SIP gains and the E/G variant.
 COMSIP_NAMES: tuple[str, ...] = ("comsip", "comsip_then_lqr")
-
-
-def _energy_defaults(params: AcrobotParams, values: dict[str, float]) -> dict[str, float]:
-    """``energy_lqr``'s gain defaults depend on the plant: twice the bounds."""
-    b = gain_bounds(params)
-    out = dict(values)
-    out.setdefault("k_p", 2.0 * b["k_P_min"] + 1.0)
-    out.setdefault("k_d", 2.0 * b["k_D_min"])
-    return out
 
 
 def make_controller(
@@ -480,7 +490,7 @@ def make_controller(
     elif isinstance(values, Mapping):
         v = dict(values)
     else:
-        v = fam.values(values)
+        v = fam.values(values, params)
     if gains is not None:
         g = tuple(float(x) for x in gains)
         if len(g) != 4:
@@ -488,8 +498,6 @@ def make_controller(
         v.update(zip(("Kpt", "Kdt", "Kpr", "Kdr"), g, strict=True))
     if threshold is not None:
         v["threshold"] = float(threshold)
-    if name == "energy_lqr":
-        v = _energy_defaults(params, v)
     options: dict[str, Any] = {"variant": variant} if "variant" in fam.options else {}
     return fam.build(params, v, **options)
 

@@ -1,0 +1,182 @@
+"""Design files: a controller found by a search, with what it was found for and its scores.
+
+A *design* is a controller family (:data:`acrobot.controllers.registry.FAMILIES`), a value for
+every one of its parameters, its options, the plant it was designed on, and the torque limit
+it was designed under (saturation in the loop). It also records what it was found for (the
+design set, run and criterion, the search) and what it achieved (its scores), so that a design
+file is a complete, citable result. :func:`load` returns a :class:`Design`, whose
+:attr:`Design.controller` is accepted wherever a controller is.
+
+File format: JSON, ``{"format": "acrobot-design/1", "family", "values", "options", "plant",
+"torque_limit", "found_for", "scores"}``; ``torque_limit`` is a number [N m] or ``null`` for
+none, ``plant`` the fields of :class:`~acrobot.params.AcrobotParams`. Unknown top-level keys
+are refused, so a typo cannot silently drop a setting.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+from .controllers.base import Controller, Saturated
+from .controllers.registry import family as _family
+from .params import AcrobotParams
+
+__all__ = ["FORMAT", "Design", "load", "save"]
+
+#: The ``format`` tag of a design file.
+FORMAT = "acrobot-design/1"
+_KEYS = ("format", "family", "values", "options", "plant", "torque_limit", "found_for", "scores")
+
+
+@dataclass(frozen=True)
+class Design:
+    """A controller design (module docstring).
+
+    Parameters
+    ----------
+    family : str
+        Registry name of the controller family.
+    values : dict of str to float
+        Every parameter of the family (missing ones take their defaults).
+    params : AcrobotParams
+        Plant it was designed on (and the model inside the controller).
+    torque_limit : float or None
+        Symmetric torque limit [N m] it was designed under; None for none.
+    options : dict of str to str
+        The family's options (e.g. ``variant``).
+    found_for : dict
+        What it was found for: design set, run, criterion, search (free-form, JSON-able).
+    scores : dict
+        What it achieved (free-form, JSON-able).
+    """
+
+    family: str
+    values: Mapping[str, float]
+    params: AcrobotParams
+    torque_limit: float | None = None
+    options: Mapping[str, str] = field(default_factory=dict)
+    found_for: Mapping[str, Any] = field(default_factory=dict)
+    scores: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        fam = _family(self.family)
+        if not isinstance(self.params, AcrobotParams):
+            raise ValueError(f"params must be AcrobotParams, got {self.params!r}")
+        object.__setattr__(self, "values", fam.values(dict(self.values), self.params))
+        object.__setattr__(self, "options", fam.check_options(dict(self.options)))
+        if self.torque_limit is not None:
+            lim = float(self.torque_limit)
+            if not (lim > 0 and not math.isnan(lim)):
+                raise ValueError(f"torque limit must be positive, got {self.torque_limit}")
+            object.__setattr__(self, "torque_limit", None if math.isinf(lim) else lim)
+
+    @cached_property
+    def controller(self) -> Controller:
+        """The controller, saturated at :attr:`torque_limit` if there is one."""
+        ctrl = _family(self.family).build(self.params, self.values, **self.options)
+        return ctrl if self.torque_limit is None else Saturated(ctrl, self.torque_limit)
+
+    @property
+    def vector(self):
+        """The parameter vector in the family's order, shape (n,)."""
+        return _family(self.family).vector(self.values, self.params)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON-able content of the design file."""
+        return {
+            "format": FORMAT,
+            "family": self.family,
+            "values": dict(self.values),
+            "options": dict(self.options),
+            "plant": self.params.to_dict(),
+            "torque_limit": self.torque_limit,
+            "found_for": _jsonable(self.found_for),
+            "scores": _jsonable(self.scores),
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], source: str = "mapping") -> Design:
+        """A design from the content of a design file; errors name ``source``."""
+        if not isinstance(data, Mapping):
+            raise ValueError(f"{source}: a design file holds a JSON object")
+        unknown = sorted(set(data) - set(_KEYS))
+        if unknown:
+            raise ValueError(f"{source}: unknown key(s) {', '.join(unknown)}")
+        if data.get("format") != FORMAT:
+            raise ValueError(f"{source}: not a design file (format must be {FORMAT!r})")
+        missing = [k for k in ("family", "values", "plant") if k not in data]
+        if missing:
+            raise ValueError(f"{source}: missing {', '.join(missing)}")
+        try:
+            plant = AcrobotParams.from_dict(dict(data["plant"]), source=f"{source}: plant")
+            return cls(
+                family=str(data["family"]),
+                values=dict(data["values"]),
+                params=plant,
+                torque_limit=data.get("torque_limit"),
+                options=dict(data.get("options") or {}),
+                found_for=dict(data.get("found_for") or {}),
+                scores=dict(data.get("scores") or {}),
+            )
+        except (TypeError, ValueError) as e:
+            msg = str(e)
+            raise ValueError(msg if msg.startswith(source) else f"{source}: {msg}") from None
+
+
+def _jsonable(obj: Any) -> Any:
+    """Numbers, lists and dicts as plain JSON types (NumPy scalars and arrays included);
+    non-finite floats as None."""
+    if isinstance(obj, Mapping):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if hasattr(obj, "tolist"):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def load(path: str | os.PathLike) -> Design:
+    """Read a design file.
+
+    Raises
+    ------
+    ValueError
+        Unreadable file, not JSON, or a design that does not check (the message names the
+        file and, for JSON errors, the line).
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        reason = getattr(e, "strerror", None) or e
+        raise ValueError(f"cannot read design file {p}: {reason}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise ValueError(f"{p}: not JSON (line {e.lineno}: {e.msg})") from None
+    return Design.from_dict(data, source=str(p))
+
+
+def save(design: Design, path: str | os.PathLike) -> Path:
+    """Write ``design`` to ``path`` atomically (a temporary file, then a rename)."""
+    p = Path(path)
+    text = json.dumps(design.to_dict(), indent=2, ensure_ascii=False) + "\n"
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", dir=p.parent or ".")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, p)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return p
