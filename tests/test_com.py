@@ -75,7 +75,7 @@ def test_eq17_theta_s_acceleration_identity(params):
 
 
 def test_printed_c_coefficients_equal_jt_over_diag_m_for_point_masses():
-    """The paper's C coefficients under eq. (20), with defect 3 of CONTROLLER.md corrected
+    """The paper's C coefficients under eq. (20), with defect 3 of docs/reading.md corrected
     (the factor la in D), equal J[:, k] / M_kk; the D as printed does not."""
     params = AcrobotParams.paper()
     lp, la, mp, ma = params.lp, params.la, params.mp, params.ma

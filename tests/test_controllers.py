@@ -39,7 +39,7 @@ def test_realised_elbow_acceleration_equals_command(variant):
 
 
 def test_literal_closed_loop_linearisation_matches_reading():
-    """CONTROLLER.md: eigenvalues about −57.1, −0.94, 0, 0 for the printed gains."""
+    """docs/reading.md (defect 13): eigenvalues about −57.1, −0.94, 0, 0 for the printed gains."""
     ev = closed_loop_eigenvalues(PAPER, ComSip(PAPER, PRINTED_GAINS, "literal"))
     assert ev[0].real == pytest.approx(-57.1, abs=0.05)
     assert ev[1].real == pytest.approx(-0.94, abs=0.005)

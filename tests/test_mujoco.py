@@ -55,8 +55,8 @@ def _random_states(n: int, seed: int) -> np.ndarray:
 @pytest.mark.parametrize("name", ["paper", "spong", "gymnasium"])
 def test_sites_follow_our_kinematics_and_hinge_sign(name):
     """Elbow and tip of the MJCF sit where tip_position puts them, with MuJoCo's joint
-    angles equal to (θp, θa) (hinges about -y); with hinges about +y (the choice described in
-    CONTROLLER.md) the same picture needs joint angles -(θp, θa)."""
+    angles equal to (θp, θa) (hinges about -y); with hinges about +y (the other choice noted in
+    docs/reading.md) the same picture needs joint angles -(θp, θa)."""
     params = AcrobotParams.preset(name)
     xml = mjcf(params)
     m, d = _model(params, xml)
@@ -169,7 +169,7 @@ def test_tip_push_agrees_with_exact_integration(name):
 
 def test_fig3_outcome_is_the_same_on_both_engines():
     """Fig. 3: ComSip(paper, (900, 900, 350, -900), literal) from θp = 10°, θa = -35° at
-    rest over 10 s. CONTROLLER.md: θs stays within about 2° of upright and rs keeps
+    rest over 10 s. docs/reading.md (defect 14): θs stays within about 2° of upright and rs keeps
     oscillating. Both engines must give that outcome, with the same ranges."""
     params = AcrobotParams.paper()
     ctrl = ComSip(params, (900.0, 900.0, 350.0, -900.0), "literal")

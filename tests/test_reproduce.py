@@ -212,7 +212,7 @@ def test_linear_eigs_finds_no_zero_for_lqr(params):
 
 
 def test_linear_eigs_finds_the_double_zero_of_the_comsip_loop(params):
-    """The radial terms are second order at upright (CONTROLLER.md): two zero eigenvalues,
+    """The radial terms are second order at upright (docs/reading.md, defect 13): two zero eigenvalues,
     the other two independent of the finite-difference step."""
     from acrobot.analysis.linear import closed_loop_jacobian
 

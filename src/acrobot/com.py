@@ -1,5 +1,5 @@
 r"""The Acrobot's centre of mass as a single inverted pendulum of variable length (SIP),
-eq. (10)–(17) of the paper, in the reading of ``shared/paper/CONTROLLER.md``.
+eq. (10)–(17) of the paper, in the reading of ``docs/reading.md``.
 
 - ``xc = -(mp lcp s(θp) + ma (lp s(θp) + lca s(θp+θa))) / ms``,
   ``yc = (mp lcp c(θp) + ma (lp c(θp) + lca c(θp+θa))) / ms``            (10)

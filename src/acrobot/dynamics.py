@@ -3,7 +3,7 @@ r"""Equations of motion of the Acrobot, eq. (1)–(3) of the paper.
 .. math:: M(q)\,\ddot q + b(q, \dot q) = (\tau_p, \tau_a) + J_{tip}^T F, \qquad \tau_p = 0
 
 with ``q = (θp, θa)`` in the convention of :mod:`acrobot.conventions` and the rigid-link
-model of ``shared/paper/CONTROLLER.md`` ("Plant"):
+model of ``docs/reading.md`` ("The plant"):
 
 - ``Mpp = Ip + Ia + mp lcp² + ma (lp² + lca² + 2 lp lca c(θa))``
 - ``Mpa = Map = Ia + ma (lca² + lp lca c(θa))``

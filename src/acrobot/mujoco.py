@@ -12,7 +12,7 @@ MuJoCo's ``x-z`` plane. Seen from a camera on MuJoCo's ``-y`` axis (``x`` to the
 ``z`` up) our counter-clockwise positive sense is a right-handed rotation about ``-y``.
 The hinges are therefore about ``(0, -1, 0)``: **MuJoCo's joint angles and rates are θp, θa,
 θ̇p, θ̇a directly**, and a motor of gear 1 on the elbow applies ``τa`` in our sign. (With
-hinges about ``+y``, as ``shared/paper/CONTROLLER.md`` describes its check, the joint angle
+hinges about ``+y``, the other choice ``docs/reading.md`` mentions ("The plant"), the joint angle
 is ``−θ`` and the motor gear ``−1``; the two models are the same physics.)
 
 Model

@@ -3,7 +3,7 @@
 One frozen dataclass, :class:`AcrobotParams`, with SI units, validated on construction, and
 presets that cite their source. Inertias are about each link's own centre of mass.
 The paper's model is two point masses at the link ends: ``lcp = lp, lca = la, Ip = Ia = 0``
-(see ``shared/paper/CONTROLLER.md``, "Conventions").
+(see ``docs/reading.md``, "Conventions").
 """
 
 from __future__ import annotations

@@ -191,7 +191,7 @@ def com_forces(
     ``"commanded"``
         The controller's own virtual forces: ``F_t = (E + Ts) / rs = Is θ̈s,des / rs`` (eq. 18)
         and ``F_r = Rs + G`` (the magnitude of the radial virtual force of eq. 21-22), with
-        ``Ts, Rs`` from eq. (27)-(28) and ``E, G`` of the controller's variant (CONTROLLER.md),
+        ``Ts, Rs`` from eq. (27)-(28) and ``E, G`` of the controller's variant (docs/reading.md),
         evaluated on the controller's model ``controller.params``. Needs ``controller``, the
         :class:`~acrobot.controllers.ComSip` of the run (or a ``Saturated`` around it).
 

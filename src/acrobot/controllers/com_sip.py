@@ -5,9 +5,9 @@ The Acrobot's centre of mass is seen as a single inverted pendulum of variable l
 radius (``Rs``, eq. 28) gives a desired CoM angular acceleration (eq. 18) and virtual forces
 at the CoM (eq. 21–22); eq. (25) turns them into one command elbow acceleration and eq. (26)
 into the elbow torque. The reading implemented, line by line, is
-``shared/paper/CONTROLLER.md``; the paper's defects are listed there.
+``docs/reading.md``; the paper's defects are listed there.
 
-Two variants of the paper's ``E`` and ``G`` (defect 1 of CONTROLLER.md), a named switch:
+Two variants of the paper's ``E`` and ``G`` (defect 1 of ``docs/reading.md``), a named switch:
 
 - ``"literal"``: as printed, ``E = ms g s(θs) + ms rs θ̇s ṙs``,
   ``G = ms g c(θs) + ms rs θ̇s²`` (E mixes a force with a torque; it is what the paper
