@@ -1,4 +1,4 @@
-"""The Kapitza analysis of Acrobot runs (:mod:`acrobot.analysis.kapitza`) and its CLI.
+"""The Kapitza analysis of Acrobot runs (:mod:`acrobot.analysis.kapitza.acrobot`) and its CLI.
 
 - the "realised" CoM forces against finite differences of the simulated CoM motion;
 - the binned effective potential on the classic Kapitza pendulum against its closed form and
@@ -17,23 +17,21 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from acrobot.analysis.kapitza import (
+from acrobot.analysis.kapitza.acrobot import kapitza_analysis, kapitza_prediction_vs_convergence
+from acrobot.analysis.kapitza.fig2 import (
     FIG2_GAINS,
-    com_forces,
-    direction_potential,
     envelope_decay,
     fig2_spectrum,
-    kapitza_analysis,
-    kapitza_prediction_vs_convergence,
-    select_peaks,
     simulate_recorded,
 )
-from acrobot.analysis.kapitza_core import (
+from acrobot.analysis.kapitza.forces import com_forces
+from acrobot.analysis.kapitza.method import select_peaks, split_slow_fast
+from acrobot.analysis.kapitza.pendulum import (
     pendulum_effective_potential,
     pendulum_is_stable,
     pendulum_threshold_omega,
-    split_slow_fast,
 )
+from acrobot.analysis.kapitza.potential import direction_potential
 from acrobot.cli import main
 from acrobot.controllers import ComSip
 from acrobot.params import AcrobotParams
@@ -140,7 +138,7 @@ def test_binned_effective_potential_of_the_kapitza_pendulum(kapitza_pendulum):
                             static_d2=-m * g / length, fit_range=0.3)  # fmt: skip
     ok = np.isfinite(d.U_eff)
     assert ok.sum() >= 10
-    # eq. (47) in closed form (kapitza_core's validated pendulum_effective_potential, which
+    # eq. (47) in closed form (the validated pendulum_effective_potential of kapitza.pendulum, which
     # samples the forcing at frozen X): U_eff - U = m a² ω² sin²X / 4.
     X, U, U_eff = pendulum_effective_potential(length, amp, w, g, m, x_grid=d.X[ok])
     theory = U_eff - U

@@ -212,8 +212,8 @@ def test_linear_eigs_finds_no_zero_for_lqr(params):
 
 
 def test_linear_eigs_finds_the_double_zero_of_the_comsip_loop(params):
-    """The radial terms are second order at upright (docs/reading.md, defect 13): two zero eigenvalues,
-    the other two independent of the finite-difference step."""
+    """The radial terms are second order at upright (docs/reading.md, defect 13): two zero
+    eigenvalues, the other two independent of the finite-difference step."""
     from acrobot.analysis.linear import closed_loop_jacobian
 
     ctrl = ComSip(params)

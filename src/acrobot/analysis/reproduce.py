@@ -1969,7 +1969,7 @@ def section_pendulum(cfg: ReproConfig) -> Section:
     errors against Floquet (the exact linear boundary), the textbook ``a²ω² > 2 g l``; the
     Floquet chart over a grid of ``a/l`` and ``ω``.
     """
-    from .kapitza_core import pendulum_threshold_omega, stability_chart
+    from .kapitza.pendulum import pendulum_threshold_omega, stability_chart
 
     length, g = 1.0, 9.81
     rows, data = [], {"rows": []}

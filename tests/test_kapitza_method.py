@@ -1,4 +1,5 @@
-"""Tests of the generalized Kapitza machinery (paper section III, eq. 29-47)."""
+"""The generalized Kapitza method (paper sec. III, eq. 29-47) and its validation on the classic
+Kapitza pendulum (:mod:`acrobot.analysis.kapitza.method`, :mod:`~.kapitza.pendulum`)."""
 
 from __future__ import annotations
 
@@ -8,17 +9,19 @@ from functools import cache
 import numpy as np
 import pytest
 
-from acrobot.analysis.kapitza_core import (
+from acrobot.analysis.kapitza.method import (
     FourierResult,
     dominant_frequencies,
     effective_potential,
     fourier_coefficients,
+    split_slow_fast,
+)
+from acrobot.analysis.kapitza.pendulum import (
     pendulum_effective_potential,
     pendulum_is_stable,
     pendulum_monodromy,
     pendulum_stability_margin,
     pendulum_threshold_omega,
-    split_slow_fast,
     stability_chart,
 )
 

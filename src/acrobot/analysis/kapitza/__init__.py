@@ -1,0 +1,77 @@
+"""The generalized Kapitza method (paper sec. III, eq. 29-47), its validation, its application.
+
+- :mod:`.method`: the method on sampled forcing: Fourier coefficients (eq. 30-31), dominant
+  frequencies, the slow/fast split (eq. 33), the effective potential (eq. 47).
+- :mod:`.pendulum`: the classic Kapitza pendulum, the method against Floquet theory and
+  simulation (its validation).
+- :mod:`.forces`: the equivalent tangential and radial forces at the Acrobot's CoM.
+- :mod:`.potential`: the effective potential of one coordinate of any sampled run.
+- :mod:`.acrobot`: the Acrobot application: the analysis of one run, the prediction against
+  convergence over a grid.
+- :mod:`.fig2`: the data of the paper's Fig. 2 (its run, spectrum and slow envelope).
+
+The reading is ``docs/reading.md`` ("The Kapitza argument"). The names below are re-exported
+so that ``from acrobot.analysis.kapitza import kapitza_analysis`` keeps working.
+"""
+
+from .acrobot import KapitzaResult, kapitza_analysis, kapitza_prediction_vs_convergence
+from .fig2 import (
+    FIG2_GAINS,
+    FIG2_X0_DEG,
+    Fig2Data,
+    envelope_decay,
+    fig2_spectrum,
+    simulate_recorded,
+    spectrum_data,
+)
+from .forces import FORCE_KINDS, com_forces
+from .method import (
+    FourierResult,
+    amplitude_spectrum,
+    dominant_frequencies,
+    effective_potential,
+    fourier_coefficients,
+    select_peaks,
+    split_slow_fast,
+)
+from .pendulum import (
+    PENDULUM_METHODS,
+    pendulum_effective_potential,
+    pendulum_is_stable,
+    pendulum_monodromy,
+    pendulum_stability_margin,
+    pendulum_threshold_omega,
+    stability_chart,
+)
+from .potential import DirectionResult, direction_potential
+
+__all__ = [
+    "FORCE_KINDS",
+    "FIG2_GAINS",
+    "FIG2_X0_DEG",
+    "PENDULUM_METHODS",
+    "DirectionResult",
+    "Fig2Data",
+    "FourierResult",
+    "KapitzaResult",
+    "amplitude_spectrum",
+    "com_forces",
+    "direction_potential",
+    "dominant_frequencies",
+    "effective_potential",
+    "envelope_decay",
+    "fig2_spectrum",
+    "fourier_coefficients",
+    "kapitza_analysis",
+    "kapitza_prediction_vs_convergence",
+    "pendulum_effective_potential",
+    "pendulum_is_stable",
+    "pendulum_monodromy",
+    "pendulum_stability_margin",
+    "pendulum_threshold_omega",
+    "select_peaks",
+    "simulate_recorded",
+    "spectrum_data",
+    "split_slow_fast",
+    "stability_chart",
+]
