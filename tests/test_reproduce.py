@@ -19,12 +19,16 @@ import numpy as np
 import pytest
 
 from acrobot import AcrobotParams
-from acrobot.analysis import reproduce as rp
+from acrobot.analysis.outcomes import CRITERIA, tail_pass, window_flags
+from acrobot.analysis.structure import linear_eigs
 from acrobot.batch import simulate_many
 from acrobot.cli import main
 from acrobot.controllers import LQR, ComSip
 from acrobot.criteria import ConvergenceCriterion
 from acrobot.dynamics import linearize_upright
+from acrobot.paper import ORDER, REPORT_NAME, ReproConfig, figure_names, markdown
+from acrobot.paper.denominator import section_denominator
+from acrobot.paper.figs34 import section_fig3
 
 _SCRIPT = Path(sys.executable).with_name("acrobot")
 CLI = (
@@ -59,11 +63,11 @@ def test_quick_run_writes_the_report_and_every_figure_it_names(quick_report):
     r, out = quick_report
     assert r.returncode == 0, r.stderr
     assert "Traceback" not in r.stderr
-    report = out / rp.REPORT_NAME
+    report = out / REPORT_NAME
     assert report.is_file()
     assert str(report) in r.stdout
     text = report.read_text(encoding="utf-8")
-    names = rp.figure_names(text)
+    names = figure_names(text)
     # every section that draws links its figures: Figs. 2-4 (two variants each), the maps...
     assert len(names) >= 15, names
     assert len(set(names)) == len(names)
@@ -73,22 +77,22 @@ def test_quick_run_writes_the_report_and_every_figure_it_names(quick_report):
         with open(f, "rb") as fh:
             assert fh.read(8) == PNG_MAGIC, name
     # one progress line per section start and end
-    assert r.stderr.count(" done in ") == len(rp._ORDER)
+    assert r.stderr.count(" done in ") == len(ORDER)
     for key in ("## Configuration", "Claims of the paper, tested", "## Wall time"):
         assert key in text
 
 
 def test_every_section_is_in_the_report_in_order(quick_report):
     _, out = quick_report
-    text = (out / rp.REPORT_NAME).read_text(encoding="utf-8")
-    positions = [text.index(f"## {i}. ") for i in range(1, len(rp._ORDER) + 1)]
+    text = (out / REPORT_NAME).read_text(encoding="utf-8")
+    positions = [text.index(f"## {i}. ") for i in range(1, len(ORDER) + 1)]
     assert positions == sorted(positions)
     assert "## 16. " not in text
 
 
 def test_claims_table_has_a_verdict_for_both_variants(quick_report):
     _, out = quick_report
-    text = (out / rp.REPORT_NAME).read_text(encoding="utf-8")
+    text = (out / REPORT_NAME).read_text(encoding="utf-8")
     block = text.split("## 1. Claims of the paper, tested", 1)[1].split("\n## 2.", 1)[0]
     rows = [ln for ln in block.splitlines() if ln.startswith("| ") and "---" not in ln][1:]
     assert len(rows) >= 20  # the claims of sections II-IV listed in section_claims
@@ -106,27 +110,27 @@ def test_a_recomputed_section_is_verbatim_in_the_report(quick_report, params, ke
     """The section's Markdown depends only on its data: recomputing it gives the report's text
     byte for byte (deterministic runs), so no number there was typed by hand."""
     _, out = quick_report
-    text = (out / rp.REPORT_NAME).read_text(encoding="utf-8")
-    cfg = rp.ReproConfig.quick_run()
-    section = {"denominator": rp.section_denominator, "fig3": rp.section_fig3}[key](cfg, params)
+    text = (out / REPORT_NAME).read_text(encoding="utf-8")
+    cfg = ReproConfig.quick_run()
+    section = {"denominator": section_denominator, "fig3": section_fig3}[key](cfg, params)
     assert section.markdown in text
     # and its numbers are the data's: the denominator's minimum as printed
     if key == "denominator":
-        assert rp._g(section.data["min_refined"], 6) in section.markdown
+        assert markdown.g(section.data["min_refined"], 6) in section.markdown
 
 
 def test_configuration_table_lists_every_setting(quick_report):
     _, out = quick_report
-    text = (out / rp.REPORT_NAME).read_text(encoding="utf-8")
-    cfg = rp.ReproConfig.quick_run()
+    text = (out / REPORT_NAME).read_text(encoding="utf-8")
+    cfg = ReproConfig.quick_run()
     for name, value in cfg.rows():
         assert f"| {name} | {value} |" in text
 
 
 def test_quick_is_a_smaller_version_of_the_full_run():
-    full, quick = rp.ReproConfig.full(), rp.ReproConfig.quick_run()
+    full, quick = ReproConfig.full(), ReproConfig.quick_run()
     assert quick.quick and not full.quick
-    for f in fields(rp.ReproConfig):
+    for f in fields(ReproConfig):
         a, b = getattr(quick, f.name), getattr(full, f.name)
         if f.name.endswith(("_n", "_t", "_states", "_budget", "_samples")):
             assert a <= b, f.name
@@ -147,7 +151,7 @@ def test_window_flags_on_known_windows(params):
     bad[2, 0] = np.nan
     spin = np.zeros((n, 4))
     spin[:, 1] = np.linspace(0.0, 2.5 * math.pi, n)
-    flags = rp.window_flags(params, np.stack([upright, tilted, folded, bad, spin]), r_des)
+    flags = window_flags(params, np.stack([upright, tilted, folded, bad, spin]), r_des)
     assert flags["joint_2"].tolist() == [True, False, True, False, False]
     assert flags["joint_5"].tolist() == [True, True, True, False, False]
     # θa = 0: the CoM is on the first link's line, θs = θp exactly
@@ -166,7 +170,7 @@ def test_window_joint_criterion_is_the_projects_criterion(params):
     res = simulate_many(params, ctrl, x0s, 12.0, record_every=1)
     crit = ConvergenceCriterion()
     last = res.t_rec >= res.t_rec[-1] - crit.hold - 1e-9
-    flags = rp.window_flags(params, res.x[:, last], ctrl.r_des)
+    flags = window_flags(params, res.x[:, last], ctrl.r_des)
     expected = [crit.evaluate(res.t_rec, res.x[i])[0] for i in range(len(x0s))]
     assert flags["joint_2"].tolist() == expected
     assert flags["joint_2"].tolist() == res.converged.tolist()
@@ -180,10 +184,10 @@ def test_tail_pass_is_the_continuation_of_the_run(params):
     t, hold, dt = 3.0, 0.5, 1e-3
     short = simulate_many(params, ctrl, x0s, t, dt)
     long = simulate_many(params, ctrl, x0s, t + hold, dt, record_every=1)
-    tail = rp.tail_pass(params, ctrl, short.x_final, np.ones(2, bool), hold, dt, ctrl.r_des)
+    tail = tail_pass(params, ctrl, short.x_final, np.ones(2, bool), hold, dt, ctrl.r_des)
     window = long.x[:, long.t_rec >= t - 1e-9]
-    direct = rp.window_flags(params, window, ctrl.r_des)
-    for name in (*rp.CRITERIA, "spin"):
+    direct = window_flags(params, window, ctrl.r_des)
+    for name in (*CRITERIA, "spin"):
         assert tail[name].tolist() == direct[name].tolist(), name
     for name in ("ths_max", "rs_min", "rs_max", "tha_min", "tha_max", "rate_max"):
         np.testing.assert_array_equal(tail[name], direct[name])  # same bits
@@ -192,7 +196,7 @@ def test_tail_pass_is_the_continuation_of_the_run(params):
 def test_tail_pass_skips_rows_not_valid(params):
     ctrl = ComSip(params)
     x = np.zeros((2, 4))
-    out = rp.tail_pass(params, ctrl, x, np.array([True, False]), 0.2, 1e-3, ctrl.r_des)
+    out = tail_pass(params, ctrl, x, np.array([True, False]), 0.2, 1e-3, ctrl.r_des)
     assert out["joint_2"].tolist() == [True, False]
     assert math.isnan(out["rs_min"][1]) and not math.isnan(out["rs_min"][0])
 
@@ -204,7 +208,7 @@ def test_linear_eigs_finds_no_zero_for_lqr(params):
     err by ~1e-10 in the Jacobian (rounding 1e-16 |f| / 1e-6); this LQR has a nearly double
     pair (−3.0009 ± 0.0024j), which moves by about √(1e-10 · |J|) ~ 1e-5 at most."""
     lqr = LQR(params)
-    ev, zero = rp.linear_eigs(params, lqr)
+    ev, zero = linear_eigs(params, lqr)
     a, b = linearize_upright(params)
     exact = np.linalg.eigvals(a - b @ np.atleast_2d(lqr.K))
     assert not zero.any()
@@ -217,7 +221,7 @@ def test_linear_eigs_finds_the_double_zero_of_the_comsip_loop(params):
     from acrobot.analysis.linear import closed_loop_jacobian
 
     ctrl = ComSip(params)
-    ev, zero = rp.linear_eigs(params, ctrl)
+    ev, zero = linear_eigs(params, ctrl)
     assert int(zero.sum()) == 2
     assert np.all(ev[zero] == 0)
     other = np.sort_complex(np.linalg.eigvals(closed_loop_jacobian(params, ctrl, eps=1e-4)))
@@ -229,22 +233,22 @@ def test_linear_eigs_finds_the_double_zero_of_the_comsip_loop(params):
 
 # ------------------------------------------------------------------------ formatting
 def test_table_escapes_pipes_and_figure_names():
-    t = rp._table(["a", "b"], [["|θp| < 2°", 1]])
+    t = markdown.table(["a", "b"], [["|θp| < 2°", 1]])
     assert "\\|θp\\| < 2°" in t
     assert t.splitlines()[1] == "|---|---|"
     md = "x ![one](a.png) y ![two](b_c.png)"
-    assert rp.figure_names(md) == ["a.png", "b_c.png"]
+    assert figure_names(md) == ["a.png", "b_c.png"]
 
 
 def test_anchor_matches_github_style():
-    assert rp._anchor(3, "Fig. 3: from θp = 10°, θa = −35°") == "3-fig-3-from-θp--10-θa--35"
+    assert markdown.anchor(3, "Fig. 3: from θp = 10°, θa = −35°") == "3-fig-3-from-θp--10-θa--35"
 
 
 def test_verdict_wording():
-    assert rp._verdict(True) == "holds"
-    assert rp._verdict(False) == "does not hold"
-    assert rp._verdict(False, ["(1, 2, 3, 4)"]).startswith("holds with another gain sign")
-    assert rp._verdict(False, partly="x") == "partly: x"
+    assert markdown.verdict(True) == "holds"
+    assert markdown.verdict(False) == "does not hold"
+    assert markdown.verdict(False, ["(1, 2, 3, 4)"]).startswith("holds with another gain sign")
+    assert markdown.verdict(False, partly="x") == "partly: x"
 
 
 # ------------------------------------------------------------------------------ CLI

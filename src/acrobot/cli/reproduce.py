@@ -1,6 +1,6 @@
 """``acrobot reproduce``: regenerate every figure and number of the paper reproduction.
 
-Runs :func:`acrobot.analysis.reproduce.reproduce` and writes ``DIR/reproduction.md`` with the
+Runs :func:`acrobot.paper.reproduce` and writes ``DIR/reproduction.md`` with the
 figures (PNG) beside it; basin stores and tuning studies go to ``DIR/stores`` so that an
 interrupted run resumes. ``--quick`` is the CI configuration (coarse grids, short horizons,
 a few minutes); the full run takes about 20 minutes on two cores. One line per section on
@@ -13,7 +13,7 @@ import argparse
 import sys
 from typing import Any
 
-from ..analysis.reproduce import REPORT_NAME, reproduce
+from ..paper import REPORT_NAME, reproduce
 
 __all__ = ["register", "run", "DEFAULT_OUT"]
 

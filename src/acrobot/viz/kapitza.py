@@ -5,6 +5,8 @@
   predicted minimum and the simulated slow equilibrium marked.
 - :func:`plot_fig2`: the paper's Fig. 2, θs against time with its slow part and the envelope
   points, and the θs spectrum with the fast and slow peaks marked.
+- :func:`plot_pendulum_chart`: the classic Kapitza pendulum's stability chart with the
+  thresholds of the three methods of :mod:`acrobot.analysis.kapitza.pendulum`.
 
 Like :mod:`acrobot.viz.plots`: matplotlib only when called, new figures on an Agg canvas
 outside pyplot, an optional ``ax``/``axes``, the figure returned.
@@ -26,7 +28,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from ..analysis.kapitza import DirectionResult, Fig2Data, KapitzaResult
 
-__all__ = ["plot_effective_potential", "plot_fig2"]
+__all__ = ["plot_effective_potential", "plot_fig2", "plot_pendulum_chart"]
 
 
 def _relative(u: np.ndarray, j: int) -> np.ndarray:
@@ -105,16 +107,20 @@ def plot_effective_potential(
     return fig
 
 
-def plot_fig2(data: Fig2Data, axes: Sequence[Axes] | None = None) -> Figure:
+def plot_fig2(
+    data: Fig2Data, axes: Sequence[Axes] | None = None, title: str | None = None
+) -> Figure:
     """The paper's Fig. 2: θs against time with its slow part, and the θs spectrum.
 
     Parameters
     ----------
     data : Fig2Data
-        From :func:`~acrobot.analysis.kapitza.fig2_spectrum` or
-        :func:`~acrobot.analysis.kapitza.spectrum_data`.
+        From :func:`~acrobot.analysis.kapitza.fig2.fig2_spectrum` or
+        :func:`~acrobot.analysis.kapitza.fig2.spectrum_data`.
     axes : (Axes, Axes), optional
         Time and spectrum axes; default a new figure with two stacked panels.
+    title : str, optional
+        Figure title.
 
     Returns
     -------
@@ -157,4 +163,65 @@ def plot_fig2(data: Fig2Data, axes: Sequence[Axes] | None = None) -> Figure:
     ax_f.set_ylabel("θs amplitude [deg]")
     ax_f.legend(fontsize=7)
     ax_f.grid(alpha=0.3, which="both")
+    if title:
+        fig.suptitle(title, fontsize=9)
+    return fig
+
+
+def plot_pendulum_chart(
+    ratios: np.ndarray,
+    omegas: np.ndarray,
+    chart: np.ndarray,
+    thresholds: Sequence[dict[str, float]],
+    length: float,
+    g: float,
+    ax: Axes | None = None,
+) -> Figure:
+    """Stability chart of the classic Kapitza pendulum, the methods' thresholds on it.
+
+    Parameters
+    ----------
+    ratios : ndarray, shape (n_r,)
+        ``a / l`` of the chart.
+    omegas : ndarray, shape (n_w,)
+        ``ω`` of the chart [rad/s].
+    chart : ndarray of bool, shape (n_r, n_w)
+        Upright stable (:func:`~acrobot.analysis.kapitza.pendulum.stability_chart`), shaded.
+    thresholds : sequence of dict
+        One per ``a/l``: ``ratio`` and the threshold ``ω`` [rad/s] by ``floquet``,
+        ``effective`` and ``simulate`` (NaN: not computed).
+    length, g : float
+        Rod length [m] and gravity [m/s²] of the textbook line ``a² ω² = 2 g l``.
+    ax : Axes, optional
+        Default a new 7.5 x 4.8 in figure.
+
+    Returns
+    -------
+    Figure
+    """
+    if ax is None:
+        fig = new_figure(figsize=(7.5, 4.8), layout="constrained")
+        ax = fig.subplots()
+    else:
+        fig = ax.figure
+    ax.contourf(omegas, ratios, chart.astype(float), levels=[0.5, 1.5], colors=["#c7e9c0"])
+    w_line = np.geomspace(omegas[0], omegas[-1], 200)
+    ax.plot(
+        w_line, np.sqrt(2 * g * length) / w_line / length, "k--", lw=1, label="textbook a²ω² = 2gl"
+    )
+    r = np.array([rec["ratio"] for rec in thresholds])
+    for key, style, lab in (
+        ("floquet", "C0-", "Floquet"),
+        ("effective", "C1s", "effective (47)"),
+        ("simulate", "C3^", "simulate"),
+    ):
+        w = np.array([rec[key] for rec in thresholds])
+        ok = np.isfinite(w)
+        ax.plot(w[ok], r[ok], style, ms=5, label=f"threshold: {lab}")
+    ax.set_xscale("log")
+    ax.set_xlabel("ω [rad/s]")
+    ax.set_ylabel("a / l")
+    ax.set_ylim(0, ratios[-1])
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, title="shaded: Floquet-stable", title_fontsize=7)
     return fig

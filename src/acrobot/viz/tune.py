@@ -6,6 +6,7 @@ pyplot (:func:`acrobot.viz.plots.new_figure`); matplotlib is imported only when 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -18,7 +19,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from ..analysis.tune import TuneResult
 
-__all__ = ["plot_history"]
+__all__ = ["plot_history", "plot_histories"]
 
 
 def plot_history(result: TuneResult, ax: Axes | None = None) -> Figure:
@@ -72,4 +73,24 @@ def plot_history(result: TuneResult, ax: Axes | None = None) -> Figure:
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="small")
     ax.set_title("gain search: converged fraction per trial")
+    return fig
+
+
+def plot_histories(results: Mapping[str, TuneResult]) -> Figure:
+    """:func:`plot_history` of several searches side by side, one panel each (titled by key).
+
+    Parameters
+    ----------
+    results : mapping of str to TuneResult
+        E.g. one search per variant of the controller.
+
+    Returns
+    -------
+    Figure
+    """
+    fig = new_figure(figsize=(5.0 * len(results), 3.6), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(results)))
+    for ax, (name, r) in zip(axes, results.items(), strict=True):
+        plot_history(r, ax=ax)
+        ax.set_title(f"{name}: converged fraction per trial", fontsize=9)
     return fig

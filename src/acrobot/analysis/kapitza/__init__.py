@@ -23,6 +23,7 @@ from .fig2 import (
     fig2_spectrum,
     simulate_recorded,
     spectrum_data,
+    step_check,
 )
 from .forces import FORCE_KINDS, com_forces
 from .method import (
@@ -74,4 +75,5 @@ __all__ = [
     "spectrum_data",
     "split_slow_fast",
     "stability_chart",
+    "step_check",
 ]

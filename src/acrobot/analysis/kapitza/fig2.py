@@ -31,6 +31,7 @@ __all__ = [
     "fig2_spectrum",
     "simulate_recorded",
     "spectrum_data",
+    "step_check",
 ]
 
 #: The paper's Fig. 2 gains (Kpθ, Kdθ, Kpr, Kdr), end of sec. II.
@@ -311,3 +312,53 @@ def spectrum_data(
         traj=traj,
         info={} if info is None else dict(info),
     )
+
+
+def step_check(
+    params: AcrobotParams,
+    controller: Any,
+    x0: ArrayLike,
+    t_final: float,
+    dt: float,
+    fine: Trajectory,
+    record_every: int = 10,
+) -> dict[str, Any]:
+    """The run of ``fine`` again at the coarser step ``dt``: does the CoM fall? (defect 9)
+
+    Parameters
+    ----------
+    params : AcrobotParams
+    controller : Controller
+        The controller of ``fine``.
+    x0 : array_like, shape (4,)
+        The initial state of ``fine`` [rad, rad/s].
+    t_final, dt : float
+        Its duration and the coarse RK4 step [s].
+    fine : Trajectory
+        The run at its fine step.
+    record_every : int
+        Decimation of the coarse record.
+
+    Returns
+    -------
+    dict
+        ``diverged`` (the coarse run blew up), ``t_fell`` (first time ``|θs| >= 90°``, the
+        CoM below the horizontal, NaN if never) [s], ``rate_max`` (largest coarse joint rate),
+        ``fine_rate_max`` [rad/s] and ``fine_ths_max`` (largest ``|θs|`` of the fine run) [rad].
+    """
+    from ...batch import simulate_many
+    from ..outcomes import polar
+
+    x0 = np.asarray(x0, dtype=float)
+    coarse = simulate_many(params, controller, x0[None], t_final, dt, record_every=record_every)
+    fine_ths, _ = polar(params, fine.x)
+    coarse_x = coarse.x[0]
+    coarse_ths, _ = polar(params, coarse_x)
+    fell = np.flatnonzero(~(np.abs(coarse_ths) < 0.5 * math.pi))  # CoM below horizontal
+    return {
+        "diverged": bool(coarse.diverged[0]),
+        "t_fell": float(coarse.t_rec[fell[0]]) if fell.size else math.nan,
+        "rate_max": float(np.nanmax(np.abs(coarse_x[:, 2:]))),
+        "fine_rate_max": float(np.max(np.abs(fine.x[:, 2:]))),
+        "fine_ths_max": float(np.max(np.abs(fine_ths))),
+    }

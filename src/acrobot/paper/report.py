@@ -1,0 +1,168 @@
+"""The report builder: the order of the sections, running them, writing the report.
+
+:data:`ORDER` is the report's table of contents, one :class:`~acrobot.paper.section.SectionSpec`
+per section. :func:`reproduce` computes each section once all the sections it ``needs`` are
+done (otherwise in the order of :data:`ORDER`), writes its figures as it finishes, and renders
+``DIR/reproduction.md`` (:func:`render`). Adding a section is one module with a ``SPEC`` and
+one entry here.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from .. import __version__
+from ..analysis.basin import engine_digest
+from ..params import AcrobotParams
+from . import basins, claims, denominator, fig2, figs34, kapitza, signs, structure, tune
+from . import markdown as md
+from .config import DPI, REPORT_NAME, ReproConfig
+from .section import Context, ReproductionResult, Section, SectionSpec
+
+__all__ = ["ORDER", "compute_order", "render", "reproduce"]
+
+#: The sections in the order of the report (the claims table first, after the configuration).
+ORDER: tuple[SectionSpec, ...] = (
+    claims.SPEC,
+    fig2.SPEC,
+    figs34.SPEC_FIG3,
+    figs34.SPEC_FIG4,
+    structure.SPEC,
+    denominator.SPEC,
+    tune.SPEC,
+    basins.SPEC_REST,
+    basins.SPEC_VELOCITY,
+    basins.SPEC_HORIZON,
+    basins.SPEC_LINE,
+    signs.SPEC_SIGNS,
+    signs.SPEC_POSTURE,
+    kapitza.SPEC_KAPITZA,
+    kapitza.SPEC_PENDULUM,
+)
+
+
+def compute_order(order: Sequence[SectionSpec] = ORDER) -> list[SectionSpec]:
+    """The order of computation: repeatedly the first spec of ``order`` whose needs are done.
+
+    Raises
+    ------
+    ValueError
+        A spec needs a key that is not in ``order``, or the needs form a cycle.
+    """
+    keys = [s.key for s in order]
+    if len(set(keys)) != len(keys):
+        raise ValueError(f"duplicate section keys in {keys}")
+    for s in order:
+        missing = set(s.needs) - set(keys)
+        if missing:
+            raise ValueError(f"section {s.key!r} needs unknown sections {sorted(missing)}")
+    done: list[SectionSpec] = []
+    left = list(order)
+    while left:
+        have = {s.key for s in done}
+        nxt = next((s for s in left if set(s.needs) <= have), None)
+        if nxt is None:
+            raise ValueError(f"the needs of {[s.key for s in left]} form a cycle")
+        done.append(nxt)
+        left.remove(nxt)
+    return done
+
+
+def reproduce(
+    out: str | Path,
+    quick: bool = False,
+    progress: Callable[[str], None] | None = None,
+    *,
+    config: ReproConfig | None = None,
+    params: AcrobotParams | None = None,
+) -> ReproductionResult:
+    """Regenerate every figure and number; write ``out/reproduction.md`` and the PNGs.
+
+    Parameters
+    ----------
+    out : path-like
+        Output directory (created). Basin stores and tuning studies go to ``out/stores``
+        (a rerun resumes them where their configuration is unchanged).
+    quick : bool
+        The CI configuration (:meth:`ReproConfig.quick_run`) instead of the full one.
+    progress : callable ``str -> None``, optional
+        Called with one line when a section starts and when it ends.
+    config : ReproConfig, optional
+        Overrides ``quick``.
+    params : AcrobotParams, optional
+        Default the paper's.
+
+    Returns
+    -------
+    ReproductionResult
+
+    Raises
+    ------
+    ValueError
+        ``out`` exists and is not a directory, or a basin store cannot be used.
+    OSError
+        The output cannot be written.
+    """
+    cfg = (
+        config if config is not None else (ReproConfig.quick_run() if quick else ReproConfig.full())
+    )
+    params = AcrobotParams.paper() if params is None else params
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"output {str(out)!r} exists and is not a directory")
+    out.mkdir(parents=True, exist_ok=True)
+    say = progress or (lambda _msg: None)
+    ctx = Context(cfg=cfg, params=params, stores=out / "stores")
+    t_all = time.perf_counter()
+    for spec in compute_order(ORDER):
+        say(f"[{len(ctx.done) + 1}/{len(ORDER)}] {spec.key} ...")
+        t0 = time.perf_counter()
+        sec = spec.build(ctx)
+        sec.elapsed = time.perf_counter() - t0
+        for name, fig in sec.figures.items():
+            fig.savefig(out / name, dpi=DPI)
+        sec.figures = dict.fromkeys(sec.figures)  # drop the figures once written
+        ctx.done[spec.key] = sec
+        say(f"[{len(ctx.done)}/{len(ORDER)}] {spec.key} done in {sec.elapsed:.1f} s")
+    elapsed = time.perf_counter() - t_all
+    sections = [ctx.done[s.key] for s in ORDER]
+    report = out / REPORT_NAME
+    report.write_text(render(cfg, params, sections, elapsed), encoding="utf-8")
+    return ReproductionResult(report=report, sections=sections, config=cfg, elapsed=elapsed)
+
+
+def render(
+    cfg: ReproConfig, params: AcrobotParams, sections: Sequence[Section], elapsed: float
+) -> str:
+    """The whole report: header, configuration, the sections in order, wall times."""
+    kind = "quick (CI) run" if cfg.quick else "full run"
+    lines = [
+        "# Reproduction of “Analytical Solution to Global Dynamic Balance Control of the Acrobot”",
+        "",
+        f"Generated by `acrobot reproduce{' --quick' if cfg.quick else ''}` ({kind}), acrobot "
+        f"{__version__}, engine sources sha256 `{engine_digest()[:16]}`. Every number and "
+        "figure below is computed by `acrobot.paper`; none is typed by hand. "
+        "Model and conventions: `docs/reading.md` (point masses, θp from the upward "
+        "vertical, θa relative, the two readings 'literal' and 'consistent' of E and G).",
+        "",
+        "## Contents",
+        "",
+    ]
+    for i, sec in enumerate(sections, 1):
+        lines.append(f"{i}. [{sec.title}](#{md.anchor(i, sec.title)})")
+    lines += ["", "## Configuration", ""]
+    prow = [(k, f"{v:g}") for k, v in params.to_dict().items()]
+    lines.append(md.table(["plant parameter", "value (SI)"], prow))
+    lines += ["", md.table(["setting", "value"], cfg.rows())]
+    for i, sec in enumerate(sections, 1):
+        lines += ["", f"## {i}. {sec.title}", "", sec.markdown]
+    lines += ["", "## Wall time", ""]
+    lines.append(
+        md.table(
+            ["section", "wall time [s]"],
+            [[s.title, f"{s.elapsed:.1f}"] for s in sections] + [["total", f"{elapsed:.1f}"]],
+        )
+    )
+    return "\n".join(lines) + "\n"
