@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from acrobot.analysis.kapitza.acrobot import kapitza_analysis, kapitza_prediction_vs_convergence
+from acrobot.analysis.kapitza.acrobot import kapitza_analysis
 from acrobot.analysis.kapitza.fig2 import (
     FIG2_GAINS,
     envelope_decay,
@@ -32,6 +32,7 @@ from acrobot.analysis.kapitza.pendulum import (
     pendulum_threshold_omega,
 )
 from acrobot.analysis.kapitza.potential import direction_potential
+from acrobot.analysis.kapitza.prediction import kapitza_prediction_vs_convergence
 from acrobot.cli import main
 from acrobot.controllers import ComSip
 from acrobot.params import AcrobotParams

@@ -26,7 +26,17 @@ from acrobot.cli import main
 from acrobot.controllers import LQR, ComSip
 from acrobot.criteria import ConvergenceCriterion
 from acrobot.dynamics import linearize_upright
-from acrobot.paper import ORDER, REPORT_NAME, ReproConfig, figure_names, markdown
+from acrobot.paper import (
+    ORDER,
+    REPORT_NAME,
+    ReproConfig,
+    Section,
+    SectionSpec,
+    compute_order,
+    figure_names,
+    markdown,
+)
+from acrobot.paper.claims import NEEDS as claims_needs
 from acrobot.paper.denominator import section_denominator
 from acrobot.paper.figs34 import section_fig3
 
@@ -268,3 +278,28 @@ def test_cli_help_names_the_options(capsys):
     assert code == 0
     for opt in ("--out", "--quick"):
         assert opt in out
+
+
+# ------------------------------------------------------------------------ the builder
+def test_compute_order_runs_what_a_section_needs_first():
+    order = compute_order(ORDER)
+    keys = [s.key for s in order]
+    assert sorted(keys) == sorted(s.key for s in ORDER)
+    for i, spec in enumerate(order):
+        assert set(spec.needs) <= set(keys[:i]), spec.key
+    assert keys[-1] == "claims"  # the claims table reads every other group
+    assert set(claims_needs) == {s.key for s in ORDER} - {"claims", "tune"}
+
+
+def test_a_new_section_is_one_spec_in_the_order():
+    """A section is a spec (key, build, needs): appended to the order it runs after what it
+    needs, and the builder checks unknown needs and cycles."""
+    new = SectionSpec("upright", lambda ctx: Section("upright", "t", "m"), needs=("fig2",))
+    keys = [s.key for s in compute_order((new, *ORDER))]
+    assert keys.index("upright") > keys.index("fig2")
+    with pytest.raises(ValueError, match="unknown"):
+        compute_order((SectionSpec("x", new.build, needs=("nope",)),))
+    a = SectionSpec("a", new.build, needs=("b",))
+    b = SectionSpec("b", new.build, needs=("a",))
+    with pytest.raises(ValueError, match="cycle"):
+        compute_order((a, b))

@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis.kapitza.acrobot import kapitza_prediction_vs_convergence
 from ..analysis.kapitza.fig2 import Fig2Data
 from ..analysis.kapitza.pendulum import pendulum_threshold_omega, stability_chart
+from ..analysis.kapitza.prediction import kapitza_prediction_vs_convergence
 from ..controllers import ComSip
 from ..controllers.com_sip import PAPER_GAINS
 from ..params import AcrobotParams

@@ -4,17 +4,17 @@
   frequencies, the slow/fast split (eq. 33), the effective potential (eq. 47).
 - :mod:`.pendulum`: the classic Kapitza pendulum, the method against Floquet theory and
   simulation (its validation).
-- :mod:`.forces`: the equivalent tangential and radial forces at the Acrobot's CoM.
-- :mod:`.potential`: the effective potential of one coordinate of any sampled run.
-- :mod:`.acrobot`: the Acrobot application: the analysis of one run, the prediction against
-  convergence over a grid.
+- :mod:`.forces`: the equivalent tangential and radial forces at the Acrobot's CoM;
+- :mod:`.potential`: the effective potential of one coordinate of any sampled run;
+- :mod:`.acrobot`: the Acrobot application: the analysis of one run;
+- :mod:`.prediction`: its prediction against convergence over a grid of initial states.
 - :mod:`.fig2`: the data of the paper's Fig. 2 (its run, spectrum and slow envelope).
 
 The reading is ``docs/reading.md`` ("The Kapitza argument"). The names below are re-exported
 so that ``from acrobot.analysis.kapitza import kapitza_analysis`` keeps working.
 """
 
-from .acrobot import KapitzaResult, kapitza_analysis, kapitza_prediction_vs_convergence
+from .acrobot import KapitzaResult, kapitza_analysis
 from .fig2 import (
     FIG2_GAINS,
     FIG2_X0_DEG,
@@ -45,6 +45,7 @@ from .pendulum import (
     stability_chart,
 )
 from .potential import DirectionResult, direction_potential
+from .prediction import kapitza_prediction_vs_convergence
 
 __all__ = [
     "FORCE_KINDS",

@@ -1,0 +1,136 @@
+"""The Kapitza prediction against convergence over a grid of initial states (paper sec. III).
+
+The paper's argument: the system "converges to the minimum of the effective potential
+function, and thus the system is globally stable if that minimum is stable". Here the
+prediction of :func:`~acrobot.analysis.kapitza.acrobot.kapitza_analysis` (a minimum of the
+tangential ``U_eff`` at upright) is compared, run by run, with what the simulation does.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ...criteria import ConvergenceCriterion
+from ...params import AcrobotParams
+from ...simulate import Trajectory
+from .acrobot import _DEFAULT_TOLERANCE, kapitza_analysis
+
+__all__ = ["kapitza_prediction_vs_convergence"]
+
+
+def kapitza_prediction_vs_convergence(
+    params: AcrobotParams,
+    controller: Any,
+    x0s: ArrayLike,
+    t_final: float,
+    dt: float = 1e-3,
+    record_every: int = 1,
+    *,
+    criterion: ConvergenceCriterion | None = None,
+    workers: int | None = None,
+    **analysis_kwargs: Any,
+) -> dict[str, Any]:
+    """Kapitza prediction (tangential ``U_eff`` minimum at upright) against convergence.
+
+    Every row of ``x0s`` is simulated by :func:`acrobot.batch.simulate_many` with recording,
+    analysed by :func:`kapitza_analysis` (``analysis_kwargs`` passed on), and
+
+    - predicted = ``KapitzaResult.predicted_stable``: a clear fast forcing and an interior
+      tangential ``U_eff`` minimum with ``|X_min| < tolerance``. A row without a clear fast
+      forcing is "no fast forcing": ``U_eff = U``, a maximum at upright, predicted unstable.
+      A diverged row, or one the analysis cannot handle, is predicted unstable too;
+    - actual = converged, by ``criterion`` (default :class:`ConvergenceCriterion`).
+
+    Positive = stable. TP: predicted and converged; FP: predicted, not converged; FN:
+    converged, not predicted; TN: neither. A second matrix takes as actual the paper's
+    *dynamic* balance of the CoM instead: the simulated slow θs equilibrium (unwrapped, so a
+    whole-body rotation fails) within ``tolerance`` of upright, whether or not the joints
+    come to rest (a "fan" run keeps its elbow spinning and never meets the criterion).
+
+    Parameters
+    ----------
+    params : AcrobotParams
+    controller : Controller
+    x0s : array_like, shape (N, 4)
+        Initial states [rad, rad/s].
+    t_final, dt : float
+        Duration and RK4 step [s].
+    record_every : int
+        Decimation of the recorded samples analysed.
+    criterion : ConvergenceCriterion, optional
+    workers : int, optional
+        Threads of the batch engine.
+    **analysis_kwargs
+        Keyword arguments of :func:`kapitza_analysis`.
+
+    Returns
+    -------
+    dict
+        ``x0s`` (N, 4); ``predicted``, ``converged``, ``fast_forcing``, ``diverged`` (N,) bool;
+        ``status`` (N,) str (``"ok"``, ``"no fast forcing"``, ``"diverged"``,
+        ``"analysis failed: ..."``); ``x_min``, ``x_sim`` (N,) tangential predicted and
+        simulated slow equilibria [rad]; ``omega`` (N,) [rad/s]; ``slow_upright`` (N,) bool;
+        ``confusion`` (actual = converged) and ``confusion_slow`` (actual = slow_upright),
+        dicts ``TP, FP, FN, TN`` of ints summing to N; ``elapsed`` [s] of the simulation.
+    """
+    from ...batch import simulate_many
+
+    x0s = np.asarray(x0s, dtype=float)
+    res = simulate_many(
+        params, controller, x0s, t_final, dt, criterion=criterion, record_every=record_every,
+        workers=workers,
+    )  # fmt: skip
+    n = len(res)
+    predicted = np.zeros(n, dtype=bool)
+    fast = np.zeros(n, dtype=bool)
+    x_min = np.full(n, np.nan)
+    x_sim = np.full(n, np.nan)
+    omega = np.full(n, np.nan)
+    status = np.empty(n, dtype=object)
+    for i in range(n):
+        if res.diverged[i]:
+            status[i] = "diverged"
+            continue
+        traj = Trajectory(t=res.t_rec, x=res.x[i], u=res.u[i], params=params, info={})
+        try:
+            kr = kapitza_analysis(traj, **analysis_kwargs)
+        except ValueError as e:
+            status[i] = f"analysis failed: {e}"
+            continue
+        predicted[i] = kr.predicted_stable
+        fast[i] = kr.fast_forcing
+        x_min[i] = kr.tangential.X_min
+        x_sim[i] = kr.tangential.X_sim
+        omega[i] = kr.omega
+        status[i] = "ok" if kr.fast_forcing else "no fast forcing"
+    conv = np.asarray(res.converged, dtype=bool)
+    tol = float(analysis_kwargs.get("tolerance", _DEFAULT_TOLERANCE))
+    slow_upright = np.isfinite(x_sim) & (np.abs(np.nan_to_num(x_sim, nan=np.inf)) < tol)
+
+    def matrix(actual: NDArray[np.bool_]) -> dict[str, int]:
+        return {
+            "TP": int(np.sum(predicted & actual)),
+            "FP": int(np.sum(predicted & ~actual)),
+            "FN": int(np.sum(~predicted & actual)),
+            "TN": int(np.sum(~predicted & ~actual)),
+        }
+
+    return {
+        "x0s": x0s,
+        "predicted": predicted,
+        "converged": conv,
+        "fast_forcing": fast,
+        "diverged": np.asarray(res.diverged, dtype=bool),
+        "status": status,
+        "x_min": x_min,
+        "x_sim": x_sim,
+        "omega": omega,
+        "slow_upright": slow_upright,
+        "confusion": matrix(conv),
+        "confusion_slow": matrix(slow_upright),
+        "elapsed": float(res.info.get("elapsed", math.nan)),
+    }
