@@ -52,12 +52,8 @@ interior minimum with ``|X_min| < tolerance``. Without fast forcing ``U_eff = U`
 inverted pendulum's gravity potential, a maximum at upright), so the prediction is
 "unstable", always.
 
-Conventions are those of :mod:`acrobot.conventions` and :mod:`acrobot.com`: θs from the upward
-vertical, counter-clockwise positive, CoM at ``rs (-sin θs, cos θs)``. Polar unit vectors
-``e_r = (-sin θs, cos θs)`` (outward) and ``e_θ = (-cos θs, -sin θs)`` (direction of
-increasing θs). Gravity ``(0, -ms g)`` has components ``-ms g cos θs`` along ``e_r`` and
-``+ms g sin θs`` along ``e_θ``: its torque about the base on the CoM point is
-``x Fy - y Fx = (-rs sin θs)(-ms g) = +ms g rs sin θs``, pushing the CoM away from upright.
+Conventions (θs, the polar unit vectors ``e_r``, ``e_θ``, gravity's components): those of
+:mod:`acrobot.analysis.kapitza.forces`.
 
 The Kapitza model used in each direction (eq. 32), ``m ẍ = -dU/dx + F(x, t)``:
 
