@@ -90,21 +90,35 @@ def _sgn(v):
 
 
 @jit
-def _accel(p, thp, tha, dthp, dtha, tau, fx, fy):
-    """Joint accelerations (θ̈p, θ̈a) [rad/s^2] under elbow torque ``tau`` [N m] and a force
-    ``(fx, fy)`` [N] at the tip, solving M q̈ = (0, τ) + Jᵀ F − b − friction (eq. 1–3).
+def _accel_tq(p, thp, tha, dthp, dtha, tau_p, tau_a, fx, fy):
+    """Joint accelerations (θ̈p, θ̈a) [rad/s^2] of ``M q̈ = (τp, τa) + Jᵀ F − b − friction``
+    (eq. 1–3) under a generalised torque ``tau_p`` [N m] on the passive joint (a disturbance;
+    the paper's plant has ``τp = 0``), the elbow torque ``tau_a`` [N m] and a force
+    ``(fx, fy)`` [N] at the tip.
 
+    ``tau_p`` is added last to the passive row, so ``tau_p = 0`` gives :func:`_accel`.
     ``p`` is ``AcrobotParams.plant_array()`` (13,) or ``as_array()`` (9,, no friction)."""
-    mpp, mpa, maa = _mass(p, thp, tha)
-    bp, ba = _bias(p, thp, tha, dthp, dtha)
+    mpp, mpa, maa = _mass(p, thp, tha)  # (1)
+    bp, ba = _bias(p, thp, tha, dthp, dtha)  # (1)
     jxp, jxa, jyp, jya = _tip_jacobian(p, thp, tha)
     rp = jxp * fx + jyp * fy - bp  # (3) with τp = 0 plus Jᵀ F
-    ra = tau + jxa * fx + jya * fy - ba  # (2) plus Jᵀ F
+    ra = tau_a + jxa * fx + jya * fy - ba  # (2) plus Jᵀ F
     if p.shape[0] > 9:  # joint friction of the plant
         rp -= p[9] * dthp + p[11] * _sgn(dthp)
         ra -= p[10] * dtha + p[12] * _sgn(dtha)
+    rp = rp + tau_p  # (3) with τp ≠ 0: the external passive-joint torque
     det = mpp * maa - mpa * mpa
     return (maa * rp - mpa * ra) / det, (mpp * ra - mpa * rp) / det
+
+
+@jit
+def _accel(p, thp, tha, dthp, dtha, tau, fx, fy):
+    """Joint accelerations (θ̈p, θ̈a) [rad/s^2] under elbow torque ``tau`` [N m] and a force
+    ``(fx, fy)`` [N] at the tip, solving M q̈ = (0, τ) + Jᵀ F − b − friction (eq. 1–3):
+    :func:`_accel_tq` with ``τp = 0``.
+
+    ``p`` is ``AcrobotParams.plant_array()`` (13,) or ``as_array()`` (9,, no friction)."""
+    return _accel_tq(p, thp, tha, dthp, dtha, 0.0, tau, fx, fy)  # (1)-(3), τp = 0
 
 
 @jit

@@ -20,8 +20,8 @@ angle of the active (elbow-driven) link **relative** to the base link; upright i
 - Termination: ``|wrap(θp)|`` or ``|wrap(θa)|`` above ``terminate_deg``, a rate above
   ``MAX_RATE``, or a non-finite state. Truncation: ``max_episode_steps`` (1000 control
   steps, 10 s by default) by the registration's ``TimeLimit``.
-- Physics: the package's compiled model :func:`acrobot.dynamics._accel` (eq. 1–3),
-  integrated by the same classical RK4 with zero-order hold as :func:`acrobot.simulate`
+- Physics: the package's one compiled RK4 step with zero-order hold,
+  :func:`acrobot.integrate.rk4_hold_step` of eq. (1)–(3), the step of :func:`acrobot.simulate`
   (``method="rk4"``), ``frame_skip`` steps of ``dt`` per control step. The two agree
   bit for bit (``tests/test_gym.py``); this compiled loop (~3 µs per 10 ms control step)
   is ~100 times faster than calling :func:`acrobot.simulate` for each control step.
@@ -47,7 +47,8 @@ except ImportError:
     raise ImportError("gymnasium is not installed: pip install 'acrobot[gym]'") from None
 
 from ._jit import jit
-from .dynamics import _accel, tip_position
+from .dynamics import tip_position
+from .integrate import rk4_hold_step, state_ok
 from .params import AcrobotParams
 
 __all__ = ["BalanceEnv", "register_envs", "ENV_ID", "MAX_RATE"]
@@ -73,29 +74,13 @@ def register_envs() -> None:
 
 @jit
 def _rk4_zoh(p, x, tau, h, n):
-    """``n`` classical RK4 steps of ``h`` [s] from ``x = (θp, θa, θ̇p, θ̇a)`` under a held
-    elbow torque ``tau`` [N m], no tip force; the arithmetic of :func:`acrobot.simulate`
-    (``method="rk4"``, ``zoh=True``), operation for operation. Returns the state, shape (4,).
+    """``n`` RK4 steps :func:`acrobot.integrate.rk4_hold_step` of ``h`` [s] from
+    ``x = (θp, θa, θ̇p, θ̇a)`` under a held elbow torque ``tau`` [N m], no tip force: the step
+    of :func:`acrobot.simulate` (``method="rk4"``, ``zoh=True``). Returns the state, shape (4,).
     """
     thp, tha, dthp, dtha = x[0], x[1], x[2], x[3]
-    c = h / 6.0
     for _ in range(n):
-        a1p, a1a = _accel(p, thp, tha, dthp, dtha, tau, 0.0, 0.0)  # (1)-(3)
-        v2p = dthp + 0.5 * h * a1p
-        v2a = dtha + 0.5 * h * a1a
-        a2p, a2a = _accel(p, thp + 0.5 * h * dthp, tha + 0.5 * h * dtha, v2p, v2a, tau, 0.0, 0.0)
-        v3p = dthp + 0.5 * h * a2p
-        v3a = dtha + 0.5 * h * a2a
-        a3p, a3a = _accel(p, thp + 0.5 * h * v2p, tha + 0.5 * h * v2a, v3p, v3a, tau, 0.0, 0.0)
-        v4p = dthp + h * a3p
-        v4a = dtha + h * a3a
-        a4p, a4a = _accel(p, thp + h * v3p, tha + h * v3a, v4p, v4a, tau, 0.0, 0.0)
-        thp = thp + c * (dthp + 2.0 * v2p + 2.0 * v3p + v4p)
-        tha = tha + c * (dtha + 2.0 * v2a + 2.0 * v3a + v4a)
-        dthp, dtha = (
-            dthp + c * (a1p + 2.0 * a2p + 2.0 * a3p + a4p),
-            dtha + c * (a1a + 2.0 * a2a + 2.0 * a3a + a4a),
-        )
+        thp, tha, dthp, dtha = rk4_hold_step(p, thp, tha, dthp, dtha, 0.0, tau, 0.0, 0.0, h)
     out = np.empty(4)
     out[0], out[1], out[2], out[3] = thp, tha, dthp, dtha
     return out
@@ -275,15 +260,14 @@ class BalanceEnv(gym.Env):
         self._x = x
         self._t += self.control_period
         thp, tha, dthp, dtha = x.tolist()
-        if all(map(math.isfinite, (thp, tha, dthp, dtha))):
+        if state_ok(thp, tha, dthp, dtha, math.inf):  # finite
             self._buffer.append(x)
             c1, ca, c12 = math.cos(thp), math.cos(tha), math.cos(thp + tha)
             # |wrap(θ)| > θmax  <=>  cos θ < cos θmax, as |wrap(θ)| <= π and θmax <= π
             terminated = (
                 c1 < self._cos_threshold
                 or ca < self._cos_threshold
-                or abs(dthp) > MAX_RATE
-                or abs(dtha) > MAX_RATE
+                or not state_ok(thp, tha, dthp, dtha, MAX_RATE)
             )
             p = self.params
             height = (p.lp * c1 + p.la * c12) / (p.lp + p.la)

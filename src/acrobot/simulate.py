@@ -2,10 +2,11 @@
 
 Two integrators:
 
-- ``method="rk4"``: classical fixed-step RK4. With ``zoh=True`` (default) the controller is
-  evaluated once per step at ``(t_k, x_k)`` and its torque held over the step (zero-order
-  hold, as a sampled digital controller would); with ``zoh=False`` it is re-evaluated at
-  every RK4 stage (the continuous-time closed loop).
+- ``method="rk4"``: classical fixed-step RK4, the step of :mod:`acrobot.integrate`. With
+  ``zoh=True`` (default) the controller is evaluated once per step at ``(t_k, x_k)`` and its
+  torque held over the step (zero-order hold, as a sampled digital controller would:
+  :func:`~acrobot.integrate.rk4_hold_step`); with ``zoh=False`` it is re-evaluated at every
+  RK4 stage (the continuous-time closed loop: :func:`~acrobot.integrate.rk4_step_reevaluated`).
 - ``method="adaptive"``: :func:`scipy.integrate.solve_ivp` (DOP853) on the continuous closed
   loop, the integration split at the push window's edges.
 
@@ -29,6 +30,8 @@ import numpy as np
 from .com import sip_state
 from .controllers.base import Controller
 from .dynamics import _accel, total_energy
+from .integrate import rk4_hold_step, rk4_step_reevaluated, state_ok
+from .kernels import controller_spec, simulate_row
 from .params import AcrobotParams
 
 __all__ = ["Push", "Trajectory", "SimulationError", "simulate", "METHODS"]
@@ -198,6 +201,8 @@ def _check_inputs(x0, t_final, dt, method) -> np.ndarray:
 
 
 def _check_state(t: float, x: np.ndarray) -> None:
+    if state_ok(x[0], x[1], x[2], x[3], RUNAWAY_RATE):
+        return
     if not np.all(np.isfinite(x)):
         raise SimulationError("non-finite state", t, x)
     if abs(x[2]) > RUNAWAY_RATE or abs(x[3]) > RUNAWAY_RATE:
@@ -272,8 +277,6 @@ def simulate(
         raise ValueError(f"unknown engine {engine!r} (choose from python, compiled, auto)")
     spec = None
     if engine != "python" and method == "rk4" and zoh:
-        from .batch.kernels import controller_spec
-
         spec = controller_spec(controller)
     if engine == "compiled" and spec is None:
         raise ValueError(
@@ -287,8 +290,8 @@ def simulate(
         u = float(controller(t, x))
         return min(max(u, -lim), lim)
 
-    def rhs(t: float, x: np.ndarray, u: float, f: tuple[float, float] | None = None):
-        fx, fy = (0.0, 0.0) if push is None else push.force(t) if f is None else f
+    def rhs(t: float, x: np.ndarray, u: float):
+        fx, fy = (0.0, 0.0) if push is None else push.force(t)
         ddp, dda = _accel(p, x[0], x[1], x[2], x[3], u, fx, fy)
         return np.array([x[2], x[3], ddp, dda])
 
@@ -297,32 +300,20 @@ def simulate(
     us = np.empty(n + 1)
     xs[0] = x0
     if spec is not None:
-        from .batch.kernels import simulate_row
-
         xs, us, k_fail, x_bad = simulate_row(p, spec, x0, n, dt, push, lim, RUNAWAY_RATE)
         if k_fail >= 0:
             _check_state(float(t[k_fail]), x_bad)  # raises the reference path's error
     elif method == "rk4":
         x = x0.copy()
-        h = dt
         for k in range(n):
             tk = t[k]
-            f = (0.0, 0.0) if push is None else push.force(tk)  # held over the step
+            fx, fy = (0.0, 0.0) if push is None else push.force(tk)  # held over the step
             u = torque(tk, x)
-            k1 = rhs(tk, x, u, f)
             if zoh:
-                k2 = rhs(tk + 0.5 * h, x + 0.5 * h * k1, u, f)
-                k3 = rhs(tk + 0.5 * h, x + 0.5 * h * k2, u, f)
-                k4 = rhs(tk + h, x + h * k3, u, f)
+                x = np.array(rk4_hold_step(p, x[0], x[1], x[2], x[3], 0.0, u, fx, fy, dt))
             else:
-                x2 = x + 0.5 * h * k1
-                k2 = rhs(tk + 0.5 * h, x2, torque(tk + 0.5 * h, x2), f)
-                x3 = x + 0.5 * h * k2
-                k3 = rhs(tk + 0.5 * h, x3, torque(tk + 0.5 * h, x3), f)
-                x4 = x + h * k3
-                k4 = rhs(tk + h, x4, torque(tk + h, x4), f)
+                x = rk4_step_reevaluated(p, x, tk, dt, u, torque, fx, fy)
             us[k] = u
-            x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
             _check_state(t[k + 1], x)
             xs[k + 1] = x
         us[n] = torque(t[n], xs[n])

@@ -4,10 +4,10 @@
 of :func:`acrobot.simulate` (``method="rk4"``, zero-order hold) and returns a
 :class:`BatchResult` (final states, convergence, settle time, peak torque, divergence and
 helicopter flags, optionally the recorded trajectories). The kernels, and how to add a
-controller kind to them, are in :mod:`acrobot.batch.kernels`.
+controller kind to them, are in :mod:`acrobot.kernels`.
 """
 
+from ..kernels import CONTROL_KINDS, controller_spec
 from .engine import BLOCK_ROWS, BatchResult, simulate_many
-from .kernels import CONTROL_KINDS, controller_spec
 
 __all__ = ["BatchResult", "simulate_many", "BLOCK_ROWS", "CONTROL_KINDS", "controller_spec"]

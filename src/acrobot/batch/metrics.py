@@ -1,9 +1,10 @@
 r"""Compiled kernel of the side-by-side comparison: the batch scheme plus cost accumulators.
 
-One row is the scheme of :mod:`acrobot.batch.kernels` (and so of :func:`acrobot.simulate`,
+One row is the scheme of :mod:`acrobot.kernels` (and so of :func:`acrobot.simulate`,
 ``method="rk4"``, zero-order hold), the same operations in the same order through the same
-compiled cores (:func:`acrobot.batch.kernels._control` for the controller,
-:func:`acrobot.dynamics._accel` for eq. (1)–(3)): its states equal
+compiled cores (:func:`acrobot.kernels._control` for the controller,
+:func:`acrobot.integrate.rk4_hold_step` for the RK4 step of eq. (1)–(3) and
+:func:`acrobot.integrate.state_ok` for a divergence): its states equal
 :func:`acrobot.batch.simulate_many`'s bit for bit (``tests/test_compare.py``). Instead of a
 trajectory it accumulates, with ``u_k`` the torque applied over step ``k`` (held, ZOH) and
 ``n`` steps:
@@ -33,8 +34,8 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from ..dynamics import _accel
-from .kernels import _clip, _control, _inside
+from ..integrate import rk4_hold_step, state_ok
+from ..kernels import _clip, _control, _inside
 
 __all__ = ["METRIC_NAMES", "run_metrics"]
 
@@ -61,9 +62,6 @@ def _metrics_row(p, kind, data, lim, x0, n, dt, runaway, ang_tol, rate_tol, xf):
     tha = x0[1]
     dthp = x0[2]
     dtha = x0[3]
-    h = dt
-    hh = 0.5 * h
-    h6 = h / 6.0
     last_out = -1
     k_fail = -1
     umax = 0.0
@@ -90,39 +88,9 @@ def _metrics_row(p, kind, data, lim, x0, n, dt, runaway, ang_tol, rate_tol, xf):
             d_m2 += delta * (d - d_mean)
         u_prev = u
         tha_k = tha
-        # stage 1 at t_k (no tip force in a comparison run)
-        a1p, a1a = _accel(p, thp, tha, dthp, dtha, u, 0.0, 0.0)  # (1)-(3)
-        # stage 2 at t_k + h/2
-        y0 = thp + hh * dthp
-        y1 = tha + hh * dtha
-        y2 = dthp + hh * a1p
-        y3 = dtha + hh * a1a
-        a2p, a2a = _accel(p, y0, y1, y2, y3, u, 0.0, 0.0)  # (1)-(3)
-        # stage 3 at t_k + h/2
-        z0 = thp + hh * y2
-        z1 = tha + hh * y3
-        z2 = dthp + hh * a2p
-        z3 = dtha + hh * a2a
-        a3p, a3a = _accel(p, z0, z1, z2, z3, u, 0.0, 0.0)  # (1)-(3)
-        # stage 4 at t_k + h
-        w0 = thp + h * z2
-        w1 = tha + h * z3
-        w2 = dthp + h * a3p
-        w3 = dtha + h * a3a
-        a4p, a4a = _accel(p, w0, w1, w2, w3, u, 0.0, 0.0)  # (1)-(3)
-        thp = thp + h6 * (dthp + 2.0 * y2 + 2.0 * z2 + w2)
-        tha = tha + h6 * (dtha + 2.0 * y3 + 2.0 * z3 + w3)
-        dthp_new = dthp + h6 * (a1p + 2.0 * a2p + 2.0 * a3p + a4p)
-        dtha = dtha + h6 * (a1a + 2.0 * a2a + 2.0 * a3a + a4a)
-        dthp = dthp_new
-        if not (
-            math.isfinite(thp)
-            and math.isfinite(tha)
-            and math.isfinite(dthp)
-            and math.isfinite(dtha)
-            and abs(dthp) <= runaway
-            and abs(dtha) <= runaway
-        ):
+        # the RK4 step of eq. (1)-(3), no tip force in a comparison run
+        thp, tha, dthp, dtha = rk4_hold_step(p, thp, tha, dthp, dtha, 0.0, u, 0.0, 0.0, dt)
+        if not state_ok(thp, tha, dthp, dtha, runaway):
             k_fail = k + 1
             break
         effort += u * u * dt  # ∫ τa² dt over the step (held torque)
@@ -204,7 +172,7 @@ def run_metrics(
     p_rows : ndarray, shape (P, 13)
         Plant parameter vectors (``AcrobotParams.plant_array``); row ``i`` uses ``p_idx[i]``.
     specs : list of (kind, data, limit)
-        Controllers (:func:`acrobot.batch.kernels.controller_spec`); row ``i`` uses
+        Controllers (:func:`acrobot.kernels.controller_spec`); row ``i`` uses
         ``c_idx[i]``.
     x0s : ndarray, shape (N, 4)
         Initial states [rad, rad/s].

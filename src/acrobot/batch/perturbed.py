@@ -1,13 +1,13 @@
 r"""Compiled kernel of the robustness benchmark: the batch scheme with an imperfect loop.
 
-One row is the scheme of :mod:`acrobot.batch.kernels` (classical RK4, step ``dt``, samples
+One row is the scheme of :mod:`acrobot.kernels` (classical RK4, step ``dt``, samples
 ``t_k = k dt``, everything the controller decides held over the step) with, at each step
 ``k``, in this order:
 
 1. measurement: the state of sample ``max(k − d, 0)`` (a delay of ``d`` steps; before the
    first ``d`` steps the controller sees the initial state), plus the pre-drawn velocity
    noise ``(ν_p,k, ν_a,k)`` [rad/s] on ``(θ̇p, θ̇a)`` (angles are measured exactly);
-2. command: ``τcmd = clip(ctrl(t_k, x_meas), L)`` through :func:`acrobot.batch.kernels._control`;
+2. command: ``τcmd = clip(ctrl(t_k, x_meas), L)`` through :func:`acrobot.kernels._control`;
 3. actuator: the response lag ``τ ← τ + κ (τcmd − τ)`` (``τ = 0`` before the first step;
    ``κ = 1`` is the ideal actuator and is applied as ``τ = τcmd`` exactly, ``κ > 1``
    overshoots), then the pre-drawn torque noise ``ε_k`` [N m] is added and the result is
@@ -16,9 +16,10 @@ One row is the scheme of :mod:`acrobot.batch.kernels` (classical RK4, step ``dt`
    channels, 0: a generalised torque on the **passive** joint, 1: on the elbow (added after
    the actuator, not clipped), 2, 3: a tip force ``Fx``, ``Fy`` [N]; evaluated at ``t_k``
    and held over the step like the torque;
-5. the RK4 step of eq. (1)–(3) with the plant's own parameters (per row: a model mismatch)
-   and friction, through :func:`_accel_tq`, which adds the passive-joint torque to the
-   passive row of ``M q̈ = (τp, τa) + Jᵀ F − b``.
+5. the RK4 step :func:`acrobot.integrate.rk4_hold_step` of eq. (1)–(3) with the plant's own
+   parameters (per row: a model mismatch) and friction; its
+   :func:`acrobot.dynamics._accel_tq` adds the passive-joint torque to the passive row of
+   ``M q̈ = (τp, τa) + Jᵀ F − b``; a divergence is :func:`acrobot.integrate.state_ok` failing.
 
 With no delay, no noise, ``κ = 1`` and no pulse, a row does the operations of the batch
 kernel in the same order: its states equal :func:`acrobot.batch.simulate_many`'s
@@ -38,8 +39,9 @@ import numpy as np
 from numba import njit, prange
 
 from .._jit import jit
-from ..dynamics import _bias, _mass, _sgn, _tip_jacobian
-from .kernels import _clip, _control, _inside
+from ..dynamics import _accel_tq  # noqa: F401  (re-exported: its former home)
+from ..integrate import rk4_hold_step, state_ok
+from ..kernels import _clip, _control, _inside
 
 __all__ = ["CHANNELS", "PERTURBED_OUTPUTS", "run_perturbed"]
 
@@ -47,27 +49,6 @@ __all__ = ["CHANNELS", "PERTURBED_OUTPUTS", "run_perturbed"]
 CHANNELS = {0: ("tau_p", "N m"), 1: ("tau_a", "N m"), 2: ("fx", "N"), 3: ("fy", "N")}
 #: Per-row outputs of :func:`run_perturbed` besides the final state and the recording.
 PERTURBED_OUTPUTS = ("k_fail", "last_out", "max_abs_torque", "max_dev", "effort")
-
-
-@jit
-def _accel_tq(p, thp, tha, dthp, dtha, tau_p, tau_a, fx, fy):
-    """Joint accelerations (θ̈p, θ̈a) [rad/s²] of ``M q̈ = (τp, τa) + Jᵀ F − b − friction``
-    (eq. 1–3 with a generalised torque ``tau_p`` [N m] on the passive joint added).
-
-    The operations of :func:`acrobot.dynamics._accel` in its order, ``tau_p`` added last
-    to the passive row: with ``tau_p = 0`` the result is bit for bit ``_accel``'s.
-    ``p`` is ``AcrobotParams.plant_array()`` (13,) or ``as_array()`` (9,)."""
-    mpp, mpa, maa = _mass(p, thp, tha)  # (1)
-    bp, ba = _bias(p, thp, tha, dthp, dtha)  # (1)
-    jxp, jxa, jyp, jya = _tip_jacobian(p, thp, tha)
-    rp = jxp * fx + jyp * fy - bp  # (3) plus Jᵀ F
-    ra = tau_a + jxa * fx + jya * fy - ba  # (2) plus Jᵀ F
-    if p.shape[0] > 9:  # joint friction of the plant
-        rp -= p[9] * dthp + p[11] * _sgn(dthp)
-        ra -= p[10] * dtha + p[12] * _sgn(dtha)
-    rp = rp + tau_p  # (3) with τp ≠ 0: the external passive-joint torque
-    det = mpp * maa - mpa * mpa
-    return (maa * rp - mpa * ra) / det, (mpp * ra - mpa * rp) / det
 
 
 @jit
@@ -125,9 +106,6 @@ def _perturbed_row(
     tha = x0[1]
     dthp = x0[2]
     dtha = x0[3]
-    h = dt
-    hh = 0.5 * h
-    h6 = h / 6.0
     hist = np.empty((delay + 1, 4))  # ring buffer of the last delay + 1 samples
     for j in range(delay + 1):
         hist[j, 0] = thp
@@ -196,36 +174,9 @@ def _perturbed_row(
         else:
             tp, ta, fx, fy = 0.0, 0.0, 0.0, 0.0
         ua = u + ta
-        # 5. RK4 step of the plant
-        a1p, a1a = _accel_tq(p, thp, tha, dthp, dtha, tp, ua, fx, fy)  # (1)-(3)
-        y0 = thp + hh * dthp
-        y1 = tha + hh * dtha
-        y2 = dthp + hh * a1p
-        y3 = dtha + hh * a1a
-        a2p, a2a = _accel_tq(p, y0, y1, y2, y3, tp, ua, fx, fy)  # (1)-(3)
-        z0 = thp + hh * y2
-        z1 = tha + hh * y3
-        z2 = dthp + hh * a2p
-        z3 = dtha + hh * a2a
-        a3p, a3a = _accel_tq(p, z0, z1, z2, z3, tp, ua, fx, fy)  # (1)-(3)
-        w0 = thp + h * z2
-        w1 = tha + h * z3
-        w2 = dthp + h * a3p
-        w3 = dtha + h * a3a
-        a4p, a4a = _accel_tq(p, w0, w1, w2, w3, tp, ua, fx, fy)  # (1)-(3)
-        thp = thp + h6 * (dthp + 2.0 * y2 + 2.0 * z2 + w2)
-        tha = tha + h6 * (dtha + 2.0 * y3 + 2.0 * z3 + w3)
-        dthp_new = dthp + h6 * (a1p + 2.0 * a2p + 2.0 * a3p + a4p)
-        dtha = dtha + h6 * (a1a + 2.0 * a2a + 2.0 * a3a + a4a)
-        dthp = dthp_new
-        if not (
-            math.isfinite(thp)
-            and math.isfinite(tha)
-            and math.isfinite(dthp)
-            and math.isfinite(dtha)
-            and abs(dthp) <= runaway
-            and abs(dtha) <= runaway
-        ):
+        # 5. RK4 step of the plant, eq. (1)-(3)
+        thp, tha, dthp, dtha = rk4_hold_step(p, thp, tha, dthp, dtha, tp, ua, fx, fy, dt)
+        if not state_ok(thp, tha, dthp, dtha, runaway):
             k_fail = k + 1
             break
         effort += u * u * dt
@@ -349,7 +300,7 @@ def run_perturbed(
     p_rows : ndarray, shape (P, 13)
         Plant vectors (``AcrobotParams.plant_array``); row ``i`` uses ``p_idx[i]`` (default 0).
     specs : list of (kind, data, limit)
-        Controllers (:func:`acrobot.batch.kernels.controller_spec`); row ``i`` uses
+        Controllers (:func:`acrobot.kernels.controller_spec`); row ``i`` uses
         ``c_idx[i]`` (default 0).
     x0s : ndarray, shape (N, 4)
         True initial states [rad, rad/s].
