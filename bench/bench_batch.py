@@ -23,7 +23,9 @@ mode ends with the first-call cost: a fresh interpreter importing the package an
 first batch result from the warm numba cache, timed from process start.
 
 Figures depend on the machine's load: other processes share the cores (``uptime`` is printed
-before and after), which mostly disturbs the 2-worker figures.
+before and after), which mostly disturbs the 2-worker figures. To compare a change with
+another commit on a loaded machine, run ``python bench/compare_ref.py REV``: both trees
+measured alternately in the same run, medians and their ratio.
 """
 
 from __future__ import annotations
