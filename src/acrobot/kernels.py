@@ -55,7 +55,9 @@ a single cached kernel costs one well-predicted branch per step on a loop-invari
 
 from __future__ import annotations
 
+import contextlib
 import math
+from collections.abc import Iterator
 
 import numba
 import numpy as np
@@ -176,6 +178,29 @@ def _clip(u, lim):
 
 
 @jit
+def _record(xrec, urec, j, thp, tha, dthp, dtha, u):
+    """Write the state and the torque of a sample into row ``j`` of ``xrec`` (n_rec, 4) and
+    ``urec`` (n_rec,); returns ``j + 1``."""
+    xrec[j, 0] = thp
+    xrec[j, 1] = tha
+    xrec[j, 2] = dthp
+    xrec[j, 3] = dtha
+    urec[j] = u
+    return j + 1
+
+
+@jit
+def _nan_from(xrec, urec, j):
+    """NaN in the recording rows ``j`` onwards (the samples after a divergence)."""
+    for jj in range(j, xrec.shape[0]):
+        xrec[jj, 0] = math.nan
+        xrec[jj, 1] = math.nan
+        xrec[jj, 2] = math.nan
+        xrec[jj, 3] = math.nan
+        urec[jj] = math.nan
+
+
+@jit
 def _row(
     p, kind, data, lim, push, x0, n, dt, runaway, ang_tol, rate_tol, rec_every, xrec, urec, xf
 ):
@@ -210,12 +235,7 @@ def _row(
         if abs(u) > umax:
             umax = abs(u)
         if k == rec_next:
-            xrec[j, 0] = thp
-            xrec[j, 1] = tha
-            xrec[j, 2] = dthp
-            xrec[j, 3] = dtha
-            urec[j] = u
-            j += 1
+            j = _record(xrec, urec, j, thp, tha, dthp, dtha, u)
             rec_next += rec_every
         # the push, like the torque, is held over the step: on when t_on <= t_k < t_off
         fx, fy = (fx_on, fy_on) if t_on <= tk and tk < t_off else (0.0, 0.0)
@@ -234,18 +254,8 @@ def _row(
         if abs(u) > umax:
             umax = abs(u)
         if n == rec_next:
-            xrec[j, 0] = thp
-            xrec[j, 1] = tha
-            xrec[j, 2] = dthp
-            xrec[j, 3] = dtha
-            urec[j] = u
-            j += 1
-    for jj in range(j, xrec.shape[0]):
-        xrec[jj, 0] = math.nan
-        xrec[jj, 1] = math.nan
-        xrec[jj, 2] = math.nan
-        xrec[jj, 3] = math.nan
-        urec[jj] = math.nan
+            j = _record(xrec, urec, j, thp, tha, dthp, dtha, u)
+    _nan_from(xrec, urec, j)
     xf[0] = thp
     xf[1] = tha
     xf[2] = dthp
@@ -352,6 +362,36 @@ def controller_spec(controller) -> tuple[int, np.ndarray, float] | None:
     return kind, data, float(spec.limit)
 
 
+def pack_specs(
+    specs: list[tuple[int, np.ndarray, float]], torque_limit: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The kernels' controller arrays from :func:`controller_spec` tuples: ``kinds`` (C,)
+    int64, ``data`` (C, m) float64 (each row zero-padded to the longest) and ``lims`` (C,)
+    [N m], each controller's limit combined with the run-wide ``torque_limit``."""
+    m = max(s[1].size for s in specs)
+    kinds = np.array([s[0] for s in specs], dtype=np.int64)
+    data = np.zeros((len(specs), m))
+    for i, s in enumerate(specs):
+        data[i, : s[1].size] = s[1]
+    lims = np.array([min(s[2], torque_limit) for s in specs], dtype=np.float64)
+    return kinds, data, lims
+
+
+@contextlib.contextmanager
+def worker_threads(rows: int, workers: int | None) -> Iterator[None]:
+    """Run a parallel kernel over ``rows`` rows on ``workers`` numba threads (default all, at
+    most one per row) in dynamic chunks of about an eighth of a thread's share (rows that
+    diverge early end early); the previous thread count is restored afterwards."""
+    previous = numba.get_num_threads()
+    top = numba.config.NUMBA_NUM_THREADS if workers is None else int(workers)
+    numba.set_num_threads(max(1, min(top, rows)))
+    try:
+        with numba.parallel_chunksize(max(1, rows // (8 * top))):
+            yield
+    finally:
+        numba.set_num_threads(previous)
+
+
 def run_rows(
     p_rows: np.ndarray,
     p_idx: np.ndarray,
@@ -398,12 +438,7 @@ def run_rows(
     dict
         ``out``, filled.
     """
-    m = max(s[1].size for s in specs)
-    kinds = np.array([s[0] for s in specs], dtype=np.int64)
-    data = np.zeros((len(specs), m))
-    for i, s in enumerate(specs):
-        data[i, : s[1].size] = s[1]
-    lims = np.array([min(s[2], torque_limit) for s in specs], dtype=np.float64)
+    kinds, data, lims = pack_specs(specs, torque_limit)
     if out is None:
         out = empty_outputs(x0s.shape[0], n // rec_every + 1 if rec_every > 0 else 0)
     _batch_kernel(

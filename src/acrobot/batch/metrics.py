@@ -30,12 +30,11 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 from numba import njit, prange
 
 from ..integrate import rk4_hold_step, state_ok
-from ..kernels import _clip, _control, _inside
+from ..kernels import _clip, _control, _inside, pack_specs, worker_threads
 
 __all__ = ["METRIC_NAMES", "run_metrics"]
 
@@ -196,37 +195,26 @@ def run_metrics(
         ``smoothness`` [N m] (module docstring).
     """
     rows = x0s.shape[0]
-    m = max(s[1].size for s in specs)
-    kinds = np.array([s[0] for s in specs], dtype=np.int64)
-    data = np.zeros((len(specs), m))
-    for i, s in enumerate(specs):
-        data[i, : s[1].size] = s[1]
-    lims = np.array([min(s[2], torque_limit) for s in specs], dtype=np.float64)
+    kinds, data, lims = pack_specs(specs, torque_limit)
     xf = np.empty((rows, 4))
     out = np.empty((rows, len(METRIC_NAMES)))
-    previous = numba.get_num_threads()
-    top = numba.config.NUMBA_NUM_THREADS if workers is None else int(workers)
-    numba.set_num_threads(max(1, min(top, rows)))
-    try:
-        with numba.parallel_chunksize(max(1, rows // (8 * top))):
-            _metrics_kernel(
-                np.ascontiguousarray(p_rows, dtype=np.float64),
-                np.ascontiguousarray(p_idx, dtype=np.int64),
-                kinds,
-                data,
-                lims,
-                np.ascontiguousarray(c_idx, dtype=np.int64),
-                np.ascontiguousarray(x0s, dtype=np.float64),
-                int(n),
-                float(dt),
-                float(runaway),
-                float(ang_tol),
-                float(rate_tol),
-                xf,
-                out,
-            )
-    finally:
-        numba.set_num_threads(previous)
+    with worker_threads(rows, workers):
+        _metrics_kernel(
+            np.ascontiguousarray(p_rows, dtype=np.float64),
+            np.ascontiguousarray(p_idx, dtype=np.int64),
+            kinds,
+            data,
+            lims,
+            np.ascontiguousarray(c_idx, dtype=np.int64),
+            np.ascontiguousarray(x0s, dtype=np.float64),
+            int(n),
+            float(dt),
+            float(runaway),
+            float(ang_tol),
+            float(rate_tol),
+            xf,
+            out,
+        )
     res = {"x_final": xf}
     for j, name in enumerate(METRIC_NAMES):
         col = out[:, j]

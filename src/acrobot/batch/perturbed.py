@@ -34,14 +34,13 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 from numba import njit, prange
 
 from .._jit import jit
 from ..dynamics import _accel_tq  # noqa: F401  (re-exported: its former home)
 from ..integrate import rk4_hold_step, state_ok
-from ..kernels import _clip, _control, _inside
+from ..kernels import _clip, _control, _inside, _nan_from, _record, pack_specs, worker_threads
 
 __all__ = ["CHANNELS", "PERTURBED_OUTPUTS", "run_perturbed"]
 
@@ -159,12 +158,7 @@ def _perturbed_row(
         if abs(u) > umax:
             umax = abs(u)
         if k == rec_next:
-            xrec[jrec, 0] = thp
-            xrec[jrec, 1] = tha
-            xrec[jrec, 2] = dthp
-            xrec[jrec, 3] = dtha
-            urec[jrec] = u
-            jrec += 1
+            jrec = _record(xrec, urec, jrec, thp, tha, dthp, dtha, u)
             rec_next += rec_every
         if k == n:
             break
@@ -184,12 +178,7 @@ def _perturbed_row(
                 abs(math.pi - (math.pi - tha) % (2.0 * math.pi)))  # fmt: skip
         if d > dev:
             dev = d
-    for jj in range(jrec, xrec.shape[0]):
-        xrec[jj, 0] = math.nan
-        xrec[jj, 1] = math.nan
-        xrec[jj, 2] = math.nan
-        xrec[jj, 3] = math.nan
-        urec[jj] = math.nan
+    _nan_from(xrec, urec, jrec)
     xf[0] = thp
     xf[1] = tha
     xf[2] = dthp
@@ -379,52 +368,41 @@ def run_perturbed(
                            (q_idx, pulses.shape[0], "q_idx")):  # fmt: skip
         if rows and (idx.min() < 0 or idx.max() >= top):
             raise ValueError(f"{what} out of range [0, {top})")
-    m = max(s[1].size for s in specs)
-    kinds = np.array([s[0] for s in specs], dtype=np.int64)
-    data = np.zeros((len(specs), m))
-    for i, s in enumerate(specs):
-        data[i, : s[1].size] = s[1]
-    lims = np.array([min(s[2], torque_limit) for s in specs], dtype=np.float64)
+    kinds, data, lims = pack_specs(specs, torque_limit)
     rec = int(record_every)
     n_rec = n // rec + 1 if rec > 0 else 0
     xrec = np.empty((rows, n_rec, 4))
     urec = np.empty((rows, n_rec))
     xf = np.empty((rows, 4))
     out = np.empty((rows, len(PERTURBED_OUTPUTS)))
-    previous = numba.get_num_threads()
-    top = numba.config.NUMBA_NUM_THREADS if workers is None else int(workers)
-    numba.set_num_threads(max(1, min(top, rows)))
-    try:
-        with numba.parallel_chunksize(max(1, rows // (8 * top))):
-            _perturbed_kernel(
-                np.ascontiguousarray(p_rows, dtype=np.float64),
-                p_idx,
-                kinds,
-                data,
-                lims,
-                c_idx,
-                x0s,
-                n,
-                float(dt),
-                float(runaway),
-                float(ang_tol),
-                float(rate_tol),
-                delays,
-                lags,
-                vnoise,
-                v_idx,
-                tnoise,
-                t_idx,
-                pulses,
-                q_idx,
-                rec,
-                xrec,
-                urec,
-                xf,
-                out,
-            )
-    finally:
-        numba.set_num_threads(previous)
+    with worker_threads(rows, workers):
+        _perturbed_kernel(
+            np.ascontiguousarray(p_rows, dtype=np.float64),
+            p_idx,
+            kinds,
+            data,
+            lims,
+            c_idx,
+            x0s,
+            n,
+            float(dt),
+            float(runaway),
+            float(ang_tol),
+            float(rate_tol),
+            delays,
+            lags,
+            vnoise,
+            v_idx,
+            tnoise,
+            t_idx,
+            pulses,
+            q_idx,
+            rec,
+            xrec,
+            urec,
+            xf,
+            out,
+        )
     res: dict[str, np.ndarray] = {"x_final": xf}
     for j, name in enumerate(PERTURBED_OUTPUTS):
         col = out[:, j]
