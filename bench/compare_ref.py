@@ -8,7 +8,8 @@ Usage::
 of this script measures each tree (``PYTHONPATH`` set to the tree's ``src``, so the same
 measuring code runs on both packages); the trees alternate ``--rounds`` times after one
 warm-up each (which fills, or loads, each tree's numba cache, so neither pays compilation),
-and the tables give the median of the rounds and the ratio this tree / ``REV``, by the
+and the tables give the median of the rounds and the ratio this tree / ``REV`` (and the
+ratio of the best rounds, the least disturbed, as a second opinion), by the
 process's CPU time (all threads, so a 2-worker figure is per CPU-second; it hardly depends
 on other processes: the figure to compare) and by wall time. The machine's load changes
 during a run: interleaving and medians keep a trend from favouring one tree.
@@ -153,12 +154,13 @@ def main(argv: list[str] | None = None) -> None:
     print(f"\nmedians of {args.rounds} interleaved rounds [M steps/s]; ratio this / ref {sha}")
     for j, what in enumerate(("CPU time (steady under load)", "wall time")):
         print(f"\nby {what}")
-        print(f"  {'':<40} {'this':>7} {'ref':>7} {'ratio':>6}   this runs; ref runs")
+        print(f"  {'':<40} {'this':>7} {'ref':>7} {'ratio':>6} {'best':>6}   this runs; ref runs")
         for key in new[0]:
             a = statistics.median(m[key][j] for m in new)
             b = statistics.median(m[key][j] for m in ref)
+            best = max(m[key][j] for m in new) / max(m[key][j] for m in ref)
             raw = "; ".join(" ".join(f"{m[key][j]:.3g}" for m in r) for r in (new, ref))
-            print(f"  {key:<40} {a:>7.3f} {b:>7.3f} {a / b:>6.3f}   {raw}")
+            print(f"  {key:<40} {a:>7.3f} {b:>7.3f} {a / b:>6.3f} {best:>6.3f}   {raw}")
 
 
 if __name__ == "__main__":
