@@ -17,7 +17,8 @@ during a run: interleaving and medians keep a trend from favouring one tree.
 Measured, on the closed loop of ``bench_batch.py`` (the paper's Acrobot under ``ComSip``,
 RK4 + ZOH, ``dt = 1 ms``), in M trajectory-steps/s, each the best of about two seconds:
 
-- ``simulate_many`` on 1000 rows of 1 s, with 1 and 2 workers (the batch kernel);
+- ``simulate_many`` on 200 rows of 0.5 s, with 1 and 2 workers (the batch kernel; short runs,
+  so that the best of a round's many is an undisturbed one);
 - the comparison kernel ``acrobot.batch.metrics.run_metrics`` on the same rows, 1 worker;
 - the perturbed-loop kernel ``acrobot.batch.perturbed.run_perturbed``, ideal loop, 1 worker;
 - ``simulate(engine="compiled")``, one 10 s trajectory;
@@ -68,11 +69,11 @@ def measure() -> dict[str, list[float]]:
     params = AcrobotParams.paper()
     ctrl = ComSip(params)
     rng = np.random.default_rng(0)
-    rows = 1000
+    rows = 200  # short runs (~30 ms): the best of ~60 filters out the other processes
     x0s = np.zeros((rows, 4))
     x0s[:, 0] = np.radians(rng.uniform(-15.0, 15.0, rows))
     x0s[:, 1] = np.radians(rng.uniform(-40.0, 40.0, rows))
-    t_final = 1.0
+    t_final = 0.5
     n = int(round(t_final / DT))
     spec = controller_spec(ctrl)
     p_rows = params.plant_array()[None, :]
