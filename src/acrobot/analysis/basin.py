@@ -83,11 +83,17 @@ _ENGINE_MODULES = (
     "acrobot.dynamics",
     "acrobot.com",
     "acrobot.controllers.base",
+    "acrobot.controllers._quad",
     "acrobot.controllers.com_sip",
     "acrobot.controllers.lqr",
+    "acrobot.controllers.spong",
+    "acrobot.controllers.pfl",
+    "acrobot.controllers.switching",
+    "acrobot.controllers.energy",
     "acrobot.criteria",
+    "acrobot.integrate",
+    "acrobot.kernels",
     "acrobot.simulate",
-    "acrobot.batch.kernels",
     "acrobot.batch.engine",
 )
 
