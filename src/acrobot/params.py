@@ -37,7 +37,9 @@ class AcrobotParams:
     mp, ma : float
         Link masses [kg], > 0.
     Ip, Ia : float
-        Link moments of inertia about their own centres of mass [kg m^2], >= 0.
+        Link moments of inertia about their own centres of mass [kg m^2]; usually >= 0, but
+        a negative value is accepted as long as the mass matrix stays positive definite
+        (see :meth:`realaigym`, whose design C.0 set identifies ``Ia < 0``).
     g : float
         Gravitational acceleration [m/s^2], >= 0.
     damping_p, damping_a : float
@@ -71,9 +73,20 @@ class AcrobotParams:
                 raise ValueError(f"{f.name} must be finite, got {v}")
             if f.name in ("lp", "la", "lcp", "lca", "mp", "ma") and v <= 0.0:
                 raise ValueError(f"{f.name} must be positive, got {v}")
-            if f.name in ("Ip", "Ia", "g", *FRICTION_ORDER) and v < 0.0:
+            if f.name in ("g", *FRICTION_ORDER) and v < 0.0:
                 raise ValueError(f"{f.name} must be non-negative, got {v}")
             object.__setattr__(self, f.name, v)
+        # Ip, Ia may be negative (an identified set can break the parallel-axis bound, as
+        # RealAIGym's design C.0 does): what the dynamics need is a positive-definite M(q),
+        # i.e. positive pivot inertias and det M > 0 at cos θa = ±1 (the worst case).
+        jp = self.Ip + self.mp * self.lcp**2  # inertia of the proximal link about the base
+        ja = self.Ia + self.ma * self.lca**2  # inertia of the distal link about the elbow
+        k = self.ma * self.lp * self.lca
+        if jp <= 0.0 or ja <= 0.0 or (jp + self.ma * self.lp**2) * ja - k * k <= 0.0:
+            raise ValueError(
+                f"Ip = {self.Ip}, Ia = {self.Ia} give a mass matrix that is not positive "
+                "definite (the link inertias about their joints must be positive)"
+            )
 
     # ------------------------------------------------------------------ presets
     @classmethod
@@ -96,8 +109,49 @@ class AcrobotParams:
         return cls(lp=1.0, la=1.0, lcp=0.5, lca=0.5, mp=1.0, ma=1.0, Ip=1.0, Ia=1.0, g=9.8)
 
     @classmethod
+    def realaigym(cls, version: str = "v1") -> AcrobotParams:
+        """The acrobot of RealAIGym's simulation leaderboards (``double_pendulum`` repository,
+        ``leaderboard/acrobot/simulation_v*/sim_parameters.py``; values from
+        ``data/system_identification/identified_parameters/<design>/<model>/model_parameters.yml``).
+
+        ``version``: ``"v1"`` — leaderboard v1 (archived ``acrobot_simulation_performance_
+        leaderboard_v1``, and the robustness leaderboard v1): design C.0, model 3.0 with motor
+        inertia, damping and Coulomb friction set to 0 (= model 3.1); ``"v2"`` — leaderboards
+        v2 and v3 (global policy): design C.1, model 1.0 zeroed the same way (= model 1.1).
+        Both have ``l1 = 0.2``, ``l2 = 0.3``, ``r1 = 0.2`` m, ``g = 9.81``; the torque limits
+        (shoulder 0, elbow 6 N m) belong to the protocol, not to the plant.
+
+        Conversion at the edge: their ``I1, I2`` are the link inertias about the **joints**
+        (their mass matrix is Tedrake's ``M11 = I1 + I2 + m2 l1² + 2 m2 l1 r2 cos q2``), so
+        ``Ip = I1 − m1 r1²`` and ``Ia = I2 − m2 r2²`` about the CoMs; for v1 ``Ia`` comes out
+        negative (−0.00433 kg m², the identified ``I2`` breaks the parallel-axis bound) and is
+        kept so that ``M(q)`` is theirs exactly. Their angles: ``q1`` from hanging down, the
+        same sense of rotation and the same relative ``q2``, so ``θp = q1 − π``, ``θa = q2``;
+        torques and rates unchanged (their ``forward_kinematics`` and gravity vector agree
+        with :mod:`acrobot.conventions` term by term).
+        """
+        sets = {
+            # design_C.0/model_3.0 (Ir, b, cf zeroed by sim_parameters.py)
+            "v1": (0.6416937799349799, 0.563935954099688, 0.3212669909674605,
+                   0.02671076499939512, 0.053878129629650884),
+            # design_C.1/model_1.0 (Ir, b, cf zeroed by sim_parameters.py)
+            "v2": (0.5234602302310271, 0.6255677234174437, 0.25569305436052964,
+                   0.031887199591513114, 0.05086984812807257),
+        }  # fmt: skip
+        try:
+            m1, m2, r2, i1, i2 = sets[version]
+        except KeyError:
+            raise ValueError(
+                f"unknown RealAIGym version {version!r} (choose from {', '.join(sets)})"
+            ) from None
+        l1, l2, r1 = 0.2, 0.3, 0.2
+        return cls(lp=l1, la=l2, lcp=r1, lca=r2, mp=m1, ma=m2,
+                   Ip=i1 - m1 * r1**2, Ia=i2 - m2 * r2**2, g=9.81)  # fmt: skip
+
+    @classmethod
     def preset(cls, name: str) -> AcrobotParams:
-        """A preset by name: ``"paper"``, ``"spong"`` or ``"gymnasium"``."""
+        """A preset by name: ``"paper"``, ``"spong"``, ``"gymnasium"``, ``"realaigym"``
+        (v1) or ``"realaigym-v2"``."""
         try:
             return PRESETS[name]()
         except KeyError:
@@ -183,4 +237,6 @@ PRESETS = {
     "paper": AcrobotParams.paper,
     "spong": AcrobotParams.spong,
     "gymnasium": AcrobotParams.gymnasium,
+    "realaigym": AcrobotParams.realaigym,
+    "realaigym-v2": lambda: AcrobotParams.realaigym("v2"),
 }
