@@ -159,7 +159,7 @@ def test_hanging_convention_round_trip():
 
 
 @pytest.mark.parametrize(
-    "field,value", [("mp", -1.0), ("la", 0.0), ("Ip", -0.1), ("g", float("nan")), ("lp", "x")]
+    "field,value", [("mp", -1.0), ("la", 0.0), ("Ip", -5.0), ("g", float("nan")), ("lp", "x")]
 )
 def test_params_validation_names_the_field(field, value):
     d = AcrobotParams.paper().to_dict()
