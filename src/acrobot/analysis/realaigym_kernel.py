@@ -1,0 +1,198 @@
+r"""Compiled episodes of RealAIGym's global-policy test (their ``GlobalPolicyTestingControllerV2``).
+
+One episode (:func:`_episode`) is their ``leaderboard/acrobot/simulation_v3`` run, step for
+step, on this package's plant (convention of :mod:`acrobot.conventions`; their
+``q1 = θp + π``): from hanging at rest, RK4 steps of ``dt`` with the torques held, the clock
+accumulated as theirs (``t ← t + dt`` while ``t < t_final``), and at every step, in their
+order:
+
+1. if ``t ≥ reset_times[c]`` and not resetting: start reset ``c`` (goal ``goals[c]``,
+   reset timer 0, ``c ← c + 1``);
+2. if resetting and the reset timer exceeds ``reset_length``: stop resetting;
+3. resetting: their ``PointPIDController`` on **both** joints towards the goal angles
+   (errors not wrapped; the error history, hence the integral and the derivative, runs over
+   the whole episode; ``D = 0`` for the first two PID calls; its ``dt_pid`` is their default
+   1 ms, not the step) clipped to ``±tau_limit``, plus gravity compensation ``g(q)`` (the
+   gravity part of ``b``, :func:`acrobot.dynamics._bias` at rest); the reset timer advances
+   by ``t − t_last``. Otherwise the swing-up controller's elbow torque (its own limit), no
+   shoulder torque;
+4. both torques clipped to ``±tau_limit`` (their plant ``mpar_nolim``: 6 N m on both).
+
+The uptime is theirs (``get_uptime``): the sum of ``t_k − t_{k−1}`` over the recorded rows
+``k = 0 … N−1`` (the state at the start of each step; ``t_{−1} = 0``) whose tip is above
+``height_thr``. A non-finite or runaway state ends the episode there (flagged; the uptime
+counts the rows before it).
+
+The integrator step ``_step`` has the signature of the package-wide
+``acrobot.integrate.rk4_hold_step`` (switching to it is the one import line below).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .._jit import jit
+from ..batch.kernels import _clip, _control
+from ..dynamics import _accel, _bias, _mass
+
+__all__ = ["gp_episodes"]
+
+
+@jit
+def _accel_tq(p, thp, tha, dthp, dtha, tau_p, tau_a, fx, fy):
+    """Joint accelerations [rad/s²] with a shoulder torque ``tau_p`` [N m] as well: eq. (1)–(3)
+    through :func:`acrobot.dynamics._accel`, plus ``M⁻¹ (τp, 0)``."""
+    ddp, dda = _accel(p, thp, tha, dthp, dtha, tau_a, fx, fy)  # (1)-(3)
+    if tau_p != 0.0:
+        mpp, mpa, maa = _mass(p, thp, tha)  # (1)
+        det = mpp * maa - mpa * mpa
+        ddp += maa * tau_p / det
+        dda -= mpa * tau_p / det
+    return ddp, dda
+
+
+@jit
+def _step(p, thp, tha, dthp, dtha, tau_p, tau_a, fx, fy, h):
+    """One classical RK4 step of ``h`` [s] with the inputs held (the package's scheme)."""
+    hh = 0.5 * h
+    a1p, a1a = _accel_tq(p, thp, tha, dthp, dtha, tau_p, tau_a, fx, fy)
+    y0, y1, y2, y3 = thp + hh * dthp, tha + hh * dtha, dthp + hh * a1p, dtha + hh * a1a
+    a2p, a2a = _accel_tq(p, y0, y1, y2, y3, tau_p, tau_a, fx, fy)
+    z0, z1, z2, z3 = thp + hh * y2, tha + hh * y3, dthp + hh * a2p, dtha + hh * a2a
+    a3p, a3a = _accel_tq(p, z0, z1, z2, z3, tau_p, tau_a, fx, fy)
+    w0, w1, w2, w3 = thp + h * z2, tha + h * z3, dthp + h * a3p, dtha + h * a3a
+    a4p, a4a = _accel_tq(p, w0, w1, w2, w3, tau_p, tau_a, fx, fy)
+    h6 = h / 6.0
+    return (
+        thp + h6 * (dthp + 2.0 * y2 + 2.0 * z2 + w2),
+        tha + h6 * (dtha + 2.0 * y3 + 2.0 * z3 + w3),
+        dthp + h6 * (a1p + 2.0 * a2p + 2.0 * a3p + a4p),
+        dtha + h6 * (a1a + 2.0 * a2a + 2.0 * a3a + a4a),
+    )
+
+
+@jit
+def _episode(p, kind, data, lim_a, tau_limit, goals, reset_times, t_final, dt, gains,
+             reset_length, height_thr, runaway, xrec, urec, trec):  # fmt: skip
+    """One global-policy episode (module docstring). ``gains = (kp, ki, kd, dt_pid)``;
+    ``goals`` (R, 2) target angles (θp, θa) [rad]; ``reset_times`` (R + 1,) [s] ending
+    with ``inf``. Records row ``k`` into ``xrec[k]`` (4,), ``urec[k]`` (2,), ``trec[k]``
+    while ``k < len(trec)``. Returns ``(uptime [s], rows, resets started, k_fail)``."""
+    kp, ki, kd, dt_pid = gains[0], gains[1], gains[2], gains[3]
+    lp, la = p[0], p[1]
+    thp, tha, dthp, dtha = -math.pi, 0.0, 0.0, 0.0  # their x0 = (0, 0, 0, 0): hanging
+    t = 0.0
+    t_row = 0.0  # time of the previous recorded row (their prepend=0)
+    last_t = 0.0
+    resetting = False
+    reset_timer = 0.0
+    c = 0
+    g1 = 0.0
+    g2 = 0.0
+    n_err = 0
+    s1 = 0.0
+    s2 = 0.0
+    e1_prev = 0.0
+    e2_prev = 0.0
+    uptime = 0.0
+    k = 0
+    k_fail = -1
+    n_rec = trec.shape[0]
+    while t < t_final:
+        if lp * math.cos(thp) + la * math.cos(thp + tha) > height_thr:
+            uptime += t - t_row
+        t_row = t
+        if t >= reset_times[c] and not resetting:
+            resetting = True
+            g1 = goals[c, 0]
+            g2 = goals[c, 1]
+            reset_timer = 0.0
+            c += 1
+        if reset_timer > reset_length and resetting:
+            resetting = False
+        if resetting:
+            e1 = g1 - thp
+            e2 = g2 - tha
+            n_err += 1
+            s1 += e1
+            s2 += e2
+            d1 = 0.0
+            d2 = 0.0
+            if n_err > 2:
+                d1 = kd * (e1 - e1_prev) / dt_pid
+                d2 = kd * (e2 - e2_prev) / dt_pid
+            e1_prev = e1
+            e2_prev = e2
+            u1 = _clip(kp * e1 + ki * s1 * dt_pid + d1, tau_limit)
+            u2 = _clip(kp * e2 + ki * s2 * dt_pid + d2, tau_limit)
+            gp, ga = _bias(p, thp, tha, 0.0, 0.0)  # gravity only: holds q at rest
+            u1 += gp
+            u2 += ga
+            reset_timer += t - last_t
+        else:
+            u1 = 0.0
+            u2 = _clip(_control(kind, data, t, thp, tha, dthp, dtha), lim_a)
+        last_t = t
+        u1 = _clip(u1, tau_limit)
+        u2 = _clip(u2, tau_limit)
+        if k < n_rec:
+            xrec[k, 0] = thp
+            xrec[k, 1] = tha
+            xrec[k, 2] = dthp
+            xrec[k, 3] = dtha
+            urec[k, 0] = u1
+            urec[k, 1] = u2
+            trec[k] = t
+        thp, tha, dthp, dtha = _step(p, thp, tha, dthp, dtha, u1, u2, 0.0, 0.0, dt)
+        t += dt
+        k += 1
+        if not (
+            math.isfinite(thp + tha + dthp + dtha) and abs(dthp) <= runaway and abs(dtha) <= runaway
+        ):
+            k_fail = k
+            break
+    return uptime, k, c, k_fail
+
+
+@njit(parallel=True, cache=True, fastmath=False, error_model="numpy")
+def _gp_batch(p, kind, data, lim_a, tau_limit, goals, reset_times, t_final, dt, gains,
+              reset_length, height_thr, runaway, xrec, urec, trec, out_f, out_i):  # fmt: skip
+    """Episodes ``i`` in parallel: ``goals[i]``, ``reset_times[i]``; record episode 0 only
+    (``xrec`` etc. sized 0 to record nothing). ``out_f[i] = uptime``, ``out_i[i] = (rows,
+    resets, k_fail)``."""
+    for i in prange(goals.shape[0]):
+        if i == 0:
+            r = _episode(p, kind, data, lim_a, tau_limit, goals[i], reset_times[i], t_final,
+                         dt, gains, reset_length, height_thr, runaway, xrec, urec, trec)  # fmt: skip
+        else:
+            r = _episode(p, kind, data, lim_a, tau_limit, goals[i], reset_times[i], t_final,
+                         dt, gains, reset_length, height_thr, runaway, xrec[:0], urec[:0],
+                         trec[:0])  # fmt: skip
+        out_f[i] = r[0]
+        out_i[i, 0] = r[1]
+        out_i[i, 1] = r[2]
+        out_i[i, 2] = r[3]
+
+
+def gp_episodes(p, spec, tau_limit, goals, reset_times, t_final, dt, gains, reset_length,
+                height_thr, runaway, n_rec):  # fmt: skip
+    """Run the episodes (rows of ``goals`` (E, R, 2) and ``reset_times`` (E, R + 1));
+    returns ``(uptime (E,), rows (E,), resets (E,), k_fail (E,), x (n_rec, 4), u (n_rec, 2),
+    t (n_rec,))`` with the record of episode 0."""
+    kind, data, lim = spec
+    e = goals.shape[0]
+    xrec = np.full((n_rec, 4), np.nan)
+    urec = np.full((n_rec, 2), np.nan)
+    trec = np.full(n_rec, np.nan)
+    out_f = np.empty(e)
+    out_i = np.empty((e, 3), dtype=np.int64)
+    _gp_batch(np.ascontiguousarray(p, dtype=np.float64), int(kind),
+              np.ascontiguousarray(data, dtype=np.float64), float(lim), float(tau_limit),
+              np.ascontiguousarray(goals, dtype=np.float64),
+              np.ascontiguousarray(reset_times, dtype=np.float64), float(t_final), float(dt),
+              np.asarray(gains, dtype=np.float64), float(reset_length), float(height_thr),
+              float(runaway), xrec, urec, trec, out_f, out_i)  # fmt: skip
+    return out_f, out_i[:, 0], out_i[:, 1], out_i[:, 2], xrec, urec, trec
