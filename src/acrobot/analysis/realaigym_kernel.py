@@ -75,8 +75,24 @@ def _step(p, thp, tha, dthp, dtha, tau_p, tau_a, fx, fy, h):
 
 
 @jit
-def _episode(p, kind, data, lim_a, tau_limit, goals, reset_times, t_final, dt, gains,
-             reset_length, height_thr, runaway, xrec, urec, trec):  # fmt: skip
+def _episode(
+    p,
+    kind,
+    data,
+    lim_a,
+    tau_limit,
+    goals,
+    reset_times,
+    t_final,
+    dt,
+    gains,
+    reset_length,
+    height_thr,
+    runaway,
+    xrec,
+    urec,
+    trec,
+):
     """One global-policy episode (module docstring). ``gains = (kp, ki, kd, dt_pid)``;
     ``goals`` (R, 2) target angles (θp, θa) [rad]; ``reset_times`` (R + 1,) [s] ending
     with ``inf``. Records row ``k`` into ``xrec[k]`` (4,), ``urec[k]`` (2,), ``trec[k]``
@@ -158,27 +174,88 @@ def _episode(p, kind, data, lim_a, tau_limit, goals, reset_times, t_final, dt, g
 
 
 @njit(parallel=True, cache=True, fastmath=False, error_model="numpy")
-def _gp_batch(p, kind, data, lim_a, tau_limit, goals, reset_times, t_final, dt, gains,
-              reset_length, height_thr, runaway, xrec, urec, trec, out_f, out_i):  # fmt: skip
+def _gp_batch(
+    p,
+    kind,
+    data,
+    lim_a,
+    tau_limit,
+    goals,
+    reset_times,
+    t_final,
+    dt,
+    gains,
+    reset_length,
+    height_thr,
+    runaway,
+    xrec,
+    urec,
+    trec,
+    out_f,
+    out_i,
+):
     """Episodes ``i`` in parallel: ``goals[i]``, ``reset_times[i]``; record episode 0 only
     (``xrec`` etc. sized 0 to record nothing). ``out_f[i] = uptime``, ``out_i[i] = (rows,
     resets, k_fail)``."""
     for i in prange(goals.shape[0]):
         if i == 0:
-            r = _episode(p, kind, data, lim_a, tau_limit, goals[i], reset_times[i], t_final,
-                         dt, gains, reset_length, height_thr, runaway, xrec, urec, trec)  # fmt: skip
+            r = _episode(
+                p,
+                kind,
+                data,
+                lim_a,
+                tau_limit,
+                goals[i],
+                reset_times[i],
+                t_final,
+                dt,
+                gains,
+                reset_length,
+                height_thr,
+                runaway,
+                xrec,
+                urec,
+                trec,
+            )
         else:
-            r = _episode(p, kind, data, lim_a, tau_limit, goals[i], reset_times[i], t_final,
-                         dt, gains, reset_length, height_thr, runaway, xrec[:0], urec[:0],
-                         trec[:0])  # fmt: skip
+            r = _episode(
+                p,
+                kind,
+                data,
+                lim_a,
+                tau_limit,
+                goals[i],
+                reset_times[i],
+                t_final,
+                dt,
+                gains,
+                reset_length,
+                height_thr,
+                runaway,
+                xrec[:0],
+                urec[:0],
+                trec[:0],
+            )
         out_f[i] = r[0]
         out_i[i, 0] = r[1]
         out_i[i, 1] = r[2]
         out_i[i, 2] = r[3]
 
 
-def gp_episodes(p, spec, tau_limit, goals, reset_times, t_final, dt, gains, reset_length,
-                height_thr, runaway, n_rec):  # fmt: skip
+def gp_episodes(
+    p,
+    spec,
+    tau_limit,
+    goals,
+    reset_times,
+    t_final,
+    dt,
+    gains,
+    reset_length,
+    height_thr,
+    runaway,
+    n_rec,
+):
     """Run the episodes (rows of ``goals`` (E, R, 2) and ``reset_times`` (E, R + 1));
     returns ``(uptime (E,), rows (E,), resets (E,), k_fail (E,), x (n_rec, 4), u (n_rec, 2),
     t (n_rec,))`` with the record of episode 0."""
@@ -189,10 +266,24 @@ def gp_episodes(p, spec, tau_limit, goals, reset_times, t_final, dt, gains, rese
     trec = np.full(n_rec, np.nan)
     out_f = np.empty(e)
     out_i = np.empty((e, 3), dtype=np.int64)
-    _gp_batch(np.ascontiguousarray(p, dtype=np.float64), int(kind),
-              np.ascontiguousarray(data, dtype=np.float64), float(lim), float(tau_limit),
-              np.ascontiguousarray(goals, dtype=np.float64),
-              np.ascontiguousarray(reset_times, dtype=np.float64), float(t_final), float(dt),
-              np.asarray(gains, dtype=np.float64), float(reset_length), float(height_thr),
-              float(runaway), xrec, urec, trec, out_f, out_i)  # fmt: skip
+    _gp_batch(
+        np.ascontiguousarray(p, dtype=np.float64),
+        int(kind),
+        np.ascontiguousarray(data, dtype=np.float64),
+        float(lim),
+        float(tau_limit),
+        np.ascontiguousarray(goals, dtype=np.float64),
+        np.ascontiguousarray(reset_times, dtype=np.float64),
+        float(t_final),
+        float(dt),
+        np.asarray(gains, dtype=np.float64),
+        float(reset_length),
+        float(height_thr),
+        float(runaway),
+        xrec,
+        urec,
+        trec,
+        out_f,
+        out_i,
+    )
     return out_f, out_i[:, 0], out_i[:, 1], out_i[:, 2], xrec, urec, trec
