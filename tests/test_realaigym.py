@@ -165,3 +165,22 @@ def test_csv_round_trip(tmp_path):
         rg.read_csv_text("a,b\n1,2\n")
     with pytest.raises(ValueError, match="not found"):
         rg.read_csv(tmp_path / "missing.csv")
+
+
+@pytest.mark.parametrize(
+    "version, name",
+    [
+        ("v1", "acrobot_simulation_performance_leaderboard_v1"),
+        ("v2", "acrobot_simulation_performance_leaderboard_v2"),
+        ("v3", "ICRA_2025_acrobot_simulation_results"),
+    ],
+)
+def test_published_tables_are_their_csv(version, name):
+    rows = rg.read_leaderboard((DATA / f"{name}.csv").read_text())
+    header = rg.table_header(version)
+    want = tuple(
+        (r["Controller"], r["entry"], r["Username"], tuple(r[h] for h in header)) for r in rows
+    )
+    source, published = rg.PUBLISHED[version]
+    assert published == want
+    assert source.endswith(f"{name}.csv")

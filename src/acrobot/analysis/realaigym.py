@@ -78,6 +78,7 @@ __all__ = [
     "table_row",
     "table_header",
     "read_leaderboard",
+    "PUBLISHED",
     "Replay",
     "replay",
 ]
@@ -473,3 +474,63 @@ def replay(
     err = ours - xr[: n + 1]
     err[:, :2] = wrap_angle(err[:, :2])
     return Replay(t=t[: n + 1], x_record=xr[: n + 1], x_ours=ours, error=err, pairing=pairing)
+
+
+# ------------------------------------------------------------------- published tables
+#: Their published tables, per score version: ``(source, rows)`` with rows ``(controller,
+#: data folder, username, cells in the order of table_header(version))``, copied from
+#: ``dfki-ric-underactuated-lab/real_ai_gym_leaderboard`` (``tests/test_realaigym.py``
+#: checks them against the CSV files of ``tests/data/realaigym/``).
+PUBLISHED: dict[str, tuple[str, tuple[tuple[str, str, str, tuple[str, ...]], ...]]] = {
+    "v1": (
+        "real_ai_gym_leaderboard@f398b99:archived_leaderboards/"
+        "acrobot_simulation_performance_leaderboard_v1.csv",
+        (
+            ("iLQR MPC stabilization", "ilqr_ilqrmpc_lqr", "fwiebe",
+             ("1/1", "4.15", "10.8", "4.47", "2.61", "2.34", "0.076", "99.12", "0.806")),
+            ("TVLQR", "ilqr_tvlqr", "fwiebe",
+             ("1/1", "3.98", "10.92", "5.0", "2.27", "2.47", "0.077", "100.34", "0.8")),
+            ("SAC LQR", "sac_lqr", "chiniklas",
+             ("1/1", "1.55", "24.86", "4.98", "3.72", "10.32", "0.558", "158.35", "0.811")),
+            ("iLQR Riccati Gains", "ilqr_riccati_lqr", "fwiebe",
+             ("1/1", "4.15", "10.69", "3.01", "2.35", "2.2", "0.013", "99.16", "0.831")),
+            ("mcpilco", "mcpilco", "turcato-niccolo",
+             ("1/1", "1.1", "9.81", "2.82", "1.27", "2.27", "0.057", "242.44", "0.869")),
+            ("Energy PFL", "pflcol_lqr", "fwiebe",
+             ("1/1", "4.12", "29.01", "5.0", "7.12", "18.79", "0.251", "280.81", "0.728")),
+            ("iLQR MPC", "ilqrfree", "fwiebe",
+             ("1/1", "1.47", "29.62", "6.0", "3.47", "12.16", "0.046", "175.52", "0.796")),
+        ),
+    ),
+    "v2": (
+        "real_ai_gym_leaderboard@f398b99:leaderboards/"
+        "acrobot_simulation_performance_leaderboard_v2.csv",
+        (
+            ("mcpilco", "mcpilco", "turcato-niccolo",
+             ("1/1", "1.45", "19.43", "3.22", "0.097", "253.59", "0.316")),
+            ("History SAC", "history_sac", "tfaust",
+             ("1/1", "1.0", "8.08", "1.8", "0.01", "88.5", "0.655")),
+            ("TVLQR", "ilqr_tvlqr", "fwiebe",
+             ("1/1", "4.05", "10.43", "1.87", "0.016", "105.83", "0.504")),
+            ("AR-EAPO", "ar_eapo", "rnilva",
+             ("1/1", "1.39", "8.32", "1.52", "0.008", "117.96", "0.633")),
+            ("iLQR Riccati Gains", "ilqr_riccati_lqr", "fwiebe",
+             ("1/1", "4.04", "10.55", "1.98", "0.067", "106.49", "0.396")),
+            ("evolsac", "evolsac", "AlbertoSinigaglia",
+             ("1/1", "0.96", "9.26", "2.71", "0.03", "96.56", "0.524")),
+            ("iLQR MPC stabilization", "ilqr_ilqrmpc_lqr", "fwiebe",
+             ("1/1", "4.86", "11.54", "2.68", "0.096", "110.4", "0.345")),
+        ),
+    ),
+    "v3": (
+        "real_ai_gym_leaderboard@15976d6:leaderboards/icra2025/"
+        "ICRA_2025_acrobot_simulation_results.csv",
+        (
+            ("mcpilco", "mcpilco", "turcato-niccolo", ("34", "18.408", "0.307")),
+            ("VIMPPI", "vimppi", "adk", ("16", "38.882", "0.648")),
+            ("AcadosMpc", "acados_mpc", "maranderine", ("21", "37.798", "0.63")),
+            ("AR-EAPO", "ar_eapo", "rnilva", ("21", "39.484", "0.658")),
+            ("prx_analytical", "prx_acrobot_analytical", "garygra", ("14", "7.002", "0.117")),
+        ),
+    ),
+}  # fmt: skip
