@@ -56,6 +56,9 @@ __all__ = [
     "GlobalPolicyResult",
     "draw_resets",
     "global_policy",
+    "TUNED_SPONG",
+    "ENTRIES",
+    "make_entry",
 ]
 
 #: Their hanging start, in this package's convention.
@@ -270,3 +273,38 @@ def _episode_python(p, controller, tau_limit, goals, reset_times, cfg, thr, n_re
             k_fail = k
             break
     return uptime, k, c, k_fail, xr, ur, tr
+
+
+# ----------------------------------------------------------------------- our entries
+#: Gains of :class:`~acrobot.controllers.spong.SpongSwingUp` tuned for their plant, per
+#: score version: an Optuna TPE search (``multivariate=True``, seed 3; log-uniform ranges
+#: k_e 0.01–1000, k_p 1–1000, k_d 0.001–100, threshold 0.1–1e5, R 0.01–100, uniform limit
+#: 0.5–6 N m; Q = diag(10, 10, 1, 1)) maximising the version's score of
+#: :func:`leaderboard_run` on ``AcrobotParams.realaigym(version)``, rounded to 4 digits.
+TUNED_SPONG: dict[str, dict[str, float]] = {
+    "v1": {"k_e": 1.961, "k_p": 32.27, "k_d": 33.48, "threshold": 13.32, "limit": 2.327,
+           "R": 0.2103},
+}  # fmt: skip
+
+#: Our entries: name -> short description (their table's second column).
+ENTRIES: dict[str, str] = {
+    "spong": "Spong energy swing-up with collocated PFL, LQR catch; gains tuned for this "
+    "plant and score (Optuna)",
+    "spong-drake": "Spong energy swing-up with collocated PFL, LQR catch; Drake's gains "
+    "(k_e 5, k_p 50, k_d 5, threshold 1000), limit 6 N m",
+}
+
+
+def make_entry(name: str, params: AcrobotParams, version: str = "v1"):
+    """Our controller ``name`` (:data:`ENTRIES`) on the model ``params``; ``spong`` takes
+    the gains tuned for ``version`` (v3 uses v2's plant and gains)."""
+    from ..controllers.spong import SpongSwingUp
+
+    if name == "spong-drake":
+        return SpongSwingUp(params, limit=6.0)
+    if name == "spong":
+        key = "v2" if version == "v3" else version
+        if key not in TUNED_SPONG:
+            raise ValueError(f"no tuned spong gains for {version}")
+        return SpongSwingUp(params, **TUNED_SPONG[key])
+    raise ValueError(f"unknown entry {name!r} (choose from {', '.join(ENTRIES)})")

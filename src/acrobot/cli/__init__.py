@@ -35,6 +35,7 @@ COMMANDS: tuple[str, ...] = (
     "compare",
     "robustness",
     "reproduce",
+    "realaigym",
 )
 
 PROG = "acrobot"

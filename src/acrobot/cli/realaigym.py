@@ -1,0 +1,249 @@
+"""``acrobot realaigym``: RealAIGym's criteria, scores and protocols, our entries beside theirs.
+
+Subcommands (all on :meth:`acrobot.params.AcrobotParams.realaigym`, their plant):
+
+- ``score FILE.csv``: every criterion and the Real AI Scores v1 and v2 of a trajectory in
+  their CSV format (``time,pos_meas1,…,tau_con2``; ``.csv.gz`` too), ``--plot`` their
+  time-series figure;
+- ``leaderboard``: their simulation-leaderboard protocol (hanging start, 10 s, RK4 2 ms,
+  |τ| ≤ 6 N m) for our entries, printed in their table layout with their published rows
+  (cited) below ours; ``--out DIR`` writes ``leaderboard.md``, ``leaderboard.csv`` and per
+  entry ``<name>/sim_swingup.csv`` (their format) and ``<name>/timeseries.png``;
+- ``global``: their global-policy test (60 s, 15 random PID resets, score = uptime / 60 s)
+  over ``--episodes`` seeded episodes per entry, mean and spread beside their ICRA 2025 rows.
+
+The definitions are in :mod:`acrobot.analysis.realaigym` and
+:mod:`acrobot.analysis.realaigym_protocols`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+from pathlib import Path
+from typing import Any
+
+from ._common import positive_int
+
+__all__ = ["register", "run"]
+
+_FORMATS = ("text", "md", "csv")
+
+
+def _entry_list(text: str) -> tuple[str, ...]:
+    from ..analysis.realaigym_protocols import ENTRIES
+
+    names = tuple(s.strip() for s in text.split(","))
+    bad = [n for n in names if n not in ENTRIES]
+    if bad or len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(
+            f"bad entry list {text!r} (names from {','.join(ENTRIES)}, each once)"
+        )
+    return names
+
+
+def register(subparsers: Any) -> argparse.ArgumentParser:
+    """Add the ``realaigym`` parser to ``subparsers`` and return it."""
+    p = subparsers.add_parser(
+        "realaigym",
+        help="RealAIGym: their scores of a trajectory, their leaderboards with our entries",
+        description="RealAIGym's acrobot benchmark (dfki-ric-underactuated-lab): their "
+        "plant, criteria and Real AI Scores, their simulation-leaderboard and global-policy "
+        "protocols, our controllers beside their published rows.",
+        epilog="Examples: acrobot realaigym score sim_swingup.csv; "
+        "acrobot realaigym leaderboard --version v1 --format md; "
+        "acrobot realaigym global --episodes 100",
+    )
+    sub = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+    s = sub.add_parser("score", help="criteria and scores of a trajectory CSV (their format)")
+    s.add_argument("file", metavar="FILE.csv", help="trajectory in their CSV format")
+    s.add_argument(
+        "--plant",
+        choices=("v1", "v2"),
+        default="v1",
+        help="plant for the tip height (same link lengths in both; default v1)",
+    )
+    s.add_argument("--t-final", type=float, default=10.0, metavar="S",
+                   help="record length the swing-up time assumes [s] (10)")  # fmt: skip
+    s.add_argument("--plot", metavar="FILE.png", help="write their time-series figure")
+    for name, helptext in (("leaderboard", "simulation leaderboard (swing-up, 10 s)"),
+                           ("global", "global-policy test (random resets, 60 s)")):  # fmt: skip
+        q = sub.add_parser(name, help=helptext)
+        q.add_argument(
+            "--entries",
+            type=_entry_list,
+            default=("spong", "spong-drake"),
+            metavar="NAME,...",
+            help="our entries (default: spong,spong-drake)",
+        )
+        q.add_argument("--format", choices=_FORMATS, default="text", help="table format")
+        q.add_argument("--out", metavar="DIR", help="write tables, trajectories and figures")
+        if name == "leaderboard":
+            q.add_argument("--version", choices=("v1", "v2"), default="v1",
+                           help="leaderboard version: plant and score (default v1)")  # fmt: skip
+        else:
+            q.add_argument("--episodes", type=positive_int, default=100, metavar="N",
+                           help="seeded episodes per entry (100)")  # fmt: skip
+            q.add_argument("--seed", type=int, default=0, help="seed of the reset draws (0)")
+            q.add_argument("--legacy-seed", action="store_true",
+                           help="draw as their code after np.random.seed(seed + i)")  # fmt: skip
+    return p
+
+
+def _table(header: list[str], rows: list[list[str]], fmt: str) -> str:
+    if fmt == "csv":
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(header)
+        w.writerows(rows)
+        return buf.getvalue()
+    if fmt == "md":
+        lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        lines += ["| " + " | ".join(r) + " |" for r in rows]
+        return "\n".join(lines) + "\n"
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
+    out = ["  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True))]
+    out += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
+    return "\n".join(out) + "\n"
+
+
+def _score(args: argparse.Namespace) -> int:
+    from ..analysis import realaigym as rg
+    from ..params import AcrobotParams
+
+    traj = rg.read_csv(args.file)
+    params = AcrobotParams.realaigym(args.plant)
+    c = rg.criteria(params, traj, t_final=args.t_final)
+    print(f"acrobot realaigym score: {args.file} ({len(traj.t)} samples, "
+          f"t = {traj.t[0]:g} … {traj.t[-1]:g} s)")  # fmt: skip
+    units = {"success": "", "swingup_time": "s", "energy": "J", "max_tau": "N m",
+             "integ_tau": "N m s", "tau_cost": "N² m² s", "tau_smoothness": "N m",
+             "velocity_cost": "rad²/s", "uptime": "s", "number_of_swingups": ""}  # fmt: skip
+    for k, v in c.to_dict().items():
+        print(f"  {k:<20} {v!s:<22} {units[k]}")
+    for v in ("v1", "v2"):
+        print(f"  RealAI Score {v:<7} {rg.real_ai_score(c, v)!s:<22} "
+              f"(table: {', '.join(rg.table_row(c, v))})")  # fmt: skip
+    if args.plot:
+        from ..viz.realaigym import plot_timeseries
+
+        plot_timeseries(traj, title=Path(args.file).name).savefig(args.plot, dpi=110)
+        print(f"wrote {args.plot}")
+    return 0
+
+
+def _published_rows(version: str, n_cells: int) -> tuple[str, list[list[str]]]:
+    from ..analysis import realaigym as rg
+
+    source, rows = rg.PUBLISHED[version]
+    return source, [[name, "published", *cells, user] for name, _e, user, cells in rows]
+
+
+def _leaderboard(args: argparse.Namespace) -> int:
+    from ..analysis import realaigym as rg
+    from ..analysis.realaigym_protocols import ENTRIES, leaderboard_run, make_entry
+    from ..params import AcrobotParams
+
+    v = args.version
+    params = AcrobotParams.realaigym(v)
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    header = ["Controller", "Source", *rg.table_header(v), "Username"]
+    ours, runs = [], {}
+    for name in args.entries:
+        run = leaderboard_run(params, make_entry(name, params, v), v)
+        runs[name] = run
+        ours.append([name, "this package", *rg.table_row(run.criteria, v), "acrobot"])
+    source, theirs = _published_rows(v, len(header))
+    rows = sorted(ours + theirs, key=lambda r: -float(r[-2]))
+    table = _table(header, rows, args.format)
+    if args.format == "text":
+        print(f"acrobot realaigym leaderboard {v}: AcrobotParams.realaigym({v!r}), hanging "
+              "start, 10 s, RK4 dt = 2 ms, |τa| <= 6 N m; sorted by RealAI Score")  # fmt: skip
+    print(table, end="")
+    if args.format == "text":
+        print(f"published rows: {source}")
+        for name in args.entries:
+            print(f"  {name}: {ENTRIES[name]}")
+    if out is not None:
+        from ..viz.realaigym import plot_timeseries
+
+        (out / "leaderboard.md").write_text(_table(header, rows, "md") + f"\nPublished: {source}\n")
+        (out / "leaderboard.csv").write_text(_table(header, rows, "csv"))
+        for name, run in runs.items():
+            d = out / name
+            d.mkdir(exist_ok=True)
+            (d / "sim_swingup.csv").write_text(rg.to_csv_text(run.trajectory))
+            fig = plot_timeseries(run.trajectory, title=f"{name} ({v}, score {run.score:.3f})")
+            fig.savefig(d / "timeseries.png", dpi=110)
+        print(f"wrote {out}/leaderboard.md, leaderboard.csv, <entry>/sim_swingup.csv, "
+              "<entry>/timeseries.png")  # fmt: skip
+    return 0
+
+
+def _global(args: argparse.Namespace) -> int:
+    from ..analysis import realaigym as rg
+    from ..analysis.realaigym_protocols import ENTRIES, global_policy, make_entry
+    from ..params import AcrobotParams
+
+    if args.seed < 0:
+        raise ValueError(f"--seed must be >= 0, got {args.seed}")
+    params = AcrobotParams.realaigym("v2")
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    header = ["Controller", "Source", "Episodes", "#swingups", "Uptime [s]", "RealAI Score",
+              "Score std", "Score min", "Score max", "Username"]  # fmt: skip
+    ours, results = [], {}
+    for name in args.entries:
+        res = global_policy(params, make_entry(name, params, "v3"), args.episodes,
+                            args.seed, legacy=args.legacy_seed)  # fmt: skip
+        results[name] = res
+        n_up = rg.number_of_swingups(params, res.record)
+        ours.append([name, "this package", str(args.episodes), f"{n_up} (episode 0)",
+                     str(round(float(res.uptime.mean()), 3)), str(round(res.mean, 3)),
+                     str(round(res.std, 3)), str(round(float(res.score.min()), 3)),
+                     str(round(float(res.score.max()), 3)), "acrobot"])  # fmt: skip
+    source, pub = rg.PUBLISHED["v3"]
+    theirs = [[n, "published", "1", *cells[:3], "", "", "", user] for n, _e, user, cells in pub]
+    rows = sorted(ours + theirs, key=lambda r: -float(r[5]))
+    if args.format == "text":
+        print(
+            "acrobot realaigym global: AcrobotParams.realaigym('v2'), 60 s from hanging, "
+            "15 resets (PID + gravity compensation on both joints, 0.2 s) to uniform "
+            f"random angles; seed {args.seed}{' (legacy draws)' if args.legacy_seed else ''}"
+        )
+    print(_table(header, rows, args.format), end="")
+    if args.format == "text":
+        print(f"published rows (one episode each, np.random.seed(777)): {source}")
+        for name, res in results.items():
+            steps = float(args.episodes * len(res.record.t))  # episode 0's length
+            print(f"  {name}: {ENTRIES[name]}; {res.diverged.sum()} diverged; "
+                  f"{args.episodes / res.seconds:.1f} episodes/s ({steps / res.seconds:.3g} "
+                  "steps/s)")  # fmt: skip
+    if out is not None:
+        from ..viz.realaigym import plot_timeseries
+
+        (out / "global.md").write_text(_table(header, rows, "md") + f"\nPublished: {source}\n")
+        (out / "global.csv").write_text(_table(header, rows, "csv"))
+        for name, res in results.items():
+            d = out / name
+            d.mkdir(exist_ok=True)
+            (d / "sim_swingup.csv").write_text(rg.to_csv_text(res.record))
+            fig = plot_timeseries(res.record, title=f"{name}: global policy, episode 0 "
+                                  f"(score {res.score[0]:.3f})")  # fmt: skip
+            fig.savefig(d / "timeseries.png", dpi=110)
+        print(f"wrote {out}/global.md, global.csv, <entry>/sim_swingup.csv, "
+              "<entry>/timeseries.png")  # fmt: skip
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    """Dispatch to the action."""
+    if args.action == "score":
+        return _score(args)
+    if args.action == "leaderboard":
+        return _leaderboard(args)
+    return _global(args)
