@@ -284,6 +284,8 @@ def _episode_python(p, controller, tau_limit, goals, reset_times, cfg, thr, n_re
 TUNED_SPONG: dict[str, dict[str, float]] = {
     "v1": {"k_e": 1.961, "k_p": 32.27, "k_d": 33.48, "threshold": 13.32, "limit": 2.327,
            "R": 0.2103},
+    "v2": {"k_e": 2.088, "k_p": 30.25, "k_d": 63.77, "threshold": 12.47, "limit": 1.937,
+           "R": 11.11},
 }  # fmt: skip
 
 #: Our entries: name -> short description (their table's second column).

@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -108,6 +109,11 @@ def _table(header: list[str], rows: list[list[str]], fmt: str) -> str:
     return "\n".join(out) + "\n"
 
 
+def _note(args: argparse.Namespace, text: str) -> None:
+    """A status line: stdout for text tables, stderr when stdout is a Markdown/CSV table."""
+    print(text, file=sys.stdout if args.format == "text" else sys.stderr)
+
+
 def _score(args: argparse.Namespace) -> int:
     from ..analysis import realaigym as rg
     from ..params import AcrobotParams
@@ -178,7 +184,7 @@ def _leaderboard(args: argparse.Namespace) -> int:
             (d / "sim_swingup.csv").write_text(rg.to_csv_text(run.trajectory))
             fig = plot_timeseries(run.trajectory, title=f"{name} ({v}, score {run.score:.3f})")
             fig.savefig(d / "timeseries.png", dpi=110)
-        print(f"wrote {out}/leaderboard.md, leaderboard.csv, <entry>/sim_swingup.csv, "
+        _note(args, f"wrote {out}/leaderboard.md, leaderboard.csv, <entry>/sim_swingup.csv, "
               "<entry>/timeseries.png")  # fmt: skip
     return 0
 
@@ -235,7 +241,7 @@ def _global(args: argparse.Namespace) -> int:
             fig = plot_timeseries(res.record, title=f"{name}: global policy, episode 0 "
                                   f"(score {res.score[0]:.3f})")  # fmt: skip
             fig.savefig(d / "timeseries.png", dpi=110)
-        print(f"wrote {out}/global.md, global.csv, <entry>/sim_swingup.csv, "
+        _note(args, f"wrote {out}/global.md, global.csv, <entry>/sim_swingup.csv, "
               "<entry>/timeseries.png")  # fmt: skip
     return 0
 

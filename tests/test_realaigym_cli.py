@@ -1,0 +1,83 @@
+"""``acrobot realaigym``: score of their CSV, leaderboard and global tables, one-line errors."""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+from acrobot.analysis import realaigym as rg
+from acrobot.cli import main
+
+DATA = Path(__file__).parent / "data" / "realaigym"
+
+
+def run(capsys, *args: str) -> tuple[int, str, str]:
+    code = main(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_score_prints_every_criterion_and_their_row(capsys, tmp_path):
+    png = tmp_path / "ts.png"
+    f = DATA / "simulation_ilqr_tvlqr_sim_swingup.csv.gz"
+    code, out, err = run(capsys, "realaigym", "score", str(f), "--plot", str(png))
+    assert code == 0, err
+    for name in rg.Criteria.__slots__:
+        assert name in out
+    assert "1/1, 3.98, 10.92, 5.0, 2.27, 2.47, 0.077, 100.34, 0.8)" in out  # their v1 row
+    assert png.stat().st_size > 10_000
+
+
+def test_leaderboard_csv_has_ours_and_theirs(capsys, tmp_path):
+    args = [
+        "--version",
+        "v2",
+        "--entries",
+        "spong-drake",
+        "--format",
+        "csv",
+        "--out",
+        str(tmp_path),
+    ]
+    code, out, err = run(capsys, "realaigym", "leaderboard", *args)
+    assert code == 0, err
+    rows = list(csv.DictReader(io.StringIO(out)))
+    ours = [r for r in rows if r["Source"] == "this package"]
+    assert [r["Controller"] for r in ours] == ["spong-drake"]
+    assert ours[0]["Swingup Success"] == "1/1"
+    assert sum(r["Source"] == "published" for r in rows) == len(rg.PUBLISHED["v2"][1])
+    scores = [float(r["RealAI Score"]) for r in rows]
+    assert scores == sorted(scores, reverse=True)
+    back = rg.read_csv(tmp_path / "spong-drake" / "sim_swingup.csv")  # their format, re-read
+    c = rg.criteria(rg_plant(), back)
+    assert rg.table_row(c, "v2")[-1] == ours[0]["RealAI Score"]
+    assert (tmp_path / "leaderboard.md").read_text().startswith("| Controller |")
+
+
+def rg_plant():
+    from acrobot.params import AcrobotParams
+
+    return AcrobotParams.realaigym("v2")
+
+
+def test_global_small(capsys):
+    code, out, err = run(capsys, "realaigym", "global", "--entries", "spong-drake",
+                         "--episodes", "2", "--format", "md")  # fmt: skip
+    assert code == 0, err
+    ours = [line for line in out.splitlines() if "this package" in line]
+    assert len(ours) == 1 and "| 2 |" in ours[0]
+    assert out.count("published") == len(rg.PUBLISHED["v3"][1])
+
+
+def test_errors_are_one_line(capsys, tmp_path):
+    code, out, err = run(capsys, "realaigym", "score", str(tmp_path / "nope.csv"))
+    assert code == 2 and err.count("\n") == 1 and "not found" in err
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time,x\n0,1\n")
+    code, out, err = run(capsys, "realaigym", "score", str(bad))
+    assert code == 2 and err.count("\n") == 1 and "state columns" in err
+    code, out, err = run(capsys, "realaigym", "leaderboard", "--entries", "nope")
+    assert code == 2 and err.count("\n") == 1
+    code, out, err = run(capsys, "realaigym", "global", "--seed", "-1")
+    assert code == 2 and err.count("\n") == 1 and "seed" in err
