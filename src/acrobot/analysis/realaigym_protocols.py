@@ -277,15 +277,19 @@ def _episode_python(p, controller, tau_limit, goals, reset_times, cfg, thr, n_re
 
 # ----------------------------------------------------------------------- our entries
 #: Gains of :class:`~acrobot.controllers.spong.SpongSwingUp` tuned for their plant, per
-#: score version: an Optuna TPE search (``multivariate=True``, seed 3; log-uniform ranges
-#: k_e 0.01–1000, k_p 1–1000, k_d 0.001–100, threshold 0.1–1e5, R 0.01–100, uniform limit
-#: 0.5–6 N m; Q = diag(10, 10, 1, 1)) maximising the version's score of
-#: :func:`leaderboard_run` on ``AcrobotParams.realaigym(version)``, rounded to 4 digits.
+#: score version: Optuna TPE searches (``multivariate=True``; log-uniform ranges k_e
+#: 0.01–1000, k_p 1–1000, k_d 0.001–100, threshold 0.1–1e5, R 0.01–100, uniform limit
+#: 0.5–6 N m; Q = diag(10, 10, 1, 1)), rounded to 4 digits. v1, v2: maximising the
+#: version's score of :func:`leaderboard_run` on ``AcrobotParams.realaigym(version)``
+#: (1500 and 1200 + 1600 trials); v3: maximising the mean :func:`global_policy` score of
+#: 16 episodes (seed 1000) on the v2 plant (250 trials); scored on other seeds.
 TUNED_SPONG: dict[str, dict[str, float]] = {
     "v1": {"k_e": 1.961, "k_p": 32.27, "k_d": 33.48, "threshold": 13.32, "limit": 2.327,
            "R": 0.2103},
     "v2": {"k_e": 2.088, "k_p": 30.25, "k_d": 63.77, "threshold": 12.47, "limit": 1.937,
            "R": 11.11},
+    "v3": {"k_e": 0.5382, "k_p": 25.67, "k_d": 14.33, "threshold": 218.1, "limit": 5.835,
+           "R": 0.0221},
 }  # fmt: skip
 
 #: Our entries: name -> short description (their table's second column).
@@ -299,14 +303,13 @@ ENTRIES: dict[str, str] = {
 
 def make_entry(name: str, params: AcrobotParams, version: str = "v1"):
     """Our controller ``name`` (:data:`ENTRIES`) on the model ``params``; ``spong`` takes
-    the gains tuned for ``version`` (v3 uses v2's plant and gains)."""
+    the gains tuned for ``version`` (``v3``: the global-policy test)."""
     from ..controllers.spong import SpongSwingUp
 
     if name == "spong-drake":
         return SpongSwingUp(params, limit=6.0)
     if name == "spong":
-        key = "v2" if version == "v3" else version
-        if key not in TUNED_SPONG:
+        if version not in TUNED_SPONG:
             raise ValueError(f"no tuned spong gains for {version}")
-        return SpongSwingUp(params, **TUNED_SPONG[key])
+        return SpongSwingUp(params, **TUNED_SPONG[version])
     raise ValueError(f"unknown entry {name!r} (choose from {', '.join(ENTRIES)})")
