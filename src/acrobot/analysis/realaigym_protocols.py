@@ -282,14 +282,15 @@ def _episode_python(p, controller, tau_limit, goals, reset_times, cfg, thr, n_re
 #: 0.5–6 N m; Q = diag(10, 10, 1, 1)), rounded to 4 digits. v1, v2: maximising the
 #: version's score of :func:`leaderboard_run` on ``AcrobotParams.realaigym(version)``
 #: (1500 and 1200 + 1600 trials); v3: maximising the mean :func:`global_policy` score of
-#: 16 episodes (seed 1000) on the v2 plant (250 trials); scored on other seeds.
+#: 16 episodes (seed 1000; 250 trials), then of 24 episodes (seed 2000; 400 trials) on the
+#: v2 plant; reported on other seeds.
 TUNED_SPONG: dict[str, dict[str, float]] = {
     "v1": {"k_e": 1.961, "k_p": 32.27, "k_d": 33.48, "threshold": 13.32, "limit": 2.327,
            "R": 0.2103},
     "v2": {"k_e": 2.088, "k_p": 30.25, "k_d": 63.77, "threshold": 12.47, "limit": 1.937,
            "R": 11.11},
-    "v3": {"k_e": 0.5382, "k_p": 25.67, "k_d": 14.33, "threshold": 218.1, "limit": 5.835,
-           "R": 0.0221},
+    "v3": {"k_e": 0.4573, "k_p": 19.60, "k_d": 6.048, "threshold": 183.6, "limit": 5.998,
+           "R": 1.844},
 }  # fmt: skip
 
 #: Our entries: name -> short description (their table's second column).
