@@ -87,3 +87,20 @@ def test_global_policy_resets_drive_both_joints_for_their_length():
     assert np.max(np.abs(res.record.u)) <= 6.0
     with pytest.raises(ValueError, match="compiled"):
         rp.global_policy(P2, lambda t, x: 0.0, n_episodes=1, engine="compiled")
+
+
+def test_planned_swingup_is_followed_exactly_and_swings_up():
+    """The iLQR plan is made on the protocol's own step, so the closed loop reproduces it
+    (TVLQR corrections zero); it ends near upright and LQR holds it."""
+    from acrobot.analysis.realaigym_ilqr import planned_swingup
+
+    warm = rp.leaderboard_run(P2, rp.make_entry("spong", P2, "v2"), "v2")
+    ctrl = planned_swingup(P2, t_plan=2.0, r=8.0, limit=2.5, us0=warm.trajectory.u[:1000, 1])
+    assert ctrl.info["cost"][-1] < ctrl.info["cost"][0]
+    run = rp.leaderboard_run(P2, ctrl, "v2")
+    x = run.trajectory.x[:1001]
+    np.testing.assert_allclose(x, ctrl.xs, atol=1e-9)
+    assert np.max(np.abs(run.trajectory.u[:, 1])) <= 2.5
+    assert run.criteria.success == 1 and run.criteria.swingup_time < 2.0
+    with pytest.raises(ValueError, match="leaderboard"):
+        rp.make_entry("ilqr", P2, "v3")

@@ -57,6 +57,7 @@ __all__ = [
     "draw_resets",
     "global_policy",
     "TUNED_SPONG",
+    "ILQR",
     "ENTRIES",
     "make_entry",
 ]
@@ -293,10 +294,17 @@ TUNED_SPONG: dict[str, dict[str, float]] = {
            "R": 1.844},
 }  # fmt: skip
 
+#: Settings of the ``ilqr`` entry (:func:`acrobot.analysis.realaigym_ilqr.planned_swingup`),
+#: chosen from a small grid (t_plan 1.6–4 s, r 0.5–16, limit 2–6 N m, four Q) on the v1 and
+#: v2 scores; the warm start is the tuned ``spong`` run of the same version.
+ILQR: dict[str, float] = {"t_plan": 3.0, "r": 8.0, "limit": 2.5}
+
 #: Our entries: name -> short description (their table's second column).
 ENTRIES: dict[str, str] = {
     "spong": "Spong energy swing-up with collocated PFL, LQR catch; gains tuned for this "
     "plant and score (Optuna)",
+    "ilqr": "iLQR plan from hanging (3 s, r = 8, |τ| <= 2.5 N m, warm-started from the tuned "
+    "spong run), TVLQR along it, LQR after it",
     "spong-drake": "Spong energy swing-up with collocated PFL, LQR catch; Drake's gains "
     "(k_e 5, k_p 50, k_d 5, threshold 1000), limit 6 N m",
 }
@@ -309,6 +317,15 @@ def make_entry(name: str, params: AcrobotParams, version: str = "v1"):
 
     if name == "spong-drake":
         return SpongSwingUp(params, limit=6.0)
+    if name == "ilqr":
+        from .realaigym_ilqr import planned_swingup
+
+        if version not in ("v1", "v2"):
+            raise ValueError("the ilqr entry is a time-indexed plan from hanging: "
+                             "simulation leaderboard (v1, v2) only")  # fmt: skip
+        warm = leaderboard_run(params, make_entry("spong", params, version), version)
+        n = int(round(ILQR["t_plan"] / warm.trajectory.t[1]))
+        return planned_swingup(params, us0=warm.trajectory.u[:n, 1], **ILQR)
     if name == "spong":
         if version not in TUNED_SPONG:
             raise ValueError(f"no tuned spong gains for {version}")

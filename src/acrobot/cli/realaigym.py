@@ -71,12 +71,15 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     for name, helptext in (("leaderboard", "simulation leaderboard (swing-up, 10 s)"),
                            ("global", "global-policy test (random resets, 60 s)")):  # fmt: skip
         q = sub.add_parser(name, help=helptext)
+        default = (
+            ("ilqr", "spong", "spong-drake") if name == "leaderboard" else ("spong", "spong-drake")
+        )
         q.add_argument(
             "--entries",
             type=_entry_list,
-            default=("spong", "spong-drake"),
+            default=default,
             metavar="NAME,...",
-            help="our entries (default: spong,spong-drake)",
+            help=f"our entries (default: {','.join(default)}; ilqr: leaderboard only)",
         )
         q.add_argument("--format", choices=_FORMATS, default="text", help="table format")
         q.add_argument("--out", metavar="DIR", help="write tables, trajectories and figures")
