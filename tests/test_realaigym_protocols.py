@@ -104,3 +104,13 @@ def test_planned_swingup_is_followed_exactly_and_swings_up():
     assert run.criteria.success == 1 and run.criteria.swingup_time < 2.0
     with pytest.raises(ValueError, match="leaderboard"):
         rp.make_entry("ilqr", P2, "v3")
+
+
+@pytest.mark.parametrize("entry, version", [("spong", "v1"), ("ilqr", "v1"), ("ilqr", "v2")])
+def test_our_entries_beat_their_best_published_score(entry, version):
+    """The claim of the README: on their plant and protocol, above every published row."""
+    params = AcrobotParams.realaigym(version)
+    best = max(float(cells[-1]) for *_, cells in rg.PUBLISHED[version][1])
+    run = rp.leaderboard_run(params, rp.make_entry(entry, params, version), version)
+    assert run.criteria.success == 1
+    assert round(run.score, 3) > best
