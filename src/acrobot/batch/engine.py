@@ -30,6 +30,7 @@ from ..criteria import ConvergenceCriterion
 from ..params import AcrobotParams
 from ..simulate import RUNAWAY_RATE, Push, SimulationError, simulate
 from .kernels import controller_spec, empty_outputs, run_rows
+from .simd import run_rows as run_fast
 
 __all__ = ["BatchResult", "simulate_many", "BLOCK_ROWS"]
 
@@ -170,6 +171,7 @@ def simulate_many(
     push: Push | tuple | Sequence | None = None,
     torque_limit: float | None = None,
     workers: int | None = None,
+    precision: str = "exact",
 ) -> BatchResult:
     """Simulate the closed loop from every row of ``x0s``.
 
@@ -202,6 +204,11 @@ def simulate_many(
         :class:`~acrobot.controllers.Saturated` limit, the tighter wins).
     workers : int, optional
         Threads (``numba.set_num_threads``); default all of numba's.
+    precision : {"exact", "fast"}
+        ``"exact"`` (default): the scalar kernel, bit-identical to ``simulate``. ``"fast"``:
+        the SIMD kernel of :mod:`acrobot.batch.simd` (several rows per vector instruction,
+        polynomial trigonometry; states equal to rounding, ~1e-12 relative per step).
+        Python-path controllers are unaffected.
 
     Returns
     -------
@@ -237,6 +244,8 @@ def simulate_many(
     if not isinstance(crit, ConvergenceCriterion):
         raise ValueError(f"criterion must be a ConvergenceCriterion, got {criterion!r}")
     n_threads = _check_workers(workers)
+    if precision not in ("exact", "fast"):
+        raise ValueError(f"precision must be 'exact' or 'fast', got {precision!r}")
 
     plants, p_idx = _as_rows(params, rows, "params", lambda v: isinstance(v, AcrobotParams))
     for pl in plants:
@@ -251,8 +260,9 @@ def simulate_many(
     if all(s is not None for s in specs):
         engine = "compiled"
         p_rows = np.array([pl.plant_array() for pl in plants])
+        run = run_fast if precision == "fast" else run_rows
         out = _run_compiled(
-            p_rows, p_idx, specs, c_idx, pushes, q_idx, x0s, n, dt, crit, rec, lim, n_threads
+            p_rows, p_idx, specs, c_idx, pushes, q_idx, x0s, n, dt, crit, rec, lim, n_threads, run
         )
     else:
         engine = "python"
@@ -262,11 +272,13 @@ def simulate_many(
     elapsed = time.perf_counter() - t0
 
     t = np.arange(n + 1) * dt
-    return _assemble(out, t, n, dt, crit, rec, rows, engine, n_threads, elapsed)
+    res = _assemble(out, t, n, dt, crit, rec, rows, engine, n_threads, elapsed)
+    res.info["precision"] = precision if engine == "compiled" else "exact"
+    return res
 
 
 def _run_compiled(
-    p_rows, p_idx, specs, c_idx, pushes, q_idx, x0s, n, dt, crit, rec, lim, n_threads
+    p_rows, p_idx, specs, c_idx, pushes, q_idx, x0s, n, dt, crit, rec, lim, n_threads, run
 ) -> dict[str, np.ndarray]:
     rows = x0s.shape[0]
     previous = numba.get_num_threads()
@@ -278,7 +290,7 @@ def _run_compiled(
             block = {k: v[b0:b1] for k, v in out.items()}  # C-contiguous views
             # dynamic scheduling in small chunks: rows that diverge early end early
             with numba.parallel_chunksize(max(1, (b1 - b0) // (8 * n_threads))):
-                run_rows(
+                run(
                     p_rows,
                     p_idx[b0:b1],
                     specs,

@@ -1,0 +1,140 @@
+r"""Vectorisable ``sincos``, ``atan2`` and angle wrapping for the SIMD batch kernel.
+
+Why a second trigonometry: numba calls libm for ``math.sin``/``math.cos``/``math.atan2``,
+and pip's llvmlite has no vector math library (SVML), so a loop over trajectories that calls
+them cannot be vectorised. These functions are straight-line float arithmetic (no calls, no
+integer logic, no branches: the quadrant is chosen by arithmetic on floats and by selects),
+so LLVM can compile a loop over lanes that uses them into packed AVX instructions. They are
+``inline="always"`` so that numba pastes them into the caller's loop body. The exact kernels
+(:mod:`acrobot.batch.kernels`) keep libm; only ``simulate_many(..., precision="fast")``
+uses these.
+
+Accuracy (``tests/test_simd_fastmath.py`` measures it on 10⁷ arguments against the x87
+long-double ``sinl``/``cosl``/``atan2l`` that ``numpy.longdouble`` calls, i.e. against the
+true value to ~2⁻¹¹ ulp):
+
+- :func:`sincos`: ≤ 2 ulp for ``|x| ≤ 2²⁰ π/2`` (~1.6e6 rad; measured ≈ 1.5 ulp), the
+  range the batch state reaches (rates are bounded by ``RUNAWAY_RATE`` = 1e5 rad/s, runs
+  are seconds to minutes long, so ``|θ| ≲`` 1e6 in the worst case and below 1e4 in practice).
+  Cody-Waite reduction by π/2 with the three-part constant of Cephes (the first part has 27
+  significant bits, so ``k DP1`` is exact for ``|k| < 2²⁶``; the fused multiply-add that
+  LLVM forms under ``contract`` makes each step a single rounding), then the Cephes
+  ``sin.c`` polynomials on [-π/4, π/4] (degree 13 for sin, 14 for cos).
+- :func:`atan2`: ≤ 2 ulp (measured ≈ 1 ulp) over all finite ``(y, x) ≠ (0, 0)``: Cephes
+  ``atan.c`` (reduction to ``|t| ≤ 0.66`` by ``t = (a - b)/(a + b)`` or ``-b/a``, a
+  rational (4, 5) approximation, the low part of π/2 and π/4 added back), the quadrant
+  by selects. ``atan2(0, 0)`` is NaN here (libm gives 0); the CoM of the Acrobot is never at
+  the base for the plants of this project (``mp lcp + ma lp > ma lca``).
+- :func:`wrap`: the angle wrapped to [-π, π] by Cody-Waite with 2π in three parts: within
+  1 ulp of the exact remainder (the scalar kernels' ``π - (π - a) mod 2π`` rounds ``π - a``
+  first, so it is the less accurate of the two; they differ only at ``|a|`` within ulps of
+  an odd multiple of π, where the two choices ±π are the same angle).
+
+Rounding to an integer is done in float by the ``1.5 · 2⁵²`` trick (``(x + RND) - RND``),
+which needs IEEE addition (no ``reassoc`` fast-math flag; the kernel uses only
+``contract`` and ``arcp``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["FASTMATH", "sincos", "atan2", "wrap"]
+
+#: Fast-math flags of the SIMD kernel: fused multiply-add and reciprocal allowed; no
+#: ``reassoc`` (the rounding trick), no ``nnan``/``ninf`` (divergence is detected by NaN/inf).
+FASTMATH = frozenset({"contract", "arcp"})
+
+
+def vjit(func):
+    """Compile a lane function: inlined into the caller's loop (``inline="always"``)."""
+    return njit(
+        inline="always", cache=True, fastmath=set(FASTMATH), error_model="numpy", boundscheck=False
+    )(func)
+
+
+RND = 6755399441055744.0  # 1.5 * 2**52: (x + RND) - RND is x rounded to the nearest integer
+TWO_OVER_PI = 0.63661977236758134308  # 2/π
+# π/2 = DP1 + DP2 + DP3 (Cephes sin.c's π/4 parts, doubled: exact scaling by 2)
+DP1 = 1.57079625129699707031e00
+DP2 = 7.54978941586159635335e-08
+DP3 = 5.39030285815811905290e-15
+INV_TWO_PI = 0.15915494309189533577  # 1/(2π)
+# Cephes sin.c: sin r = r + r z S(z), cos r = 1 - z/2 + z² C(z), z = r², |r| ≤ π/4
+S0 = 1.58962301576546568060e-10
+S1 = -2.50507477628578072866e-8
+S2 = 2.75573136213857245213e-6
+S3 = -1.98412698295895385996e-4
+S4 = 8.33333333332211858878e-3
+S5 = -1.66666666666666307295e-1
+C0 = -1.13585365213876817300e-11
+C1 = 2.08757008419747316778e-9
+C2 = -2.75573141792967388112e-7
+C3 = 2.48015872888517045348e-5
+C4 = -1.38888888888730564116e-3
+C5 = 4.16666666666665929218e-2
+# Cephes atan.c: atan t = t + t z P(z)/Q(z), z = t², |t| ≤ 0.66
+P0 = -8.750608600031904122785e-1
+P1 = -1.615753718733365076637e1
+P2 = -7.500855792314704667340e1
+P3 = -1.228866684490136173410e2
+P4 = -6.485021904942025371773e1
+Q0 = 2.485846490142306297962e1
+Q1 = 1.650270098316988542046e2
+Q2 = 4.328810604912902668951e2
+Q3 = 4.853903996359136964868e2
+Q4 = 1.945506571482613964425e2
+T3P8 = 2.41421356237309504880  # tan(3π/8)
+MOREBITS = 6.123233995736765886130e-17  # π/2 - fl(π/2)
+PIO2 = 1.57079632679489661923
+PIO4 = 0.78539816339744830962
+PI = 3.14159265358979323846
+PI_LO = 1.2246467991473532e-16  # π - fl(π)
+
+
+@vjit
+def sincos(x):
+    """``(sin x, cos x)`` of a float ``x`` [rad]; ≤ 2 ulp for ``|x| ≤ 2²⁰ π/2`` (module
+    docstring). NaN and ±inf give NaN."""
+    k = (x * TWO_OVER_PI + RND) - RND  # nearest integer to x / (π/2), in float
+    r = ((x - k * DP1) - k * DP2) - k * DP3  # Cody-Waite: r = x - k π/2, |r| ≤ π/4
+    z = r * r
+    s = r + r * z * (((((S0 * z + S1) * z + S2) * z + S3) * z + S4) * z + S5)
+    c = 1.0 - 0.5 * z + z * z * (((((C0 * z + C1) * z + C2) * z + C3) * z + C4) * z + C5)
+    # quadrant q = k mod 4 without integers: h = frac(k/2) is 0 or 1/2 (k odd), f = frac(k/4)
+    h = k * 0.5 - np.floor(k * 0.5)
+    f = k * 0.25 - np.floor(k * 0.25)
+    odd = h > 0.25  # q = 1, 3: sin x = ±cos r, cos x = ∓sin r
+    sn = c if odd else s
+    cs = s if odd else c
+    sn = -sn if f > 0.375 else sn  # q = 2, 3: sin x < 0 branch of the circle
+    cs = -cs if (f > 0.125 and f < 0.625) else cs  # q = 1, 2
+    return sn, cs
+
+
+@vjit
+def atan2(y, x):
+    """``atan2(y, x)`` [rad] in (-π, π]; ≤ 2 ulp (module docstring). NaN for (0, 0)."""
+    a = abs(y)
+    b = abs(x)
+    big = a > T3P8 * b  # |y/x| > tan(3π/8): atan = π/2 - atan(b/a)
+    mid = a > 0.66 * b  # 0.66 < |y/x| ≤ tan(3π/8): atan = π/4 + atan((a-b)/(a+b))
+    num = -b if big else (a - b if mid else a)
+    den = a if big else (a + b if mid else b)
+    base = PIO2 if big else (PIO4 if mid else 0.0)
+    more = MOREBITS if big else (0.5 * MOREBITS if mid else 0.0)
+    t = num / den
+    z = t * t
+    pz = (((P0 * z + P1) * z + P2) * z + P3) * z + P4
+    qz = ((((z + Q0) * z + Q1) * z + Q2) * z + Q3) * z + Q4
+    r = base + ((t + t * (z * pz / qz)) + more)  # atan(a / b) in [0, π/2]
+    r = (PI - r) + PI_LO if x < 0.0 else r  # left half-plane
+    return -r if y < 0.0 else r
+
+
+@vjit
+def wrap(a):
+    """Angle ``a`` [rad] wrapped to [-π, π] (module docstring)."""
+    k = (a * INV_TWO_PI + RND) - RND  # nearest integer to a / 2π
+    return ((a - k * (4.0 * DP1)) - k * (4.0 * DP2)) - k * (4.0 * DP3)

@@ -1,0 +1,541 @@
+r"""The SIMD batch kernel: ``simulate_many(..., precision="fast")``.
+
+The same scheme as :mod:`acrobot.batch.kernels` (RK4 with the torque and the push held over
+each step, eq. (1)–(3) for the stages, clipping to the tighter limit, the convergence box,
+divergence, peak torque and the elbow-angle range), computed for a *block* of :data:`LANES`
+rows at once in structure-of-arrays form so that LLVM compiles each step into packed AVX
+instructions, one row per vector lane.
+
+Why a second form of the model exists
+--------------------------------------
+The scalar cores (:func:`acrobot.dynamics._accel`, :func:`acrobot.controllers.com_sip._comsip`,
+...) call libm's ``sin``/``cos``/``atan2``, which nothing can vectorise here (pip's llvmlite
+has no SVML), and they recompute the trigonometry of the state in every sub-function. The
+lane functions below are the *same formulas*, line for line with the same equation numbers,
+taking the trigonometry as arguments: ``sin``/``cos`` of θp and θa once per RK4 stage by the
+polynomial :func:`acrobot.batch._fastmath.sincos`, ``θp + θa`` by the angle-addition identity,
+and ComSip's ``sin θs, cos θs`` as ``-xc/rs, yc/rs`` (``θs = -atan2(xc, yc)``). Results
+differ from the exact kernel by rounding only (fused multiply-adds, ≤ 2 ulp trigonometry):
+``tests/test_simd.py`` holds both to 1e-12 relative per step and to the same outcomes. The
+default engine stays the bit-exact scalar kernel; this one is opt-in.
+
+Loop shape (what makes LLVM vectorise, checked in the assembly by ``bench/bench_simd.py``
+and ``tests/test_simd.py``): the state of a block lives in one scratch vector ``s`` with a
+slot of :data:`LANES` doubles per quantity (one base pointer and compile-time offsets, so no
+aliasing checks are needed); every step is a few innermost loops of fixed trip count
+``LANES`` over the lanes whose bodies are fully inlined straight-line float code (selects,
+no calls, no integer logic); each row's fate (alive, diverged at step k) is a float mask.
+
+Controller kinds: 0 (passive), 1 (ComSip), 2 (LQR) and 5 (ComSip then LQR) run here. Kinds
+3 (Spong swing-up) and 4 (non-collocated PFL) run on the exact kernel (their lane forms are
+not written yet); :func:`run_rows` splits the rows and says so in its result.
+
+Rows are grouped by (plant, controller, push) so that every block has one of each; a group
+whose size is not a multiple of :data:`LANES` is padded by repeating its last row.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+from . import kernels
+from ._fastmath import FASTMATH, atan2, sincos, vjit, wrap
+
+__all__ = ["LANES", "SIMD_KINDS", "run_rows", "block_kernel"]
+
+#: Rows per block (lanes of the vector loop): two AVX2/AVX-512-ymm vectors of 4 doubles.
+LANES = 8
+#: Controller kinds with a lane form (others fall back to the exact kernel).
+SIMD_KINDS = (0, 1, 2, 5)
+
+# slots of the scratch vector s, each LANES doubles
+_THP, _THA, _DTHP, _DTHA, _U, _S1, _C1, _SA, _CA, _ALIVE, _LAST, _KFAIL, _UMAX, _AMIN, _AMAX = (
+    i * LANES for i in range(15)
+)
+_NSLOT = 15
+
+
+# ------------------------------------------------------------------ lane forms of the model
+@vjit
+def _sgn(v):
+    """``dynamics._sgn``: sign of ``v`` (0 at 0)."""
+    return 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
+
+
+@vjit
+def _mass_bias(pp, s1, ca, sa, s12, dthp, dtha):
+    """``dynamics._mass`` and ``dynamics._bias`` from the trigonometry: (Mpp, Mpa, Maa, bp,
+    ba). ``pp`` = the first 9 entries of ``AcrobotParams.as_array()`` as a tuple."""
+    lp, lcp, lca, mp, ma, ip, ia, g = pp[0], pp[2], pp[3], pp[4], pp[5], pp[6], pp[7], pp[8]
+    mpp = ip + ia + mp * lcp**2 + ma * (lp**2 + lca**2 + 2.0 * lp * lca * ca)  # (1)
+    mpa = ia + ma * (lca**2 + lp * lca * ca)  # (1)
+    maa = ia + ma * lca**2  # (1)
+    h = ma * lp * lca * sa
+    bp = (
+        -h * (2.0 * dthp * dtha + dtha * dtha) - (mp * lcp + ma * lp) * g * s1 - ma * lca * g * s12
+    )  # (1), (3)
+    ba = h * dthp * dthp - ma * lca * g * s12  # (1), (2)
+    return mpp, mpa, maa, bp, ba
+
+
+@vjit
+def _accel(pp, s1, c1, sa, ca, dthp, dtha, tau, fx, fy):
+    """``dynamics._accel`` for the 13-entry ``plant_array`` (friction included; zero
+    coefficients add exact zeros), from ``sin``/``cos`` of θp and θa: (θ̈p, θ̈a) [rad/s²]."""
+    s12 = s1 * ca + c1 * sa  # sin(θp + θa) by addition
+    c12 = c1 * ca - s1 * sa  # cos(θp + θa)
+    mpp, mpa, maa, bp, ba = _mass_bias(pp, s1, ca, sa, s12, dthp, dtha)
+    lp, la = pp[0], pp[1]
+    jxa = -la * c12  # tip Jacobian (dynamics._tip_jacobian)
+    jya = -la * s12
+    jxp = -lp * c1 + jxa
+    jyp = -lp * s1 + jya
+    rp = jxp * fx + jyp * fy - bp  # (3) with τp = 0 plus Jᵀ F
+    ra = tau + jxa * fx + jya * fy - ba  # (2) plus Jᵀ F
+    rp -= pp[9] * dthp + pp[11] * _sgn(dthp)  # joint friction of the plant
+    ra -= pp[10] * dtha + pp[12] * _sgn(dtha)
+    det = mpp * maa - mpa * mpa
+    return (maa * rp - mpa * ra) / det, (mpp * ra - mpa * rp) / det
+
+
+@vjit
+def _stage(pp, thp, tha, dthp, dtha, tau, fx, fy):
+    """One RK4 stage's accelerations at a state, with the polynomial trigonometry."""
+    s1, c1 = sincos(thp)
+    sa, ca = sincos(tha)
+    return _accel(pp, s1, c1, sa, ca, dthp, dtha, tau, fx, fy)
+
+
+@vjit
+def _comsip(cp, kpt, kdt, kpr, kdr, literal, th_des, r_des, s1, c1, sa, ca, dthp, dtha):
+    """``controllers.com_sip._comsip`` (eq. (6)–(28), with ``com._com`` and ``com._sip``
+    inlined) from the trigonometry: the torque τa [N m] (26). ``literal``: the variant."""
+    s12 = s1 * ca + c1 * sa
+    c12 = c1 * ca - s1 * sa
+    mpp, mpa, maa, bp, ba = _mass_bias(cp, s1, ca, sa, s12, dthp, dtha)  # (1)
+    lp, lcp, lca, mp, ma, g = cp[0], cp[2], cp[3], cp[4], cp[5], cp[8]
+    mp_v = -mpa / mpp  # (7): Mp
+    bp_v = -bp / mpp  # (7): Bp
+    ba_v = -ba / maa  # (6): Ba
+    # com._com
+    ms = mp + ma
+    k1 = (mp * lcp + ma * lp) / ms
+    k2 = ma * lca / ms
+    xc = -(k1 * s1 + k2 * s12)  # (10)
+    yc = k1 * c1 + k2 * c12  # (10)
+    jxa = -k2 * c12  # (13)
+    jya = -k2 * s12  # (13)
+    jxp = -k1 * c1 + jxa  # (13)
+    jyp = -k1 * s1 + jya  # (13)
+    w12 = dthp + dtha
+    hx = k1 * s1 * dthp * dthp + k2 * s12 * w12 * w12  # (12), (14)
+    hy = -k1 * c1 * dthp * dthp - k2 * c12 * w12 * w12  # (12), (14)
+    # com._sip
+    dxc = jxp * dthp + jxa * dtha  # (11)
+    dyc = jyp * dthp + jya * dtha  # (11)
+    r2 = xc * xc + yc * yc
+    rs = math.sqrt(r2)
+    ths = -atan2(xc, yc)  # θs = -arctan(x/y) on all quadrants
+    cross = xc * dyc - dxc * yc
+    dths = cross / r2  # (15)
+    drs = (xc * dxc + yc * dyc) / rs
+    a_c = (xc * jya - yc * jxa) / r2  # (17): A
+    p_c = (xc * jyp - yc * jxp) / r2  # (17): P
+    o_c = (xc * hy - yc * hx) / r2 - 2.0 * cross * (xc * dxc + yc * dyc) / (r2 * r2)  # (16)-(17)
+    # com_sip._comsip
+    ts = -kpt * (ths - th_des) - kdt * dths  # (27)
+    rs_f = -kpr * (rs - r_des) - kdr * drs  # (28)
+    i_s = ms * rs * rs
+    sth = -xc / rs  # sin θs
+    cth = yc / rs  # cos θs
+    e_lit = ms * g * sth + ms * rs * dths * drs  # (25): E, literal
+    g_lit = ms * g * cth + ms * rs * dths * dths  # (22): G, literal
+    e_con = -ms * g * rs * sth + 2.0 * ms * rs * drs * dths  # (25): E, consistent
+    g_con = ms * g * cth - ms * rs * dths * dths  # (22): G, consistent
+    e = e_lit if literal else e_con
+    gg = g_lit if literal else g_con
+    cafx = jxa / maa  # (19)
+    cafy = jya / maa  # (19)
+    cpfx = jxp / mpp  # (20)
+    cpfy = jyp / mpp  # (20)
+    cap = a_c * (cafx * sth - cafy * cth) + p_c * (cpfx * sth - cpfy * cth)  # (23)-(25): CAP
+    bap = a_c * ba_v + p_c * bp_v  # (25): BAP
+    den = a_c + mp_v * p_c  # (25)
+    dda = ((e + ts) / i_s + (rs_f + gg) * cap - bap - o_c) / den  # (18), (25)
+    return maa * dda + mpa * (-(mpa / mpp) * dda - bp / mpp) + ba  # (26)
+
+
+@vjit
+def _lqr(k, thp, tha, dthp, dtha):
+    """``controllers.lqr._lqr``: τa = -K x̃ [N m], angles wrapped."""
+    return -(k[0] * wrap(thp) + k[1] * wrap(tha) + k[2] * dthp + k[3] * dtha)
+
+
+@vjit
+def _cost(sm, thp, tha, dthp, dtha):
+    """``controllers._quad._cost``: x̃ᵀ S x̃ with ``sm`` the 16 entries row-major."""
+    x0 = wrap(thp)
+    x1 = wrap(tha)
+    r0 = sm[0] * x0 + sm[1] * x1 + sm[2] * dthp + sm[3] * dtha
+    r1 = sm[4] * x0 + sm[5] * x1 + sm[6] * dthp + sm[7] * dtha
+    r2 = sm[8] * x0 + sm[9] * x1 + sm[10] * dthp + sm[11] * dtha
+    r3 = sm[12] * x0 + sm[13] * x1 + sm[14] * dthp + sm[15] * dtha
+    return x0 * r0 + x1 * r1 + dthp * r2 + dtha * r3
+
+
+# ------------------------------------------------------------------------ lane loops
+@vjit
+def _lanes_trig_box(s, k, ang_tol, rate_tol):
+    """Trigonometry of x_k into the scratch; last sample outside the box (alive rows)."""
+    kf = float(k)
+    for j in range(LANES):
+        thp = s[_THP + j]
+        tha = s[_THA + j]
+        s1, c1 = sincos(thp)
+        sa, ca = sincos(tha)
+        s[_S1 + j] = s1
+        s[_C1 + j] = c1
+        s[_SA + j] = sa
+        s[_CA + j] = ca
+        inside = (
+            (abs(s[_DTHP + j]) < rate_tol)
+            & (abs(s[_DTHA + j]) < rate_tol)
+            & (abs(wrap(thp)) < ang_tol)
+            & (abs(wrap(tha)) < ang_tol)
+        )  # kernels._inside
+        s[_LAST + j] = kf if ((s[_ALIVE + j] > 0.0) & (not inside)) else s[_LAST + j]
+
+
+@vjit
+def _clip_peak(s, j, u, lim):
+    """Clip lane ``j``'s torque to ``[-lim, lim]`` (``kernels._clip``: NaN stays NaN), store
+    it, and update the lane's peak ``|τa|`` while it is alive."""
+    u = lim if u > lim else (-lim if u < -lim else u)
+    s[_U + j] = u
+    au = abs(u)
+    s[_UMAX + j] = au if ((s[_ALIVE + j] > 0.0) & (au > s[_UMAX + j])) else s[_UMAX + j]
+
+
+@vjit
+def _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, lim):
+    """Torque of every lane into the scratch (``kernels._control``), clipped, and the peak.
+    The kind is tested outside the lane loops, so each loop is straight-line code."""
+    if kind == 1:
+        for j in range(LANES):
+            u = _comsip(cp, g4[0], g4[1], g4[2], g4[3], literal, th_des, r_des, s[_S1 + j],
+                        s[_C1 + j], s[_SA + j], s[_CA + j], s[_DTHP + j], s[_DTHA + j])  # fmt: skip
+            _clip_peak(s, j, u, lim)
+    elif kind == 2:
+        for j in range(LANES):
+            u = _lqr(k4, s[_THP + j], s[_THA + j], s[_DTHP + j], s[_DTHA + j])
+            _clip_peak(s, j, u, lim)
+    elif kind == 5:  # controllers.switching._kernel: LQR inside x̃ᵀ S x̃ < threshold
+        for j in range(LANES):
+            thp = s[_THP + j]
+            tha = s[_THA + j]
+            dthp = s[_DTHP + j]
+            dtha = s[_DTHA + j]
+            uc = _comsip(cp, g4[0], g4[1], g4[2], g4[3], literal, th_des, r_des, s[_S1 + j],
+                         s[_C1 + j], s[_SA + j], s[_CA + j], dthp, dtha)  # fmt: skip
+            ul = _lqr(k4, thp, tha, dthp, dtha)
+            u = ul if _cost(sm, thp, tha, dthp, dtha) < thr else uc
+            _clip_peak(s, j, u, lim)
+    else:  # kind 0, passive
+        for j in range(LANES):
+            _clip_peak(s, j, 0.0, lim)
+
+
+@vjit
+def _lanes_rk4(s, k, pp, h, fx, fy, runaway):
+    """One RK4 step with the zero-order hold for every alive lane (kernels._row)."""
+    hh = 0.5 * h
+    h6 = h / 6.0
+    kf1 = float(k + 1)
+    for j in range(LANES):
+        thp = s[_THP + j]
+        tha = s[_THA + j]
+        dthp = s[_DTHP + j]
+        dtha = s[_DTHA + j]
+        u = s[_U + j]
+        a1p, a1a = _accel(pp, s[_S1 + j], s[_C1 + j], s[_SA + j], s[_CA + j],
+                          dthp, dtha, u, fx, fy)  # (1)-(3), stage 1  # fmt: skip
+        y0 = thp + hh * dthp
+        y1 = tha + hh * dtha
+        y2 = dthp + hh * a1p
+        y3 = dtha + hh * a1a
+        a2p, a2a = _stage(pp, y0, y1, y2, y3, u, fx, fy)  # (1)-(3), stage 2
+        z0 = thp + hh * y2
+        z1 = tha + hh * y3
+        z2 = dthp + hh * a2p
+        z3 = dtha + hh * a2a
+        a3p, a3a = _stage(pp, z0, z1, z2, z3, u, fx, fy)  # (1)-(3), stage 3
+        w0 = thp + h * z2
+        w1 = tha + h * z3
+        w2 = dthp + h * a3p
+        w3 = dtha + h * a3a
+        a4p, a4a = _stage(pp, w0, w1, w2, w3, u, fx, fy)  # (1)-(3), stage 4
+        nthp = thp + h6 * (dthp + 2.0 * y2 + 2.0 * z2 + w2)
+        ntha = tha + h6 * (dtha + 2.0 * y3 + 2.0 * z3 + w3)
+        ndthp = dthp + h6 * (a1p + 2.0 * a2p + 2.0 * a3p + a4p)
+        ndtha = dtha + h6 * (a1a + 2.0 * a2a + 2.0 * a3a + a4a)
+        ok = (
+            (abs(nthp) < math.inf)
+            & (abs(ntha) < math.inf)
+            & (abs(ndthp) <= runaway)
+            & (abs(ndtha) <= runaway)
+        )  # kernels._row: finite and below the runaway bound (NaN fails every test)
+        alive = s[_ALIVE + j] > 0.0
+        s[_THP + j] = nthp if alive else thp  # a dead row keeps its first bad state
+        s[_THA + j] = ntha if alive else tha
+        s[_DTHP + j] = ndthp if alive else dthp
+        s[_DTHA + j] = ndtha if alive else dtha
+        good = alive & ok
+        s[_AMIN + j] = ntha if (good & (ntha < s[_AMIN + j])) else s[_AMIN + j]
+        s[_AMAX + j] = ntha if (good & (ntha > s[_AMAX + j])) else s[_AMAX + j]
+        s[_KFAIL + j] = kf1 if (alive & (not ok)) else s[_KFAIL + j]
+        s[_ALIVE + j] = 1.0 if good else 0.0
+
+
+# ------------------------------------------------------------------------- one block
+@njit(cache=True, fastmath=set(FASTMATH), error_model="numpy", boundscheck=False)
+def block_kernel(
+    p, kind, cdata, lim, push, x0b, n, dt, runaway, ang_tol, rate_tol, rec_every, xrec, urec, res
+):
+    """Integrate one block of :data:`LANES` rows for ``n`` steps.
+
+    ``p`` (13,) plant, ``(kind, cdata, lim)`` controller, ``push`` (4,), ``x0b`` (LANES, 4);
+    ``xrec`` (LANES, n_rec, 4) and ``urec`` (LANES, n_rec) as in :mod:`.kernels`;
+    ``res`` (LANES, 9) receives per lane ``x_final (4), k_fail, last_out, umax, θa min,
+    θa max`` (floats).
+    """
+    s = np.empty(_NSLOT * LANES)
+    for j in range(LANES):
+        s[_THP + j] = x0b[j, 0]
+        s[_THA + j] = x0b[j, 1]
+        s[_DTHP + j] = x0b[j, 2]
+        s[_DTHA + j] = x0b[j, 3]
+        s[_ALIVE + j] = 1.0
+        s[_LAST + j] = -1.0
+        s[_KFAIL + j] = -1.0
+        s[_UMAX + j] = 0.0
+        s[_AMIN + j] = x0b[j, 1]
+        s[_AMAX + j] = x0b[j, 1]
+    pp = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12])
+    # controller parameters as loop-invariant scalars (layouts of the kernel_spec()s)
+    m = cdata.shape[0]
+    c = np.zeros(37)
+    c[: min(m, 37)] = cdata[: min(m, 37)]
+    cp = (c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8])
+    g4 = (c[9], c[10], c[11], c[12])
+    literal = c[13] == 0.0
+    th_des = c[14]
+    r_des = c[15]
+    if kind == 2:
+        k4 = (c[0], c[1], c[2], c[3])
+    else:
+        k4 = (c[16], c[17], c[18], c[19])
+    sm = (c[20], c[21], c[22], c[23], c[24], c[25], c[26], c[27],
+          c[28], c[29], c[30], c[31], c[32], c[33], c[34], c[35])  # fmt: skip
+    thr = c[36]
+    rec_next = 0 if rec_every > 0 else -1
+    jr = 0
+    for k in range(n + 1):
+        _lanes_trig_box(s, k, ang_tol, rate_tol)
+        _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, lim)
+        if k == rec_next:
+            for j in range(LANES):
+                live = s[_ALIVE + j] > 0.0
+                xrec[j, jr, 0] = s[_THP + j] if live else math.nan
+                xrec[j, jr, 1] = s[_THA + j] if live else math.nan
+                xrec[j, jr, 2] = s[_DTHP + j] if live else math.nan
+                xrec[j, jr, 3] = s[_DTHA + j] if live else math.nan
+                urec[j, jr] = s[_U + j] if live else math.nan
+            jr += 1
+            rec_next += rec_every
+        if k == n:
+            break
+        tk = k * dt
+        on = push[2] <= tk and tk < push[3]
+        fx = push[0] if on else 0.0
+        fy = push[1] if on else 0.0
+        _lanes_rk4(s, k, pp, dt, fx, fy, runaway)
+        if (k & 63) == 63:
+            alive = 0.0
+            for j in range(LANES):
+                alive += s[_ALIVE + j]
+            if alive == 0.0:
+                break
+    for jj in range(jr, xrec.shape[1]):
+        for j in range(LANES):
+            xrec[j, jj, 0] = math.nan
+            xrec[j, jj, 1] = math.nan
+            xrec[j, jj, 2] = math.nan
+            xrec[j, jj, 3] = math.nan
+            urec[j, jj] = math.nan
+    for j in range(LANES):
+        res[j, 0] = s[_THP + j]
+        res[j, 1] = s[_THA + j]
+        res[j, 2] = s[_DTHP + j]
+        res[j, 3] = s[_DTHA + j]
+        res[j, 4] = s[_KFAIL + j]
+        res[j, 5] = s[_LAST + j]
+        res[j, 6] = s[_UMAX + j]
+        res[j, 7] = s[_AMIN + j]
+        res[j, 8] = s[_AMAX + j]
+
+
+@njit(parallel=True, cache=True, error_model="numpy", boundscheck=False)
+def _simd_kernel(
+    p_rows, b_p, kinds, data, lims, b_c, pushes, b_q, x0b, n, dt, runaway, ang_tol, rate_tol,
+    rec_every, xrec, urec, res,
+):  # fmt: skip
+    """All blocks in parallel: block ``b`` (rows ``x0b[b]``, (LANES, 4)) uses plant
+    ``p_rows[b_p[b]]``, controller ``[b_c[b]]`` and push ``pushes[b_q[b]]``."""
+    for b in prange(x0b.shape[0]):
+        c = b_c[b]
+        block_kernel(
+            p_rows[b_p[b]], kinds[c], data[c], lims[c], pushes[b_q[b]], x0b[b], n, dt,
+            runaway, ang_tol, rate_tol, rec_every, xrec[b], urec[b], res[b],
+        )  # fmt: skip
+
+
+# --------------------------------------------------------------------- Python side
+def run_rows(
+    p_rows: np.ndarray,
+    p_idx: np.ndarray,
+    specs: list[tuple[int, np.ndarray, float]],
+    c_idx: np.ndarray,
+    pushes: np.ndarray,
+    q_idx: np.ndarray,
+    x0s: np.ndarray,
+    n: int,
+    dt: float,
+    runaway: float,
+    ang_tol: float,
+    rate_tol: float,
+    rec_every: int,
+    torque_limit: float,
+    out: dict[str, np.ndarray] | None = None,
+) -> dict[str, np.ndarray]:
+    """:func:`acrobot.batch.kernels.run_rows` on the SIMD kernel: same arguments, same
+    outputs (to rounding; module docstring). Rows whose controller kind is not in
+    :data:`SIMD_KINDS` run on the exact kernel."""
+    rows = x0s.shape[0]
+    if out is None:
+        out = kernels.empty_outputs(rows, n // rec_every + 1 if rec_every > 0 else 0)
+    p_idx = np.asarray(p_idx, dtype=np.int64)
+    c_idx = np.asarray(c_idx, dtype=np.int64)
+    q_idx = np.asarray(q_idx, dtype=np.int64)
+    kinds = np.array([s[0] for s in specs], dtype=np.int64)
+    fast = np.isin(kinds[c_idx], SIMD_KINDS)
+    slow = np.flatnonzero(~fast)
+    if slow.size:
+        sub = kernels.run_rows(
+            p_rows, p_idx[slow], specs, c_idx[slow], pushes, q_idx[slow], x0s[slow], n, dt,
+            runaway, ang_tol, rate_tol, rec_every, torque_limit,
+        )  # fmt: skip
+        for key, v in sub.items():
+            out[key][slow] = v
+    idx = np.flatnonzero(fast)
+    if idx.size:
+        _run_fast(
+            p_rows, p_idx, specs, c_idx, pushes, q_idx, x0s, idx, n, dt, runaway, ang_tol,
+            rate_tol, rec_every, torque_limit, out,
+        )  # fmt: skip
+    return out
+
+
+def _run_fast(
+    p_rows, p_idx, specs, c_idx, pushes, q_idx, x0s, idx, n, dt, runaway, ang_tol, rate_tol,
+    rec_every, torque_limit, out,
+) -> None:  # fmt: skip
+    """Group rows ``idx`` by (plant, controller, push), pad to blocks, run, scatter back."""
+    m = max(s[1].size for s in specs)
+    kinds = np.array([s[0] for s in specs], dtype=np.int64)
+    data = np.zeros((len(specs), m))
+    for i, s in enumerate(specs):
+        data[i, : s[1].size] = s[1]
+    lims = np.array([min(s[2], torque_limit) for s in specs], dtype=np.float64)
+    key = np.stack([p_idx[idx], c_idx[idx], q_idx[idx]], axis=1)
+    order = np.lexsort(key.T[::-1])
+    idx = idx[order]
+    key = key[order]
+    starts = np.flatnonzero(np.r_[True, np.any(key[1:] != key[:-1], axis=1)])
+    ends = np.r_[starts[1:], idx.size]
+    lane_rows = []  # row of each lane of each block (padding repeats the group's last row)
+    b_key = []
+    for a, e in zip(starts, ends, strict=True):
+        g = idx[a:e]
+        nb = -(-g.size // LANES)
+        pad = np.concatenate([g, np.full(nb * LANES - g.size, g[-1])])
+        lane_rows.append(pad.reshape(nb, LANES))
+        b_key.extend([key[a]] * nb)
+    lane_rows = np.concatenate(lane_rows)
+    b_key = np.array(b_key, dtype=np.int64).reshape(-1, 3)
+    nblk = lane_rows.shape[0]
+    n_rec = n // rec_every + 1 if rec_every > 0 else 0
+    xrec = np.empty((nblk, LANES, n_rec, 4))
+    urec = np.empty((nblk, LANES, n_rec))
+    res = np.empty((nblk, LANES, 9))
+    # dynamic scheduling in small chunks (blocks that diverge early end early)
+    with numba.parallel_chunksize(max(1, nblk // (8 * numba.get_num_threads()))):
+        _simd_kernel(
+            np.ascontiguousarray(p_rows, dtype=np.float64), np.ascontiguousarray(b_key[:, 0]),
+            kinds, data, lims, np.ascontiguousarray(b_key[:, 1]),
+            np.ascontiguousarray(pushes, dtype=np.float64), np.ascontiguousarray(b_key[:, 2]),
+            np.ascontiguousarray(x0s[lane_rows], dtype=np.float64), int(n), float(dt),
+            float(runaway), float(ang_tol), float(rate_tol), int(rec_every), xrec, urec, res,
+        )  # fmt: skip
+    # scatter: the first occurrence of each row is a real lane (padding comes after it)
+    flat = lane_rows.ravel()
+    first = np.unique(flat, return_index=True)[1]
+    rows = flat[first]
+    r = res.reshape(-1, 9)[first]
+    out["x_final"][rows] = r[:, :4]
+    out["k_fail"][rows] = r[:, 4].astype(np.int64)
+    out["last_out"][rows] = r[:, 5].astype(np.int64)
+    out["max_abs_torque"][rows] = r[:, 6]
+    out["tha_min"][rows] = r[:, 7]
+    out["tha_max"][rows] = r[:, 8]
+    if n_rec:
+        out["x"][rows] = xrec.reshape(-1, n_rec, 4)[first]
+        out["u"][rows] = urec.reshape(-1, n_rec)[first]
+
+
+# ------------------------------------------------------------------- vectorisation check
+def block_asm() -> str:
+    """Assembly of :func:`block_kernel` (float64 arrays, int64 kind/n/rec_every), compiled
+    afresh without the cache (numba does not keep the assembly of cached code)."""
+    twin = njit(cache=False, fastmath=set(FASTMATH), error_model="numpy", boundscheck=False)(
+        block_kernel.py_func
+    )
+    f2 = "float64[:, ::1]"
+    f3 = "float64[:, :, ::1]"
+    sig = (
+        f"void(float64[::1], int64, float64[::1], float64, float64[::1], {f2}, int64, float64,"
+        f" float64, float64, float64, int64, {f3}, {f2}, {f2})"
+    )
+    twin.compile(sig)
+    return twin.inspect_asm(twin.signatures[0])
+
+
+def asm_census(asm: str) -> dict[str, int]:
+    """Count floating-point instructions in ``asm`` by kind: ``packed_zmm``, ``packed_ymm``,
+    ``packed_xmm`` (``v...pd`` on 512-, 256-, 128-bit registers), ``scalar`` (``v...sd``),
+    ``fma_zmm``/``fma_ymm`` (packed fused multiply-adds) and ``calls``."""
+    import re
+
+    pd = re.findall(r"^\s+(v\w+pd)\s+([^\n]*)$", asm, flags=re.M)
+    return {
+        "packed_zmm": sum("%zmm" in ops for _, ops in pd),
+        "packed_ymm": sum("%ymm" in ops and "%zmm" not in ops for _, ops in pd),
+        "packed_xmm": sum("%xmm" in ops and "mm" not in ops.replace("%xmm", "") for _, ops in pd),
+        "fma_zmm": sum(op.startswith("vf") and "%zmm" in ops for op, ops in pd),
+        "fma_ymm": sum(op.startswith("vf") and "%ymm" in ops for op, ops in pd),
+        "scalar": len(re.findall(r"^\s+v\w+sd\s", asm, flags=re.M)),
+        "calls": len(re.findall(r"^\s+call", asm, flags=re.M)),
+    }
