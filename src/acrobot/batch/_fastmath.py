@@ -16,16 +16,19 @@ true value to ~2⁻¹¹ ulp):
 - :func:`sincos`: ≤ 2 ulp for ``|x| ≤ 2²⁰ π/2`` (~1.6e6 rad; measured ≈ 1.5 ulp), the
   range the batch state reaches (rates are bounded by ``RUNAWAY_RATE`` = 1e5 rad/s, runs
   are seconds to minutes long, so ``|θ| ≲`` 1e6 in the worst case and below 1e4 in practice).
-  Cody-Waite reduction by π/2 with the three-part constant of Cephes (the first part has 27
-  significant bits, so ``k DP1`` is exact for ``|k| < 2²⁶``; the fused multiply-add that
-  LLVM forms under ``contract`` makes each step a single rounding), then the Cephes
-  ``sin.c`` polynomials on [-π/4, π/4] (degree 13 for sin, 14 for cos).
+  Cody-Waite reduction by π/2 with the three-part constant of Cephes (the first two parts
+  have 27 and 22 significant bits, so ``x - k DP1`` and the next difference are exact for
+  ``|k| < 2²⁶``; the fused multiply-add that LLVM forms under ``contract`` makes each step a
+  single rounding) plus a fourth part: the three parts sum to π/2 only to 8.5e-32, which
+  for ``x`` within 1e-13 of ``k π/2`` (``k`` ~ 1e4) alone is an error of tens of ulp of the
+  small result; then the Cephes ``sin.c`` polynomials on [-π/4, π/4] (degree 13 for sin, 14
+  for cos).
 - :func:`atan2`: ≤ 2 ulp (measured ≈ 1 ulp) over all finite ``(y, x) ≠ (0, 0)``: Cephes
   ``atan.c`` (reduction to ``|t| ≤ 0.66`` by ``t = (a - b)/(a + b)`` or ``-b/a``, a
   rational (4, 5) approximation, the low part of π/2 and π/4 added back), the quadrant
   by selects. ``atan2(0, 0)`` is NaN here (libm gives 0); the CoM of the Acrobot is never at
   the base for the plants of this project (``mp lcp + ma lp > ma lca``).
-- :func:`wrap`: the angle wrapped to [-π, π] by Cody-Waite with 2π in three parts: within
+- :func:`wrap`: the angle wrapped to [-π, π] by Cody-Waite with 2π in four parts: within
   1 ulp of the exact remainder (the scalar kernels' ``π - (π - a) mod 2π`` rounds ``π - a``
   first, so it is the less accurate of the two; they differ only at ``|a|`` within ulps of
   an odd multiple of π, where the two choices ±π are the same angle).
@@ -60,6 +63,7 @@ TWO_OVER_PI = 0.63661977236758134308  # 2/π
 DP1 = 1.57079625129699707031e00
 DP2 = 7.54978941586159635335e-08
 DP3 = 5.39030285815811905290e-15
+DP4 = 8.4784276603689e-32  # π/2 - (DP1 + DP2 + DP3): needed within ~1e-13 of a multiple of π/2
 INV_TWO_PI = 0.15915494309189533577  # 1/(2π)
 # Cephes sin.c: sin r = r + r z S(z), cos r = 1 - z/2 + z² C(z), z = r², |r| ≤ π/4
 S0 = 1.58962301576546568060e-10
@@ -98,7 +102,7 @@ def sincos(x):
     """``(sin x, cos x)`` of a float ``x`` [rad]; ≤ 2 ulp for ``|x| ≤ 2²⁰ π/2`` (module
     docstring). NaN and ±inf give NaN."""
     k = (x * TWO_OVER_PI + RND) - RND  # nearest integer to x / (π/2), in float
-    r = ((x - k * DP1) - k * DP2) - k * DP3  # Cody-Waite: r = x - k π/2, |r| ≤ π/4
+    r = (((x - k * DP1) - k * DP2) - k * DP3) - k * DP4  # Cody-Waite: r = x - k π/2
     z = r * r
     s = r + r * z * (((((S0 * z + S1) * z + S2) * z + S3) * z + S4) * z + S5)
     c = 1.0 - 0.5 * z + z * z * (((((C0 * z + C1) * z + C2) * z + C3) * z + C4) * z + C5)
@@ -137,4 +141,4 @@ def atan2(y, x):
 def wrap(a):
     """Angle ``a`` [rad] wrapped to [-π, π] (module docstring)."""
     k = (a * INV_TWO_PI + RND) - RND  # nearest integer to a / 2π
-    return ((a - k * (4.0 * DP1)) - k * (4.0 * DP2)) - k * (4.0 * DP3)
+    return (((a - k * (4.0 * DP1)) - k * (4.0 * DP2)) - k * (4.0 * DP3)) - k * (4.0 * DP4)
