@@ -21,6 +21,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 import numba
@@ -30,6 +31,7 @@ from ..criteria import ConvergenceCriterion
 from ..params import AcrobotParams
 from ..simulate import RUNAWAY_RATE, Push, SimulationError, simulate
 from .kernels import controller_spec, empty_outputs, run_rows
+from .simd import StopCertificate
 from .simd import run_rows as run_fast
 
 __all__ = ["BatchResult", "simulate_many", "BLOCK_ROWS"]
@@ -172,6 +174,7 @@ def simulate_many(
     torque_limit: float | None = None,
     workers: int | None = None,
     precision: str = "exact",
+    stop: StopCertificate | None = None,
 ) -> BatchResult:
     """Simulate the closed loop from every row of ``x0s``.
 
@@ -209,6 +212,11 @@ def simulate_many(
         the SIMD kernel of :mod:`acrobot.batch.simd` (several rows per vector instruction,
         polynomial trigonometry; states equal to rounding, ~1e-12 relative per step).
         Python-path controllers are unaffected.
+    stop : StopCertificate, optional
+        With ``precision="fast"``: rows inside its certified region, with its catch controller
+        in charge, stop there with the outcome and settle time of the full run
+        (:class:`acrobot.batch.simd.StopCertificate`); ``info["t_stopped"]`` (N,) is the
+        time each stopped [s] (NaN: ran to the end), their ``x_final`` the state there.
 
     Returns
     -------
@@ -246,6 +254,8 @@ def simulate_many(
     n_threads = _check_workers(workers)
     if precision not in ("exact", "fast"):
         raise ValueError(f"precision must be 'exact' or 'fast', got {precision!r}")
+    if stop is not None and (precision != "fast" or not isinstance(stop, StopCertificate)):
+        raise ValueError("stop needs precision='fast' and a StopCertificate")
 
     plants, p_idx = _as_rows(params, rows, "params", lambda v: isinstance(v, AcrobotParams))
     for pl in plants:
@@ -260,7 +270,7 @@ def simulate_many(
     if all(s is not None for s in specs):
         engine = "compiled"
         p_rows = np.array([pl.plant_array() for pl in plants])
-        run = run_fast if precision == "fast" else run_rows
+        run = partial(run_fast, certificate=stop) if precision == "fast" else run_rows
         out = _run_compiled(
             p_rows, p_idx, specs, c_idx, pushes, q_idx, x0s, n, dt, crit, rec, lim, n_threads, run
         )
@@ -274,6 +284,9 @@ def simulate_many(
     t = np.arange(n + 1) * dt
     res = _assemble(out, t, n, dt, crit, rec, rows, engine, n_threads, elapsed)
     res.info["precision"] = precision if engine == "compiled" else "exact"
+    if stop is not None:
+        k_stop = out.get("k_stop", np.full(rows, -1))
+        res.info["t_stopped"] = np.where(k_stop >= 0, k_stop * dt, np.nan)
     return res
 
 
@@ -284,6 +297,7 @@ def _run_compiled(
     previous = numba.get_num_threads()
     numba.set_num_threads(min(n_threads, rows))  # no idle threads to wake for a few rows
     out = empty_outputs(rows, n // rec + 1 if rec > 0 else 0)
+    out["k_stop"] = np.full(rows, -1, dtype=np.int64)  # written by an early-stopping run
     try:
         for b0 in range(0, rows, BLOCK_ROWS):
             b1 = min(rows, b0 + BLOCK_ROWS)

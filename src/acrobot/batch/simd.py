@@ -37,6 +37,7 @@ whose size is not a multiple of :data:`LANES` is padded by repeating its last ro
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numba
 import numpy as np
@@ -45,7 +46,7 @@ from numba import njit, prange
 from . import kernels
 from ._fastmath import FASTMATH, atan2, sincos, vjit, wrap
 
-__all__ = ["LANES", "SIMD_KINDS", "run_rows", "block_kernel"]
+__all__ = ["LANES", "SIMD_KINDS", "StopCertificate", "block_kernel", "run_rows"]
 
 #: Rows per block (lanes of the vector loop): two AVX2/AVX-512-ymm vectors of 4 doubles.
 LANES = 8
@@ -53,10 +54,11 @@ LANES = 8
 SIMD_KINDS = (0, 1, 2, 5)
 
 # slots of the scratch vector s, each LANES doubles
-_THP, _THA, _DTHP, _DTHA, _U, _S1, _C1, _SA, _CA, _ALIVE, _LAST, _KFAIL, _UMAX, _AMIN, _AMAX = (
-    i * LANES for i in range(15)
-)
-_NSLOT = 15
+(_THP, _THA, _DTHP, _DTHA, _U, _S1, _C1, _SA, _CA, _ALIVE, _LAST, _KFAIL, _UMAX, _AMIN, _AMAX,
+ _KSTOP) = (i * LANES for i in range(16))  # fmt: skip
+_NSLOT = 16
+#: Length of a block's stop vector: ``[ρ_stop, t_free, S (16, row-major)]``.
+STOP_LEN = 18
 
 
 # ------------------------------------------------------------------ lane forms of the model
@@ -300,17 +302,41 @@ def _lanes_rk4(s, k, pp, h, fx, fy, runaway):
         s[_ALIVE + j] = 1.0 if good else 0.0
 
 
+@vjit
+def _lanes_stop(s, k, stop, ang_tol):
+    """Stop every alive lane whose state is inside ``x̃ᵀ S x̃ < ρ_stop`` (``stop`` = the
+    block's stop vector, :data:`STOP_LEN`) and whose helicopter flag is already certain."""
+    rho = stop[0]
+    sm = (stop[2], stop[3], stop[4], stop[5], stop[6], stop[7], stop[8], stop[9], stop[10],
+          stop[11], stop[12], stop[13], stop[14], stop[15], stop[16], stop[17])  # fmt: skip
+    kf = float(k)
+    for j in range(LANES):
+        tha = s[_THA + j]
+        v = _cost(sm, s[_THP + j], tha, s[_DTHP + j], s[_DTHA + j])
+        # inside the box from here on, θa stays within ang_tol of its current turn c
+        c = tha - wrap(tha)
+        lo = min(s[_AMIN + j], c - ang_tol)
+        hi = max(s[_AMAX + j], c + ang_tol)
+        heli_certain = (s[_AMAX + j] - s[_AMIN + j] > 2.0 * math.pi) | (hi - lo <= 2.0 * math.pi)
+        go = (s[_ALIVE + j] > 0.0) & (v < rho) & heli_certain
+        s[_KSTOP + j] = kf if go else s[_KSTOP + j]
+        s[_ALIVE + j] = 0.0 if go else s[_ALIVE + j]
+
+
 # ------------------------------------------------------------------------- one block
 @njit(cache=True, fastmath=set(FASTMATH), error_model="numpy", boundscheck=False)
 def block_kernel(
-    p, kind, cdata, lim, push, x0b, n, dt, runaway, ang_tol, rate_tol, rec_every, xrec, urec, res
-):
+    p, kind, cdata, lim, push, x0b, n, dt, runaway, ang_tol, rate_tol, rec_every, xrec, urec, res,
+    stop,
+):  # fmt: skip
     """Integrate one block of :data:`LANES` rows for ``n`` steps.
 
     ``p`` (13,) plant, ``(kind, cdata, lim)`` controller, ``push`` (4,), ``x0b`` (LANES, 4);
     ``xrec`` (LANES, n_rec, 4) and ``urec`` (LANES, n_rec) as in :mod:`.kernels`;
-    ``res`` (LANES, 9) receives per lane ``x_final (4), k_fail, last_out, umax, θa min,
-    θa max`` (floats).
+    ``res`` (LANES, 10) receives per lane ``x_final (4), k_fail, last_out, umax, θa min,
+    θa max, k_stop`` (floats). ``stop`` (:data:`STOP_LEN`,): early stopping (``ρ_stop > 0``)
+    of lanes inside ``x̃ᵀ S x̃ < ρ_stop`` from sample time ``t_free`` on (:func:`stop_vector`);
+    ``k_stop`` is the sample where a lane stopped (-1: it ran to the end or diverged).
     """
     s = np.empty(_NSLOT * LANES)
     for j in range(LANES):
@@ -324,6 +350,7 @@ def block_kernel(
         s[_UMAX + j] = 0.0
         s[_AMIN + j] = x0b[j, 1]
         s[_AMAX + j] = x0b[j, 1]
+        s[_KSTOP + j] = -1.0
     pp = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12])
     # controller parameters as loop-invariant scalars (layouts of the kernel_spec()s)
     m = cdata.shape[0]
@@ -343,8 +370,11 @@ def block_kernel(
     thr = c[36]
     rec_next = 0 if rec_every > 0 else -1
     jr = 0
+    stopping = stop[0] > 0.0
     for k in range(n + 1):
         _lanes_trig_box(s, k, ang_tol, rate_tol)
+        if stopping and k < n and k * dt >= stop[1]:
+            _lanes_stop(s, k, stop, ang_tol)
         _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, lim)
         if k == rec_next:
             for j in range(LANES):
@@ -386,12 +416,13 @@ def block_kernel(
         res[j, 6] = s[_UMAX + j]
         res[j, 7] = s[_AMIN + j]
         res[j, 8] = s[_AMAX + j]
+        res[j, 9] = s[_KSTOP + j]
 
 
 @njit(parallel=True, cache=True, error_model="numpy", boundscheck=False)
 def _simd_kernel(
     p_rows, b_p, kinds, data, lims, b_c, pushes, b_q, x0b, n, dt, runaway, ang_tol, rate_tol,
-    rec_every, xrec, urec, res,
+    rec_every, xrec, urec, res, stops,
 ):  # fmt: skip
     """All blocks in parallel: block ``b`` (rows ``x0b[b]``, (LANES, 4)) uses plant
     ``p_rows[b_p[b]]``, controller ``[b_c[b]]`` and push ``pushes[b_q[b]]``."""
@@ -399,11 +430,101 @@ def _simd_kernel(
         c = b_c[b]
         block_kernel(
             p_rows[b_p[b]], kinds[c], data[c], lims[c], pushes[b_q[b]], x0b[b], n, dt,
-            runaway, ang_tol, rate_tol, rec_every, xrec[b], urec[b], res[b],
+            runaway, ang_tol, rate_tol, rec_every, xrec[b], urec[b], res[b], stops[b],
         )  # fmt: skip
 
 
 # --------------------------------------------------------------------- Python side
+@dataclass(frozen=True, eq=False)
+class StopCertificate:
+    """A verified region of attraction of a catch controller: rows inside it stop early.
+
+    The certificate asserts (it is the caller's proof, e.g. an LQR region-of-attraction
+    estimate verified under the torque limit): for the plant ``params`` under ``catch``
+    (an :class:`~acrobot.controllers.LQR`, torque clipped to ``torque_limit``), every sublevel
+    set ``{x̃ᵀ S x̃ < c}``, ``0 < c ≤ rho``, is forward invariant for the simulated closed loop
+    (RK4, zero-order hold, the run's ``dt``) and its trajectories converge to upright
+    (``x̃``: angles wrapped to (-π, π]).
+
+    A row then stops at the first sample where, with no push still to come,
+
+    - its controller is the catch controller there: the same kind-2 gain ``K``, or a
+      :class:`~acrobot.controllers.ComSipThenLQR` with that ``K`` whose own switching
+      region contains the certified set; its plant is ``params``; its torque limit is
+      ``torque_limit`` or the set's torque bound ``√(ρ Kᵀ S⁻¹ K)`` is below both limits;
+    - ``x̃ᵀ S x̃ < ρ_stop = min(ρ, ρ_box)``, with ``ρ_box`` the largest level whose set lies
+      inside the convergence box (``min_i b_i² / (S⁻¹)_ii``, ``b`` the box half-widths):
+      from there the state never leaves the box, so the last sample outside it (the settle
+      time) and the convergence flag are those of the full run;
+    - its helicopter flag is already decided (θa stays within the box's angle of its
+      current turn from then on).
+
+    Stopped rows keep the state where they stopped as ``x_final`` (not ``t_final``'s) and
+    their peak torque and θa range up to the stop; ``simulate_many`` reports them in
+    ``info["t_stopped"]``. Diverged rows stop anyway.
+
+    Parameters
+    ----------
+    params : AcrobotParams
+    catch : LQR
+    S : ndarray, shape (4, 4)
+        Symmetric positive definite.
+    rho : float
+        Certified level (> 0).
+    torque_limit : float or None
+        Limit the certificate was verified under [N m]; None for none.
+    """
+
+    params: object
+    catch: object
+    S: np.ndarray
+    rho: float
+    torque_limit: float | None = None
+
+    def __post_init__(self) -> None:
+        s = np.asarray(self.S, dtype=np.float64)
+        if s.shape != (4, 4) or not np.allclose(s, s.T) or np.linalg.eigvalsh(s).min() <= 0:
+            raise ValueError("S must be a symmetric positive definite 4 x 4 matrix")
+        if not (math.isfinite(float(self.rho)) and float(self.rho) > 0):
+            raise ValueError(f"rho must be positive and finite, got {self.rho}")
+        spec = kernels.controller_spec(self.catch)
+        if spec is None or spec[0] != 2:
+            raise ValueError("the catch controller must be an LQR (kind 2)")
+        object.__setattr__(self, "S", s)
+        object.__setattr__(self, "rho", float(self.rho))
+
+    def stop_vector(self, p_row, spec, lim, push, ang_tol, rate_tol) -> np.ndarray:
+        """The block stop vector ``[ρ_stop, t_free, S]`` (:data:`STOP_LEN`) for rows of plant
+        ``p_row`` (13,), controller ``spec`` = (kind, data, limit) with effective limit
+        ``lim``, push ``(Fx, Fy, t_start, t_end)``; ``ρ_stop = 0`` when it does not apply."""
+        vec = np.zeros(STOP_LEN)
+        vec[2:] = self.S.ravel()
+        k_cert = kernels.controller_spec(self.catch)[1][:4]
+        kind, data = spec[0], spec[1]
+        if not np.array_equal(np.asarray(p_row), self.params.plant_array()):
+            return vec
+        s_inv = np.linalg.inv(self.S)
+        if kind == 2:
+            same = np.array_equal(data[:4], k_cert)
+        elif kind == 5:  # ComSipThenLQR: [ComSip (16), K (4), S (16), threshold]
+            s5 = data[20:36].reshape(4, 4)
+            # {V < ρ} ⊂ {V5 < threshold} iff ρ λmax(S⁻¹ S5) ≤ threshold
+            lam = np.max(np.real(np.linalg.eigvals(s_inv @ s5)))
+            same = np.array_equal(data[16:20], k_cert) and self.rho * lam < data[36]
+        else:
+            same = False
+        cert_lim = math.inf if self.torque_limit is None else float(self.torque_limit)
+        bound = math.sqrt(self.rho * float(k_cert @ s_inv @ k_cert))  # max |K x̃| on the set
+        if not same or not (lim == cert_lim or bound < min(lim, cert_lim)):
+            return vec
+        b = np.array([ang_tol, ang_tol, rate_tol, rate_tol])
+        rho_box = float(np.min(b**2 / np.diag(s_inv)))
+        vec[0] = min(self.rho, rho_box) * (1.0 - 1e-9)  # margin for the rounding of x̃ᵀ S x̃
+        t_on, t_off = float(push[2]), float(push[3])
+        vec[1] = 0.0 if not math.isfinite(t_on) else max(t_off, 0.0)
+        return vec
+
+
 def run_rows(
     p_rows: np.ndarray,
     p_idx: np.ndarray,
@@ -420,13 +541,21 @@ def run_rows(
     rec_every: int,
     torque_limit: float,
     out: dict[str, np.ndarray] | None = None,
+    certificate: StopCertificate | None = None,
 ) -> dict[str, np.ndarray]:
     """:func:`acrobot.batch.kernels.run_rows` on the SIMD kernel: same arguments, same
     outputs (to rounding; module docstring). Rows whose controller kind is not in
-    :data:`SIMD_KINDS` run on the exact kernel."""
+    :data:`SIMD_KINDS` run on the exact kernel.
+
+    With ``certificate``, rows that enter its region with its catch controller in charge
+    stop there (:class:`StopCertificate`); ``out["k_stop"]`` (created if missing) receives
+    the sample index where each row stopped, -1 for rows simulated to the end."""
     rows = x0s.shape[0]
     if out is None:
         out = kernels.empty_outputs(rows, n // rec_every + 1 if rec_every > 0 else 0)
+    if "k_stop" not in out:
+        out["k_stop"] = np.empty(rows, dtype=np.int64)
+    out["k_stop"][:] = -1
     p_idx = np.asarray(p_idx, dtype=np.int64)
     c_idx = np.asarray(c_idx, dtype=np.int64)
     q_idx = np.asarray(q_idx, dtype=np.int64)
@@ -444,14 +573,14 @@ def run_rows(
     if idx.size:
         _run_fast(
             p_rows, p_idx, specs, c_idx, pushes, q_idx, x0s, idx, n, dt, runaway, ang_tol,
-            rate_tol, rec_every, torque_limit, out,
+            rate_tol, rec_every, torque_limit, out, certificate,
         )  # fmt: skip
     return out
 
 
 def _run_fast(
     p_rows, p_idx, specs, c_idx, pushes, q_idx, x0s, idx, n, dt, runaway, ang_tol, rate_tol,
-    rec_every, torque_limit, out,
+    rec_every, torque_limit, out, certificate,
 ) -> None:  # fmt: skip
     """Group rows ``idx`` by (plant, controller, push), pad to blocks, run, scatter back."""
     m = max(s[1].size for s in specs)
@@ -480,7 +609,17 @@ def _run_fast(
     n_rec = n // rec_every + 1 if rec_every > 0 else 0
     xrec = np.empty((nblk, LANES, n_rec, 4))
     urec = np.empty((nblk, LANES, n_rec))
-    res = np.empty((nblk, LANES, 9))
+    res = np.empty((nblk, LANES, 10))
+    stops = np.zeros((nblk, STOP_LEN))
+    if certificate is not None:
+        cache: dict[tuple[int, int, int], np.ndarray] = {}
+        for b, (ip, ic, iq) in enumerate(b_key):
+            k = (int(ip), int(ic), int(iq))
+            if k not in cache:
+                cache[k] = certificate.stop_vector(
+                    p_rows[ip], specs[ic], lims[ic], pushes[iq], ang_tol, rate_tol
+                )
+            stops[b] = cache[k]
     # dynamic scheduling in small chunks (blocks that diverge early end early)
     with numba.parallel_chunksize(max(1, nblk // (8 * numba.get_num_threads()))):
         _simd_kernel(
@@ -488,13 +627,14 @@ def _run_fast(
             kinds, data, lims, np.ascontiguousarray(b_key[:, 1]),
             np.ascontiguousarray(pushes, dtype=np.float64), np.ascontiguousarray(b_key[:, 2]),
             np.ascontiguousarray(x0s[lane_rows], dtype=np.float64), int(n), float(dt),
-            float(runaway), float(ang_tol), float(rate_tol), int(rec_every), xrec, urec, res,
+            float(runaway), float(ang_tol), float(rate_tol), int(rec_every), xrec, urec, res, stops,
         )  # fmt: skip
     # scatter: the first occurrence of each row is a real lane (padding comes after it)
     flat = lane_rows.ravel()
     first = np.unique(flat, return_index=True)[1]
     rows = flat[first]
-    r = res.reshape(-1, 9)[first]
+    r = res.reshape(-1, 10)[first]
+    out["k_stop"][rows] = r[:, 9].astype(np.int64)
     out["x_final"][rows] = r[:, :4]
     out["k_fail"][rows] = r[:, 4].astype(np.int64)
     out["last_out"][rows] = r[:, 5].astype(np.int64)
@@ -517,7 +657,7 @@ def block_asm() -> str:
     f3 = "float64[:, :, ::1]"
     sig = (
         f"void(float64[::1], int64, float64[::1], float64, float64[::1], {f2}, int64, float64,"
-        f" float64, float64, float64, int64, {f3}, {f2}, {f2})"
+        f" float64, float64, float64, int64, {f3}, {f2}, {f2}, float64[::1])"
     )
     twin.compile(sig)
     return twin.inspect_asm(twin.signatures[0])
