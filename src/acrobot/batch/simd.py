@@ -26,9 +26,10 @@ aliasing checks are needed); every step is a few innermost loops of fixed trip c
 ``LANES`` over the lanes whose bodies are fully inlined straight-line float code (selects,
 no calls, no integer logic); each row's fate (alive, diverged at step k) is a float mask.
 
-Controller kinds: 0 (passive), 1 (ComSip), 2 (LQR) and 5 (ComSip then LQR) run here. Kinds
-3 (Spong swing-up) and 4 (non-collocated PFL) run on the exact kernel (their lane forms are
-not written yet); :func:`run_rows` splits the rows and says so in its result.
+Controller kinds: 0 (passive), 1 (ComSip), 2 (LQR) and 5 (ComSip then LQR) run here. The
+other kinds (3 Spong swing-up, 4 non-collocated PFL, 6 energy swing-up then LQR, and any
+added later) run on the exact kernel until they get a lane form; :func:`run_rows` splits
+the rows between the two kernels.
 
 Rows are grouped by (plant, controller, push) so that every block has one of each; a group
 whose size is not a multiple of :data:`LANES` is padded by repeating its last row.
