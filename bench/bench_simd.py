@@ -24,7 +24,11 @@ Also printed:
   divided by the measured cost of one step;
 - with ``--torus N``, outcome agreement on the ``N x N`` torus of initial angles at rest
   (30 s, the basin map's default): rows whose (converged, helicopter, diverged) differ, and
-  the basin fractions of both.
+  the basin fractions of both;
+- with ``--torus N --stop``, early stopping on that torus for ComSip-then-LQR (printed
+  gains, switching at cost 50) with LQR's cost-to-go certificate at the convergence box's
+  level: rows stopped, trajectory-steps saved, wall time with and without, and whether the
+  outcomes and settle times are identical.
 
 Figures depend on the machine's load (printed before and after).
 """
@@ -194,11 +198,46 @@ def torus(n: int) -> None:
             )
 
 
+def early_stop(n: int) -> None:
+    from acrobot import ConvergenceCriterion
+    from acrobot.batch.simd import StopCertificate
+    from acrobot.controllers import ComSipThenLQR
+
+    ang = np.radians(np.linspace(-180.0, 180.0, n, endpoint=False))
+    tp, ta = np.meshgrid(ang, ang, indexing="ij")
+    x = np.column_stack([tp.ravel(), ta.ravel(), np.zeros(n * n), np.zeros(n * n)])
+    lqr = LQR(PARAMS)
+    crit = ConvergenceCriterion()
+    b = np.array([crit.angle_tol, crit.angle_tol, crit.rate_tol, crit.rate_tol])
+    rho = float(np.min(b**2 / np.diag(np.linalg.inv(lqr.S))))
+    cert = StopCertificate(PARAMS, lqr, lqr.S, rho)
+    ctrl = ComSipThenLQR.from_params(PARAMS)
+    t0 = time.perf_counter()
+    full = simulate_many(PARAMS, ctrl, x, 30.0, DT, precision="fast")
+    t1 = time.perf_counter()
+    st = simulate_many(PARAMS, ctrl, x, 30.0, DT, precision="fast", stop=cert)
+    t2 = time.perf_counter()
+    ts = st.info["t_stopped"]
+    saved = np.nansum(30.0 - ts) / (30.0 * len(ts))
+    same = all(
+        np.array_equal(getattr(full, k), getattr(st, k), equal_nan=True)
+        for k in ("converged", "helicopter", "diverged", "settle_time")
+    )
+    print(
+        f"  early stop, ComSip then LQR {n}x{n} (30 s), certificate ρ = {rho:.3g}: "
+        f"{np.isfinite(ts).mean():.1%} of rows stopped, {saved:.1%} of trajectory-steps "
+        f"saved; wall {t1 - t0:.1f} s full, {t2 - t1:.1f} s with stopping; outcomes and "
+        f"settle times identical: {same}; basin {full.converged.mean():.2%}"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--rows", type=int, default=4000)
     ap.add_argument("--t-final", type=float, default=2.0)
     ap.add_argument("--torus", type=int, default=0, help="also compare outcomes on N x N")
+    ap.add_argument("--stop", action="store_true", help="with --torus: early stopping")
+    ap.add_argument("--skip-speed", action="store_true", help="only the --torus parts")
     a = ap.parse_args()
     print(f"numba {numba.__version__}, {numba.config.NUMBA_NUM_THREADS} threads; {load()}")
     census = simd.asm_census(simd.block_asm())
@@ -212,7 +251,7 @@ def main() -> None:
     ctrls = {"comsip": ComSip(PARAMS), "lqr": LQR(PARAMS)}
     simulate_many(PARAMS, ctrls["lqr"], x0s("lqr", 8), 0.01, precision="fast")  # compile
     rates = {}
-    for w in (1, 2):
+    for w in () if a.skip_speed else (1, 2):
         if w > numba.config.NUMBA_NUM_THREADS:
             continue
         for name, ctrl in ctrls.items():
@@ -223,9 +262,12 @@ def main() -> None:
                 f"{r['exact'] / 1e6:6.2f} M steps/s, fast {r['fast'] / 1e6:6.2f} M steps/s, "
                 f"ratio {r['fast'] / r['exact']:.1f}x"
             )
-    trig_share({name: rates[(name, 1)] for name in ctrls}, a.rows)
-    if a.torus:
+    if rates:
+        trig_share({name: rates[(name, 1)] for name in ctrls}, a.rows)
+    if a.torus and not a.stop:
         torus(a.torus)
+    if a.torus and a.stop:
+        early_stop(a.torus)
     print(load())
 
 
