@@ -31,8 +31,10 @@ other kinds (3 Spong swing-up, 4 non-collocated PFL, 6 energy swing-up then LQR,
 added later) run on the exact kernel until they get a lane form; :func:`run_rows` splits
 the rows between the two kernels.
 
-Rows are grouped by (plant, controller, push) so that every block has one of each; a group
-whose size is not a multiple of :data:`LANES` is padded by repeating its last row.
+Rows are grouped by (plant, controller, push) and cut into chunks (one task of the parallel
+loop each); a chunk runs through :data:`LANES` lanes, and a lane whose row has finished
+(diverged, stopped early, or at ``t_final``) takes the chunk's next row, so that no lane
+idles behind the slowest row of a block.
 """
 
 from __future__ import annotations
@@ -51,13 +53,15 @@ __all__ = ["LANES", "SIMD_KINDS", "StopCertificate", "block_kernel", "run_rows"]
 
 #: Rows per block (lanes of the vector loop): two AVX2/AVX-512-ymm vectors of 4 doubles.
 LANES = 8
+#: Most rows one task of the parallel loop runs through its lanes.
+CHUNK_ROWS = 256
 #: Controller kinds with a lane form (others fall back to the exact kernel).
 SIMD_KINDS = (0, 1, 2, 5)
 
 # slots of the scratch vector s, each LANES doubles
 (_THP, _THA, _DTHP, _DTHA, _U, _S1, _C1, _SA, _CA, _ALIVE, _LAST, _KFAIL, _UMAX, _AMIN, _AMAX,
- _KSTOP) = (i * LANES for i in range(16))  # fmt: skip
-_NSLOT = 16
+ _KSTOP, _K, _ROW) = (i * LANES for i in range(18))  # fmt: skip
+_NSLOT = 18
 #: Length of a block's stop vector: ``[ρ_stop, t_free, S (16, row-major)]``.
 STOP_LEN = 18
 
@@ -192,10 +196,10 @@ def _cost(sm, thp, tha, dthp, dtha):
 
 # ------------------------------------------------------------------------ lane loops
 @vjit
-def _lanes_trig_box(s, k, ang_tol, rate_tol):
-    """Trigonometry of x_k into the scratch; last sample outside the box (alive rows)."""
-    kf = float(k)
+def _lanes_trig_box(s, ang_tol, rate_tol):
+    """Trigonometry of each lane's x_k into the scratch; last sample outside the box."""
     for j in range(LANES):
+        kf = s[_K + j]
         thp = s[_THP + j]
         tha = s[_THA + j]
         s1, c1 = sincos(thp)
@@ -253,12 +257,17 @@ def _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, lim):
 
 
 @vjit
-def _lanes_rk4(s, k, pp, h, fx, fy, runaway):
-    """One RK4 step with the zero-order hold for every alive lane (kernels._row)."""
+def _lanes_rk4(s, pp, h, fx_on, fy_on, t_on, t_off, runaway):
+    """One RK4 step with the zero-order hold for every alive lane (kernels._row), each at
+    its own sample ``k`` (slot ``_K``); the push is on when ``t_on <= k h < t_off``."""
     hh = 0.5 * h
     h6 = h / 6.0
-    kf1 = float(k + 1)
     for j in range(LANES):
+        kf = s[_K + j]
+        tk = kf * h
+        on = (t_on <= tk) & (tk < t_off)
+        fx = fx_on if on else 0.0
+        fy = fy_on if on else 0.0
         thp = s[_THP + j]
         tha = s[_THA + j]
         dthp = s[_DTHP + j]
@@ -299,19 +308,18 @@ def _lanes_rk4(s, k, pp, h, fx, fy, runaway):
         good = alive & ok
         s[_AMIN + j] = ntha if (good & (ntha < s[_AMIN + j])) else s[_AMIN + j]
         s[_AMAX + j] = ntha if (good & (ntha > s[_AMAX + j])) else s[_AMAX + j]
-        s[_KFAIL + j] = kf1 if (alive & (not ok)) else s[_KFAIL + j]
+        s[_KFAIL + j] = kf + 1.0 if (alive & (not ok)) else s[_KFAIL + j]
+        s[_K + j] = kf + 1.0 if alive else kf
         s[_ALIVE + j] = 1.0 if good else 0.0
 
 
 @vjit
-def _lanes_stop(s, k, stop, ang_tol):
-    """Stop every alive lane whose state is inside ``x̃ᵀ S x̃ < ρ_stop`` (``stop`` = the
-    block's stop vector, :data:`STOP_LEN`) and whose helicopter flag is already certain."""
-    rho = stop[0]
-    sm = (stop[2], stop[3], stop[4], stop[5], stop[6], stop[7], stop[8], stop[9], stop[10],
-          stop[11], stop[12], stop[13], stop[14], stop[15], stop[16], stop[17])  # fmt: skip
-    kf = float(k)
+def _lanes_stop(s, rho, t_free, sm, ang_tol, nf, h):
+    """Stop every alive lane before its last sample ``nf``, from time ``t_free`` on, whose
+    state is inside ``x̃ᵀ S x̃ < rho`` (``sm``: S row-major) and whose helicopter flag is
+    already certain (:class:`StopCertificate`)."""
     for j in range(LANES):
+        kf = s[_K + j]
         tha = s[_THA + j]
         v = _cost(sm, s[_THP + j], tha, s[_DTHP + j], s[_DTHA + j])
         # inside the box from here on, θa stays within ang_tol of its current turn c
@@ -319,39 +327,54 @@ def _lanes_stop(s, k, stop, ang_tol):
         lo = min(s[_AMIN + j], c - ang_tol)
         hi = max(s[_AMAX + j], c + ang_tol)
         heli_certain = (s[_AMAX + j] - s[_AMIN + j] > 2.0 * math.pi) | (hi - lo <= 2.0 * math.pi)
-        go = (s[_ALIVE + j] > 0.0) & (v < rho) & heli_certain
+        go = (s[_ALIVE + j] > 0.0) & (v < rho) & heli_certain & (kf < nf) & (kf * h >= t_free)
         s[_KSTOP + j] = kf if go else s[_KSTOP + j]
         s[_ALIVE + j] = 0.0 if go else s[_ALIVE + j]
 
 
-# ------------------------------------------------------------------------- one block
+# ------------------------------------------------------------------------ one chunk
+@vjit
+def _load(s, j, x0s, r):
+    """Put row ``r`` of ``x0s`` into lane ``j`` at sample 0."""
+    s[_THP + j] = x0s[r, 0]
+    s[_THA + j] = x0s[r, 1]
+    s[_DTHP + j] = x0s[r, 2]
+    s[_DTHA + j] = x0s[r, 3]
+    s[_ALIVE + j] = 1.0
+    s[_LAST + j] = -1.0
+    s[_KFAIL + j] = -1.0
+    s[_UMAX + j] = 0.0
+    s[_AMIN + j] = x0s[r, 1]
+    s[_AMAX + j] = x0s[r, 1]
+    s[_KSTOP + j] = -1.0
+    s[_K + j] = 0.0
+    s[_ROW + j] = float(r)
+
+
 @njit(cache=True, fastmath=set(FASTMATH), error_model="numpy", boundscheck=False)
 def block_kernel(
-    p, kind, cdata, lim, push, x0b, n, dt, runaway, ang_tol, rate_tol, rec_every, xrec, urec, res,
-    stop,
+    p, kind, cdata, lim, push, x0s, start, end, n, dt, runaway, ang_tol, rate_tol, rec_every,
+    xrec, urec, res, stop,
 ):  # fmt: skip
-    """Integrate one block of :data:`LANES` rows for ``n`` steps.
+    """Integrate rows ``start:end`` of ``x0s`` (N, 4) for ``n`` steps through :data:`LANES`
+    lanes: a lane whose row has finished (last sample reached, diverged or stopped) takes
+    the next row, so lanes do not idle behind a block's slowest row.
 
-    ``p`` (13,) plant, ``(kind, cdata, lim)`` controller, ``push`` (4,), ``x0b`` (LANES, 4);
-    ``xrec`` (LANES, n_rec, 4) and ``urec`` (LANES, n_rec) as in :mod:`.kernels`;
-    ``res`` (LANES, 10) receives per lane ``x_final (4), k_fail, last_out, umax, θa min,
-    θa max, k_stop`` (floats). ``stop`` (:data:`STOP_LEN`,): early stopping (``ρ_stop > 0``)
-    of lanes inside ``x̃ᵀ S x̃ < ρ_stop`` from sample time ``t_free`` on (:func:`stop_vector`);
-    ``k_stop`` is the sample where a lane stopped (-1: it ran to the end or diverged).
+    ``p`` (13,) plant, ``(kind, cdata, lim)`` controller, ``push`` (4,) of these rows;
+    ``xrec`` (N, n_rec, 4) and ``urec`` (N, n_rec), pre-filled with NaN, receive every
+    ``rec_every``-th sample as in :mod:`.kernels`; ``res`` (N, 10) receives per row
+    ``x_final (4), k_fail, last_out, umax, θa min, θa max, k_stop`` (floats). ``stop``
+    (:data:`STOP_LEN`,): early stopping when ``ρ_stop > 0`` (:class:`StopCertificate`);
+    ``k_stop`` is the sample where a row stopped (-1: it ran to the end or diverged).
     """
-    s = np.empty(_NSLOT * LANES)
+    s = np.zeros(_NSLOT * LANES)
+    nxt = start
     for j in range(LANES):
-        s[_THP + j] = x0b[j, 0]
-        s[_THA + j] = x0b[j, 1]
-        s[_DTHP + j] = x0b[j, 2]
-        s[_DTHA + j] = x0b[j, 3]
-        s[_ALIVE + j] = 1.0
-        s[_LAST + j] = -1.0
-        s[_KFAIL + j] = -1.0
-        s[_UMAX + j] = 0.0
-        s[_AMIN + j] = x0b[j, 1]
-        s[_AMAX + j] = x0b[j, 1]
-        s[_KSTOP + j] = -1.0
+        if nxt < end:
+            _load(s, j, x0s, nxt)
+            nxt += 1
+        else:
+            s[_ROW + j] = -1.0  # idle lane (not alive)
     pp = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12])
     # controller parameters as loop-invariant scalars (layouts of the kernel_spec()s)
     m = cdata.shape[0]
@@ -369,69 +392,65 @@ def block_kernel(
     sm = (c[20], c[21], c[22], c[23], c[24], c[25], c[26], c[27],
           c[28], c[29], c[30], c[31], c[32], c[33], c[34], c[35])  # fmt: skip
     thr = c[36]
-    rec_next = 0 if rec_every > 0 else -1
-    jr = 0
-    stopping = stop[0] > 0.0
-    for k in range(n + 1):
-        _lanes_trig_box(s, k, ang_tol, rate_tol)
-        if stopping and k < n and k * dt >= stop[1]:
-            _lanes_stop(s, k, stop, ang_tol)
+    fx_on, fy_on, t_on, t_off = push[0], push[1], push[2], push[3]
+    rho, t_free = stop[0], stop[1]
+    ssm = (stop[2], stop[3], stop[4], stop[5], stop[6], stop[7], stop[8], stop[9], stop[10],
+           stop[11], stop[12], stop[13], stop[14], stop[15], stop[16], stop[17])  # fmt: skip
+    nf = float(n)
+    active = min(end - start, LANES)
+    while active > 0:
+        _lanes_trig_box(s, ang_tol, rate_tol)
         _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, lim)
-        if k == rec_next:
+        if rec_every > 0:
             for j in range(LANES):
-                live = s[_ALIVE + j] > 0.0
-                xrec[j, jr, 0] = s[_THP + j] if live else math.nan
-                xrec[j, jr, 1] = s[_THA + j] if live else math.nan
-                xrec[j, jr, 2] = s[_DTHP + j] if live else math.nan
-                xrec[j, jr, 3] = s[_DTHA + j] if live else math.nan
-                urec[j, jr] = s[_U + j] if live else math.nan
-            jr += 1
-            rec_next += rec_every
-        if k == n:
-            break
-        tk = k * dt
-        on = push[2] <= tk and tk < push[3]
-        fx = push[0] if on else 0.0
-        fy = push[1] if on else 0.0
-        _lanes_rk4(s, k, pp, dt, fx, fy, runaway)
-        if (k & 63) == 63:
-            alive = 0.0
-            for j in range(LANES):
-                alive += s[_ALIVE + j]
-            if alive == 0.0:
-                break
-    for jj in range(jr, xrec.shape[1]):
+                k = int(s[_K + j])
+                r = int(s[_ROW + j])
+                if r >= 0 and s[_ALIVE + j] > 0.0 and k % rec_every == 0:
+                    jr = k // rec_every
+                    xrec[r, jr, 0] = s[_THP + j]
+                    xrec[r, jr, 1] = s[_THA + j]
+                    xrec[r, jr, 2] = s[_DTHP + j]
+                    xrec[r, jr, 3] = s[_DTHA + j]
+                    urec[r, jr] = s[_U + j]
+        if rho > 0.0:
+            _lanes_stop(s, rho, t_free, ssm, ang_tol, nf, dt)
+        for j in range(LANES):  # a lane at its last sample is done after its box and torque
+            if s[_K + j] >= nf:
+                s[_ALIVE + j] = 0.0
+        _lanes_rk4(s, pp, dt, fx_on, fy_on, t_on, t_off, runaway)
         for j in range(LANES):
-            xrec[j, jj, 0] = math.nan
-            xrec[j, jj, 1] = math.nan
-            xrec[j, jj, 2] = math.nan
-            xrec[j, jj, 3] = math.nan
-            urec[j, jj] = math.nan
-    for j in range(LANES):
-        res[j, 0] = s[_THP + j]
-        res[j, 1] = s[_THA + j]
-        res[j, 2] = s[_DTHP + j]
-        res[j, 3] = s[_DTHA + j]
-        res[j, 4] = s[_KFAIL + j]
-        res[j, 5] = s[_LAST + j]
-        res[j, 6] = s[_UMAX + j]
-        res[j, 7] = s[_AMIN + j]
-        res[j, 8] = s[_AMAX + j]
-        res[j, 9] = s[_KSTOP + j]
+            r = int(s[_ROW + j])
+            if r >= 0 and s[_ALIVE + j] == 0.0:
+                res[r, 0] = s[_THP + j]
+                res[r, 1] = s[_THA + j]
+                res[r, 2] = s[_DTHP + j]
+                res[r, 3] = s[_DTHA + j]
+                res[r, 4] = s[_KFAIL + j]
+                res[r, 5] = s[_LAST + j]
+                res[r, 6] = s[_UMAX + j]
+                res[r, 7] = s[_AMIN + j]
+                res[r, 8] = s[_AMAX + j]
+                res[r, 9] = s[_KSTOP + j]
+                if nxt < end:
+                    _load(s, j, x0s, nxt)
+                    nxt += 1
+                else:
+                    s[_ROW + j] = -1.0
+                    active -= 1
 
 
 @njit(parallel=True, cache=True, error_model="numpy", boundscheck=False)
 def _simd_kernel(
-    p_rows, b_p, kinds, data, lims, b_c, pushes, b_q, x0b, n, dt, runaway, ang_tol, rate_tol,
-    rec_every, xrec, urec, res, stops,
+    p_rows, b_p, kinds, data, lims, b_c, pushes, b_q, starts, ends, x0s, n, dt, runaway,
+    ang_tol, rate_tol, rec_every, xrec, urec, res, stops,
 ):  # fmt: skip
-    """All blocks in parallel: block ``b`` (rows ``x0b[b]``, (LANES, 4)) uses plant
+    """All chunks in parallel: chunk ``b`` (rows ``starts[b]:ends[b]`` of ``x0s``) uses plant
     ``p_rows[b_p[b]]``, controller ``[b_c[b]]`` and push ``pushes[b_q[b]]``."""
-    for b in prange(x0b.shape[0]):
+    for b in prange(starts.shape[0]):
         c = b_c[b]
         block_kernel(
-            p_rows[b_p[b]], kinds[c], data[c], lims[c], pushes[b_q[b]], x0b[b], n, dt,
-            runaway, ang_tol, rate_tol, rec_every, xrec[b], urec[b], res[b], stops[b],
+            p_rows[b_p[b]], kinds[c], data[c], lims[c], pushes[b_q[b]], x0s, starts[b],
+            ends[b], n, dt, runaway, ang_tol, rate_tol, rec_every, xrec, urec, res, stops[b],
         )  # fmt: skip
 
 
@@ -583,7 +602,8 @@ def _run_fast(
     p_rows, p_idx, specs, c_idx, pushes, q_idx, x0s, idx, n, dt, runaway, ang_tol, rate_tol,
     rec_every, torque_limit, out, certificate,
 ) -> None:  # fmt: skip
-    """Group rows ``idx`` by (plant, controller, push), pad to blocks, run, scatter back."""
+    """Sort rows ``idx`` by (plant, controller, push), cut each group into chunks of at most
+    :data:`CHUNK_ROWS` rows (one task of the parallel loop each), run, scatter back."""
     m = max(s[1].size for s in specs)
     kinds = np.array([s[0] for s in specs], dtype=np.int64)
     data = np.zeros((len(specs), m))
@@ -594,24 +614,21 @@ def _run_fast(
     order = np.lexsort(key.T[::-1])
     idx = idx[order]
     key = key[order]
-    starts = np.flatnonzero(np.r_[True, np.any(key[1:] != key[:-1], axis=1)])
-    ends = np.r_[starts[1:], idx.size]
-    lane_rows = []  # row of each lane of each block (padding repeats the group's last row)
-    b_key = []
-    for a, e in zip(starts, ends, strict=True):
-        g = idx[a:e]
-        nb = -(-g.size // LANES)
-        pad = np.concatenate([g, np.full(nb * LANES - g.size, g[-1])])
-        lane_rows.append(pad.reshape(nb, LANES))
-        b_key.extend([key[a]] * nb)
-    lane_rows = np.concatenate(lane_rows)
-    b_key = np.array(b_key, dtype=np.int64).reshape(-1, 3)
-    nblk = lane_rows.shape[0]
+    g0 = np.flatnonzero(np.r_[True, np.any(key[1:] != key[:-1], axis=1)])
+    g1 = np.r_[g0[1:], idx.size]
+    # chunks small enough for both threads to share the work, large enough to refill lanes
+    size = int(min(CHUNK_ROWS, max(LANES, -(-idx.size // (8 * numba.get_num_threads())))))
+    bounds = [(a, min(a + size, e)) for g, e in zip(g0, g1, strict=True) for a in range(g, e, size)]
+    starts = np.array([b[0] for b in bounds], dtype=np.int64)
+    ends = np.array([b[1] for b in bounds], dtype=np.int64)
+    b_key = key[starts]
+    nb = starts.size
     n_rec = n // rec_every + 1 if rec_every > 0 else 0
-    xrec = np.empty((nblk, LANES, n_rec, 4))
-    urec = np.empty((nblk, LANES, n_rec))
-    res = np.empty((nblk, LANES, 10))
-    stops = np.zeros((nblk, STOP_LEN))
+    rows = idx.size
+    xrec = np.full((rows, n_rec, 4), np.nan)
+    urec = np.full((rows, n_rec), np.nan)
+    res = np.empty((rows, 10))
+    stops = np.zeros((nb, STOP_LEN))
     if certificate is not None:
         cache: dict[tuple[int, int, int], np.ndarray] = {}
         for b, (ip, ic, iq) in enumerate(b_key):
@@ -621,30 +638,25 @@ def _run_fast(
                     p_rows[ip], specs[ic], lims[ic], pushes[iq], ang_tol, rate_tol
                 )
             stops[b] = cache[k]
-    # dynamic scheduling in small chunks (blocks that diverge early end early)
-    with numba.parallel_chunksize(max(1, nblk // (8 * numba.get_num_threads()))):
+    with numba.parallel_chunksize(1):  # dynamic scheduling, one chunk of rows at a time
         _simd_kernel(
             np.ascontiguousarray(p_rows, dtype=np.float64), np.ascontiguousarray(b_key[:, 0]),
             kinds, data, lims, np.ascontiguousarray(b_key[:, 1]),
             np.ascontiguousarray(pushes, dtype=np.float64), np.ascontiguousarray(b_key[:, 2]),
-            np.ascontiguousarray(x0s[lane_rows], dtype=np.float64), int(n), float(dt),
+            starts.astype(np.int64), ends.astype(np.int64),
+            np.ascontiguousarray(x0s[idx], dtype=np.float64), int(n), float(dt),
             float(runaway), float(ang_tol), float(rate_tol), int(rec_every), xrec, urec, res, stops,
         )  # fmt: skip
-    # scatter: the first occurrence of each row is a real lane (padding comes after it)
-    flat = lane_rows.ravel()
-    first = np.unique(flat, return_index=True)[1]
-    rows = flat[first]
-    r = res.reshape(-1, 10)[first]
-    out["k_stop"][rows] = r[:, 9].astype(np.int64)
-    out["x_final"][rows] = r[:, :4]
-    out["k_fail"][rows] = r[:, 4].astype(np.int64)
-    out["last_out"][rows] = r[:, 5].astype(np.int64)
-    out["max_abs_torque"][rows] = r[:, 6]
-    out["tha_min"][rows] = r[:, 7]
-    out["tha_max"][rows] = r[:, 8]
+    out["k_stop"][idx] = res[:, 9].astype(np.int64)
+    out["x_final"][idx] = res[:, :4]
+    out["k_fail"][idx] = res[:, 4].astype(np.int64)
+    out["last_out"][idx] = res[:, 5].astype(np.int64)
+    out["max_abs_torque"][idx] = res[:, 6]
+    out["tha_min"][idx] = res[:, 7]
+    out["tha_max"][idx] = res[:, 8]
     if n_rec:
-        out["x"][rows] = xrec.reshape(-1, n_rec, 4)[first]
-        out["u"][rows] = urec.reshape(-1, n_rec)[first]
+        out["x"][idx] = xrec
+        out["u"][idx] = urec
 
 
 # ------------------------------------------------------------------- vectorisation check
@@ -657,8 +669,8 @@ def block_asm() -> str:
     f2 = "float64[:, ::1]"
     f3 = "float64[:, :, ::1]"
     sig = (
-        f"void(float64[::1], int64, float64[::1], float64, float64[::1], {f2}, int64, float64,"
-        f" float64, float64, float64, int64, {f3}, {f2}, {f2}, float64[::1])"
+        f"void(float64[::1], int64, float64[::1], float64, float64[::1], {f2}, int64, int64,"
+        f" int64, float64, float64, float64, float64, int64, {f3}, {f2}, {f2}, float64[::1])"
     )
     twin.compile(sig)
     return twin.inspect_asm(twin.signatures[0])
