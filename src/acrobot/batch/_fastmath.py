@@ -6,7 +6,7 @@ them cannot be vectorised. These functions are straight-line float arithmetic (n
 integer logic, no branches: the quadrant is chosen by arithmetic on floats and by selects),
 so LLVM can compile a loop over lanes that uses them into packed AVX instructions. They are
 ``inline="always"`` so that numba pastes them into the caller's loop body. The exact kernels
-(:mod:`acrobot.batch.kernels`) keep libm; only ``simulate_many(..., precision="fast")``
+(:mod:`acrobot.kernels`) keep libm; only ``simulate_many(..., precision="fast")``
 uses these.
 
 Accuracy (``tests/test_simd_fastmath.py`` measures it on 10⁷ arguments against the x87

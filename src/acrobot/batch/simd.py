@@ -1,6 +1,6 @@
 r"""The SIMD batch kernel: ``simulate_many(..., precision="fast")``.
 
-The same scheme as :mod:`acrobot.batch.kernels` (RK4 with the torque and the push held over
+The same scheme as :mod:`acrobot.kernels` (RK4 with the torque and the push held over
 each step, eq. (1)–(3) for the stages, clipping to the tighter limit, the convergence box,
 divergence, peak torque and the elbow-angle range), computed for a *block* of :data:`LANES`
 rows at once in structure-of-arrays form so that LLVM compiles each step into packed AVX
@@ -46,7 +46,8 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from . import kernels
+from .. import kernels
+from ..integrate import rk4_point, rk4_update
 from ._fastmath import FASTMATH, atan2, sincos, vjit, wrap
 
 __all__ = ["LANES", "SIMD_KINDS", "StopCertificate", "block_kernel", "run_rows"]
@@ -258,10 +259,11 @@ def _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, lim):
 
 @vjit
 def _lanes_rk4(s, pp, h, fx_on, fy_on, t_on, t_off, runaway):
-    """One RK4 step with the zero-order hold for every alive lane (kernels._row), each at
-    its own sample ``k`` (slot ``_K``); the push is on when ``t_on <= k h < t_off``."""
+    """One RK4 step with the zero-order hold for every alive lane, each at its own sample
+    ``k`` (slot ``_K``): :func:`acrobot.integrate.rk4_hold_step` with the stage points and
+    the update of that module and the lane form of eq. (1)-(3); the divergence test of
+    :func:`acrobot.integrate.state_ok`; the push is on when ``t_on <= k h < t_off``."""
     hh = 0.5 * h
-    h6 = h / 6.0
     for j in range(LANES):
         kf = s[_K + j]
         tk = kf * h
@@ -275,31 +277,22 @@ def _lanes_rk4(s, pp, h, fx_on, fy_on, t_on, t_off, runaway):
         u = s[_U + j]
         a1p, a1a = _accel(pp, s[_S1 + j], s[_C1 + j], s[_SA + j], s[_CA + j],
                           dthp, dtha, u, fx, fy)  # (1)-(3), stage 1  # fmt: skip
-        y0 = thp + hh * dthp
-        y1 = tha + hh * dtha
-        y2 = dthp + hh * a1p
-        y3 = dtha + hh * a1a
+        y0, y1, y2, y3 = rk4_point(thp, tha, dthp, dtha, hh, dthp, dtha, a1p, a1a)
         a2p, a2a = _stage(pp, y0, y1, y2, y3, u, fx, fy)  # (1)-(3), stage 2
-        z0 = thp + hh * y2
-        z1 = tha + hh * y3
-        z2 = dthp + hh * a2p
-        z3 = dtha + hh * a2a
+        z0, z1, z2, z3 = rk4_point(thp, tha, dthp, dtha, hh, y2, y3, a2p, a2a)
         a3p, a3a = _stage(pp, z0, z1, z2, z3, u, fx, fy)  # (1)-(3), stage 3
-        w0 = thp + h * z2
-        w1 = tha + h * z3
-        w2 = dthp + h * a3p
-        w3 = dtha + h * a3a
+        w0, w1, w2, w3 = rk4_point(thp, tha, dthp, dtha, h, z2, z3, a3p, a3a)
         a4p, a4a = _stage(pp, w0, w1, w2, w3, u, fx, fy)  # (1)-(3), stage 4
-        nthp = thp + h6 * (dthp + 2.0 * y2 + 2.0 * z2 + w2)
-        ntha = tha + h6 * (dtha + 2.0 * y3 + 2.0 * z3 + w3)
-        ndthp = dthp + h6 * (a1p + 2.0 * a2p + 2.0 * a3p + a4p)
-        ndtha = dtha + h6 * (a1a + 2.0 * a2a + 2.0 * a3a + a4a)
+        nthp = rk4_update(thp, h, dthp, y2, z2, w2)
+        ntha = rk4_update(tha, h, dtha, y3, z3, w3)
+        ndthp = rk4_update(dthp, h, a1p, a2p, a3p, a4p)
+        ndtha = rk4_update(dtha, h, a1a, a2a, a3a, a4a)
         ok = (
             (abs(nthp) < math.inf)
             & (abs(ntha) < math.inf)
             & (abs(ndthp) <= runaway)
             & (abs(ndtha) <= runaway)
-        )  # kernels._row: finite and below the runaway bound (NaN fails every test)
+        )  # integrate.state_ok: finite, rates within the runaway bound (NaN fails every test)
         alive = s[_ALIVE + j] > 0.0
         s[_THP + j] = nthp if alive else thp  # a dead row keeps its first bad state
         s[_THA + j] = ntha if alive else tha
@@ -362,7 +355,7 @@ def block_kernel(
 
     ``p`` (13,) plant, ``(kind, cdata, lim)`` controller, ``push`` (4,) of these rows;
     ``xrec`` (N, n_rec, 4) and ``urec`` (N, n_rec), pre-filled with NaN, receive every
-    ``rec_every``-th sample as in :mod:`.kernels`; ``res`` (N, 10) receives per row
+    ``rec_every``-th sample as in :mod:`acrobot.kernels`; ``res`` (N, 10) receives per row
     ``x_final (4), k_fail, last_out, umax, θa min, θa max, k_stop`` (floats). ``stop``
     (:data:`STOP_LEN`,): early stopping when ``ρ_stop > 0`` (:class:`StopCertificate`);
     ``k_stop`` is the sample where a row stopped (-1: it ran to the end or diverged).
@@ -563,7 +556,7 @@ def run_rows(
     out: dict[str, np.ndarray] | None = None,
     certificate: StopCertificate | None = None,
 ) -> dict[str, np.ndarray]:
-    """:func:`acrobot.batch.kernels.run_rows` on the SIMD kernel: same arguments, same
+    """:func:`acrobot.kernels.run_rows` on the SIMD kernel: same arguments, same
     outputs (to rounding; module docstring). Rows whose controller kind is not in
     :data:`SIMD_KINDS` run on the exact kernel.
 
@@ -604,12 +597,7 @@ def _run_fast(
 ) -> None:  # fmt: skip
     """Sort rows ``idx`` by (plant, controller, push), cut each group into chunks of at most
     :data:`CHUNK_ROWS` rows (one task of the parallel loop each), run, scatter back."""
-    m = max(s[1].size for s in specs)
-    kinds = np.array([s[0] for s in specs], dtype=np.int64)
-    data = np.zeros((len(specs), m))
-    for i, s in enumerate(specs):
-        data[i, : s[1].size] = s[1]
-    lims = np.array([min(s[2], torque_limit) for s in specs], dtype=np.float64)
+    kinds, data, lims = kernels.pack_specs(specs, torque_limit)
     key = np.stack([p_idx[idx], c_idx[idx], q_idx[idx]], axis=1)
     order = np.lexsort(key.T[::-1])
     idx = idx[order]
