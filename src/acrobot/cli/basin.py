@@ -30,6 +30,7 @@ from ._common import (
     positive_float,
     positive_int,
 )
+from ._html import add_html_arguments, write_html
 
 __all__ = ["register", "run", "parse_range", "parse_velocities"]
 
@@ -140,6 +141,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         metavar="OUT.png",
         help="map per velocity slice (.png, .pdf or .svg)",
     )
+    add_html_arguments(p, maps=True)
     return p
 
 
@@ -245,4 +247,11 @@ def run(args: argparse.Namespace) -> int:
         fig = plot_basin(ds)
         fig.savefig(args.plot, dpi=120)
         print(f"wrote {args.plot}")
+    if args.html is not None:
+        from ..analysis.replay import basin_replays
+        from ..viz.html import basin_page
+
+        replays = basin_replays(ds, ctrl, frame_dt=args.html_frame_dt,
+                                max_cells=args.html_cells, workers=args.workers)  # fmt: skip
+        write_html(args.html, basin_page(ds, replays, title=f"Basin of attraction, {source}"))
     return 0

@@ -33,6 +33,7 @@ from ._common import (
     positive_float,
     positive_int,
 )
+from ._html import add_html_arguments, write_html
 
 __all__ = ["register", "run", "controller_list", "parse_axis", "build_controllers"]
 
@@ -169,6 +170,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         metavar="OUT.png",
         help="one basin map per controller (--set grid only; .png, .pdf or .svg)",
     )
+    add_html_arguments(p, maps=True)
     return p
 
 
@@ -191,6 +193,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.plot is not None and args.set != "grid":
         raise ValueError("--plot draws basin maps: it needs --set grid")
+    if args.html is not None and args.set != "grid":
+        raise ValueError("--html shows basin maps: it needs --set grid")
     if (args.gains is not None or args.variant is not None) and not any(
         n in COMSIP_NAMES for n in args.controllers
     ):
@@ -227,4 +231,12 @@ def run(args: argparse.Namespace) -> int:
 
         plot_compare_basins(res).savefig(args.plot, dpi=120)
         print(f"wrote {args.plot}")
+    if args.html is not None:
+        from ..analysis.replay import compare_replays
+        from ..viz.html import compare_page
+
+        replays = compare_replays(res, ctrls, frame_dt=args.html_frame_dt,
+                                  max_cells=args.html_cells, torque_limit=args.torque_limit,
+                                  workers=args.workers)  # fmt: skip
+        write_html(args.html, compare_page(res, replays, title=f"Compare, {plant_label(args)}"))
     return 0

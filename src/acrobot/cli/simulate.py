@@ -28,6 +28,7 @@ from ._common import (
     positive_float,
     positive_int,
 )
+from ._html import add_html_arguments, write_html
 
 __all__ = ["register", "run", "summary"]
 
@@ -128,6 +129,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         metavar="OUT.npz",
         help="trajectory data, .npz or .csv (read back with Trajectory.load)",
     )
+    add_html_arguments(p)
     return p
 
 
@@ -237,4 +239,8 @@ def run(args: argparse.Namespace) -> int:
 
         animate_trajectory(traj, args.animate, fps=args.fps)
         print(f"wrote {args.animate}")
+    if args.html is not None:
+        from ..viz.html import run_page
+
+        write_html(args.html, run_page(traj, title=f"{source}, {label}"))
     return 0
