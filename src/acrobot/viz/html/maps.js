@@ -13,7 +13,8 @@
              sw(d.colours.diverged), "diverged", AV.el("b", { text: "×" }), "helicopter (|Δθa| > 2π)");
   root.appendChild(key);
   const mapsDiv = AV.el("div", { class: "maps" });
-  root.appendChild(mapsDiv);
+  const stage = AV.el("div", { class: "stage" });
+  root.appendChild(AV.el("div", { class: "row" }, [mapsDiv, stage]));
   const tooltip = AV.el("div", { class: "tooltip", id: "tooltip" });
   document.body.appendChild(tooltip);
 
@@ -94,11 +95,8 @@
     return { P, np, na, cs, canvas, rows, angles, describe };
   });
 
-  const stage = AV.el("div", { class: "row" });
-  const left = AV.el("div", { class: "left" });
+  const left = stage;
   const info = AV.el("div", { class: "info", id: "info", text: "Click a cell to play its run." });
-  stage.appendChild(left);
-  root.appendChild(stage);
   const sceneCanvas = AV.el("canvas", { id: "scene", width: "380", height: "380" });
   left.appendChild(sceneCanvas);
   left.appendChild(info);

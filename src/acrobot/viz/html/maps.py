@@ -52,7 +52,7 @@ def _panel(
     status = np.where(div, 2, np.where(conv, 1, 0))
     out: dict[str, Any] = {
         "name": name,
-        "label": label,
+        "label": label if len(label) <= 160 else label[:157] + "...",
         "thp": _maybe(thp, 6),
         "tha": _maybe(tha, 6),
         "rates": [float(r) for r in rates],
