@@ -61,11 +61,13 @@ from collections.abc import Iterator
 
 import numba
 import numpy as np
-from numba import njit, prange
+from numba import njit, prange, types
+from numba.extending import intrinsic
 
 from ._jit import jit
 from .controllers.base import Saturated
 from .controllers.com_sip import _comsip
+from .controllers.compiled import KIND_COMPILED, Compiled, ControllerError, _signature
 from .controllers.energy import _kernel as _ctrl_energy_lqr
 from .controllers.lqr import _lqr
 from .controllers.pfl import _kernel as _ctrl_ncpfl
@@ -76,7 +78,9 @@ from .integrate import rk4_hold_step, state_ok
 __all__ = [
     "CONTROL_KINDS",
     "KIND_PASSIVE",
+    "KIND_COMPILED",
     "controller_spec",
+    "raise_failures",
     "empty_outputs",
     "run_rows",
     "simulate_row",
@@ -119,6 +123,64 @@ def _ctrl_lqr(data, t, thp, tha, dthp, dtha):
     return _lqr(data[0:4], thp, tha, dthp, dtha)
 
 
+# Kind 7, a user's function (:class:`~acrobot.controllers.Compiled`). Its packed ``data`` row:
+_C_ADDR = 0  # native entry address of the user's compiled function (exact in a float64)
+_C_LEN = 1  # length of the user's data
+_C_CODE = 2  # failure record, written by the kernel: 0 none, 1 non-finite torque, 2 raised
+_C_T = 3  # ... the time [s] and
+_C_X = 4  # ... the state (4) at the first failure
+_C_DATA = 8  # the user's data from here on
+
+_USER_ARGS = _signature().args
+
+
+@intrinsic
+def _call_user(typingctx, addr, data, t, thp, tha, dthp, dtha):
+    """Call the compiled function at native address ``addr`` with numba's own calling
+    convention (the one every ``@njit`` function is compiled for, which returns a status
+    instead of unwinding): ``(τa, ok)``, ``ok`` False if the function raised (then τa is
+    meaningless). Nothing of the function is known at compile time, so the kernel that calls
+    it is compiled, and cached, once for every user function."""
+    if data != _USER_ARGS[0]:
+        return None
+    sig = types.Tuple((types.float64, types.boolean))(
+        types.int64, data, types.float64, types.float64, types.float64, types.float64,
+        types.float64,
+    )  # fmt: skip
+
+    def codegen(context, builder, signature, args):
+        argtys = list(_USER_ARGS)
+        fnty = context.call_conv.get_function_type(types.float64, argtys)
+        ptr = builder.inttoptr(args[0], fnty.as_pointer())
+        status, res = context.call_conv.call_function(
+            builder, ptr, types.float64, argtys, list(args[1:])
+        )
+        return context.make_tuple(builder, signature.return_type, [res, status.is_ok])
+
+    return sig, codegen
+
+
+@jit
+def _ctrl_compiled(data, t, thp, tha, dthp, dtha):
+    """Kind 7, :class:`~acrobot.controllers.Compiled`: the user's function through its
+    address. A non-finite torque or an exception gives NaN (the row then stops as diverged)
+    and, the first time, the failure record in ``data`` (layout above;
+    :func:`raise_failures` turns it into the error)."""
+    n = int(data[_C_LEN])
+    r = _call_user(int(data[_C_ADDR]), data[_C_DATA : _C_DATA + n], t, thp, tha, dthp, dtha)
+    u = r[0]
+    if r[1] and math.isfinite(u):
+        return u
+    if data[_C_CODE] == 0.0:  # racing rows may both write: raise_failures re-checks
+        data[_C_CODE] = 1.0 if r[1] else 2.0
+        data[_C_T] = t
+        data[_C_X] = thp
+        data[_C_X + 1] = tha
+        data[_C_X + 2] = dthp
+        data[_C_X + 3] = dtha
+    return math.nan
+
+
 #: The registry: kind -> (name, compiled scalar torque ``(data, t, θp, θa, θ̇p, θ̇a) -> τa``).
 #: Every entry must also have its branch in :func:`_control` (module docstring).
 CONTROL_KINDS = {
@@ -129,6 +191,7 @@ CONTROL_KINDS = {
     4: ("ncpfl", _ctrl_ncpfl),
     5: ("comsip_then_lqr", _ctrl_comsip_then_lqr),
     6: ("energy_lqr", _ctrl_energy_lqr),
+    KIND_COMPILED: ("compiled", _ctrl_compiled),
 }
 
 
@@ -151,6 +214,8 @@ def _control(kind, data, t, thp, tha, dthp, dtha):
         return _ctrl_comsip_then_lqr(data, t, thp, tha, dthp, dtha)
     elif kind == 6:
         return _ctrl_energy_lqr(data, t, thp, tha, dthp, dtha)
+    elif kind == KIND_COMPILED:
+        return _ctrl_compiled(data, t, thp, tha, dthp, dtha)
     elif kind == KIND_PASSIVE:
         return _ctrl_passive(data, t, thp, tha, dthp, dtha)
     return math.nan
@@ -359,7 +424,60 @@ def controller_spec(controller) -> tuple[int, np.ndarray, float] | None:
     if kind not in CONTROL_KINDS:
         return None
     data = np.ascontiguousarray(spec.data, dtype=np.float64).ravel()
+    if kind == KIND_COMPILED:
+        return _compiled_spec(controller, spec, data)
     return kind, data, float(spec.limit)
+
+
+class _CompiledSpec(tuple):
+    """``(kind, data, limit)`` of a user's function, with the :class:`Compiled` that explains
+    its failures (``.controller``)."""
+
+    controller: Compiled
+
+
+def _compiled_spec(controller, spec, data: np.ndarray) -> _CompiledSpec:
+    """The packed ``(KIND_COMPILED, data, limit)`` of a user's function (layout at
+    :func:`_ctrl_compiled`): its native address, the data length, an empty failure record, the
+    data."""
+    inner = controller
+    while isinstance(inner, Saturated):
+        inner = inner.inner
+    user = inner if isinstance(inner, Compiled) else Compiled(spec.function, data)
+    fn = spec.function
+    if user.function is not fn:
+        user = Compiled(fn, data, name=user.name)
+    cres = fn.overloads.get(_USER_ARGS)
+    if cres is None:  # Compiled compiles it; a hand-made KernelSpec may not have
+        user = Compiled(fn, data, name=user.name)
+        cres = fn.overloads[_USER_ARGS]
+    addr = cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name)
+    if not 0 < addr < 2**53:  # user-space addresses are below 2**47 on every 64-bit OS
+        raise ControllerError(f"controller {user.name!r}: unusable function address {addr:#x}")
+    packed = np.zeros(_C_DATA + data.size)
+    packed[_C_ADDR] = float(addr)
+    packed[_C_LEN] = float(data.size)
+    packed[_C_DATA:] = data
+    out = _CompiledSpec((KIND_COMPILED, packed, float(spec.limit)))
+    out.controller = user
+    return out
+
+
+def raise_failures(specs: list, data: np.ndarray) -> None:
+    """After a kernel ran the controllers ``specs`` packed into ``data`` (:func:`pack_specs`):
+    raise the :class:`ControllerError` of the first user function that failed in it (a
+    non-finite torque or an exception; the message names the controller, the time, the state
+    and the exception). A no-op for the built-in kinds.
+
+    Raises
+    ------
+    ControllerError
+    """
+    for i, s in enumerate(specs):
+        if s[0] == KIND_COMPILED and data[i, _C_CODE] != 0.0:
+            t = float(data[i, _C_T])
+            x = data[i, _C_X : _C_X + 4].copy()
+            raise s.controller.diagnose(t, x)
 
 
 def pack_specs(
@@ -466,6 +584,7 @@ def run_rows(
         out["tha_min"],
         out["tha_max"],
     )
+    raise_failures(specs, data)
     return out
 
 

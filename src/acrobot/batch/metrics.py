@@ -34,7 +34,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..integrate import rk4_hold_step, state_ok
-from ..kernels import _clip, _control, _inside, pack_specs, worker_threads
+from ..kernels import _clip, _control, _inside, pack_specs, raise_failures, worker_threads
 
 __all__ = ["METRIC_NAMES", "run_metrics"]
 
@@ -215,6 +215,7 @@ def run_metrics(
             xf,
             out,
         )
+    raise_failures(specs, data)  # a user function's non-finite torque or exception
     res = {"x_final": xf}
     for j, name in enumerate(METRIC_NAMES):
         col = out[:, j]

@@ -40,7 +40,16 @@ from numba import njit, prange
 from .._jit import jit
 from ..dynamics import _accel_tq  # noqa: F401  (re-exported: its former home)
 from ..integrate import rk4_hold_step, state_ok
-from ..kernels import _clip, _control, _inside, _nan_from, _record, pack_specs, worker_threads
+from ..kernels import (
+    _clip,
+    _control,
+    _inside,
+    _nan_from,
+    _record,
+    pack_specs,
+    raise_failures,
+    worker_threads,
+)
 
 __all__ = ["CHANNELS", "PERTURBED_OUTPUTS", "run_perturbed"]
 
@@ -403,6 +412,7 @@ def run_perturbed(
             xf,
             out,
         )
+    raise_failures(specs, data)  # a user function's non-finite torque or exception
     res: dict[str, np.ndarray] = {"x_final": xf}
     for j, name in enumerate(PERTURBED_OUTPUTS):
         col = out[:, j]

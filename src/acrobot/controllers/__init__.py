@@ -2,6 +2,7 @@
 
 from .base import Controller, KernelSpec, Saturated
 from .com_sip import PAPER_GAINS, VARIANTS, ComSip
+from .compiled import Compiled, ControllerError, compiled_family, resolve
 from .energy import EnergyLQR, gain_bounds
 from .lqr import LQR, lqr_gain
 from .pfl import NonCollocatedPFL
@@ -23,6 +24,10 @@ __all__ = [
     "Controller",
     "KernelSpec",
     "Saturated",
+    "Compiled",
+    "ControllerError",
+    "compiled_family",
+    "resolve",
     "ComSip",
     "VARIANTS",
     "PAPER_GAINS",

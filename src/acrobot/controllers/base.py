@@ -8,9 +8,10 @@ compiled batch engine with :meth:`kernel_spec`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -32,6 +33,7 @@ KIND_NAMES: dict[int, str] = {
     4: "ncpfl",
     5: "comsip_then_lqr",
     6: "energy_lqr",
+    7: "compiled",
 }
 
 
@@ -47,11 +49,15 @@ class KernelSpec:
         The controller's parameters as float64, laid out by its kind.
     limit : float
         Symmetric torque limit [N m] applied to its output (``inf`` for none).
+    function : numba dispatcher, optional
+        The user's compiled torque law of the kind
+        :data:`~acrobot.controllers.compiled.KIND_COMPILED` (``None`` for the built-in kinds).
     """
 
     kind: int
     data: np.ndarray
     limit: float = math.inf
+    function: Any = None
 
 
 @dataclass(frozen=True)
@@ -81,4 +87,4 @@ class Saturated:
     def kernel_spec(self) -> KernelSpec:
         """The inner controller's spec with the tighter of the two limits."""
         inner = self.inner.kernel_spec()  # type: ignore[attr-defined]
-        return KernelSpec(inner.kind, inner.data, min(inner.limit, self.limit))
+        return dataclasses.replace(inner, limit=min(inner.limit, self.limit))
