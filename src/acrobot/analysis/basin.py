@@ -17,7 +17,9 @@ gives the same bits). The chunk computation :func:`basin_rows` rebuilds the plan
 controller's compiled description (``kernel_spec``) from the configuration alone, so any
 controller the batch engine compiles works: :class:`~acrobot.controllers.ComSip` (both
 variants), :class:`~acrobot.controllers.LQR`, a :class:`~acrobot.controllers.Saturated` of
-either, or ``None`` (the passive plant).
+either, a user's :class:`~acrobot.controllers.Compiled` (stored by its ``module:function``
+name, its data and the digest of its source file; imported again by the chunk task), or
+``None`` (the passive plant).
 """
 
 from __future__ import annotations
@@ -31,8 +33,9 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..controllers import LQR, ComSip, KernelSpec, Saturated
+from ..controllers import LQR, Compiled, ComSip, KernelSpec, Saturated
 from ..controllers.base import KIND_NAMES
+from ..controllers.compiled import KIND_COMPILED, ControllerError, resolve
 from ..criteria import ConvergenceCriterion
 from ..params import AcrobotParams
 from .sweep import DEFAULT_CHUNK_ROWS, Output, Sweep, SweepResult, run_sweep
@@ -90,6 +93,7 @@ _ENGINE_MODULES = (
     "acrobot.controllers.pfl",
     "acrobot.controllers.switching",
     "acrobot.controllers.energy",
+    "acrobot.controllers.compiled",
     "acrobot.criteria",
     "acrobot.integrate",
     "acrobot.kernels",
@@ -146,13 +150,30 @@ def controller_config(controller: Any) -> dict[str, Any]:
         )
     kind, data, limit = spec
     desc = _describe(controller)
+    user = getattr(spec, "controller", None)  # a user's function: rebuilt from its name
     desc["kernel_spec"] = {
         "kind": int(kind),
         "kind_name": "passive" if controller is None else KIND_NAMES.get(int(kind), str(kind)),
-        "data": [float(v) for v in data],
+        "data": [float(v) for v in (data if user is None else user.data)],
         "limit": _limit(limit),
     }
+    if user is not None:
+        desc["kernel_spec"].update(
+            function=user.reference, name=user.name, source_sha256=user.source_digest()
+        )
     return desc
+
+
+def _user_controller(spec: Mapping[str, Any]) -> Compiled:
+    """The :class:`Compiled` of a stored ``kernel_spec`` (imported by its reference), refused
+    if its source file differs from the one the sweep was configured with."""
+    user = Compiled(resolve(spec["function"]), spec["data"], name=spec["name"])
+    if user.source_digest() != spec["source_sha256"]:
+        raise ControllerError(
+            f"controller {spec['name']!r}: the source of {spec['function']} differs from the "
+            "one the sweep was configured with (source_sha256)"
+        )
+    return user
 
 
 def _describe(controller: Any) -> dict[str, Any]:
@@ -180,6 +201,13 @@ def _describe(controller: Any) -> dict[str, Any]:
             "Q": None if q is None else np.asarray(q, dtype=float).tolist(),
             "R": None if r is None else np.asarray(r, dtype=float).tolist(),
             "params": controller.params.to_dict(),
+        }
+    if isinstance(controller, Compiled):
+        return {
+            "name": controller.name,
+            "description": f"{controller.name} (user function {controller.reference})",
+            "function": controller.reference,
+            "data": [float(v) for v in controller.data],
         }
     if isinstance(controller, Saturated):
         inner = _describe(controller.inner)
@@ -328,9 +356,12 @@ def basin_rows(
     iv, ip, ia = np.unravel_index(rows, (vel.shape[0], thp.size, tha.size))
     x0s = np.column_stack([thp[ip], tha[ia], vel[iv, 0], vel[iv, 1]])
     spec = config["controller"]["kernel_spec"]
-    ctrl = (
-        None if spec["kind"] == 0 else _KernelController(spec["kind"], spec["data"], spec["limit"])
-    )
+    if spec["kind"] == KIND_COMPILED:
+        user = _user_controller(spec)
+        ctrl = user if spec["limit"] is None else Saturated(user, spec["limit"])
+    else:
+        ctrl = None if spec["kind"] == 0 else _KernelController(spec["kind"], spec["data"],
+                                                                spec["limit"])  # fmt: skip
     crit = config["criterion"]
     res = simulate_many(
         AcrobotParams(**config["params"]),
