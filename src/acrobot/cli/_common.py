@@ -32,6 +32,7 @@ from ..controllers import (
     LQR,
     PAPER_GAINS,
     VARIANTS,
+    Compiled,
     ComSip,
     ComSipThenLQR,
     EnergyLQR,
@@ -42,6 +43,7 @@ from ..controllers import (
 )
 from ..criteria import ConvergenceCriterion
 from ..params import PRESETS, AcrobotParams
+from ._user import add_controller_data, controller_choice, user_controller
 
 __all__ = [
     "EXIT_ERROR",
@@ -305,10 +307,13 @@ def add_controller_arguments(
     if len(choices) > 1:
         group.add_argument(
             "--controller",
-            choices=choices,
+            type=controller_choice(choices),  # a registry name or module:function (._user)
             default=default,
-            help=f"{', '.join(choices)} (default: {default}); lqr: Q = diag(10,10,1,1), R = 1",
+            metavar="NAME|MODULE:FUNCTION",
+            help=f"{', '.join(choices)} (default: {default}); lqr: Q = diag(10,10,1,1), R = 1; "
+            "or module:function, your own @numba.njit controller",
         )
+        add_controller_data(group)
     parser.set_defaults(controller=default, _default_gains=tuple(default_gains))
     gains_for = "/".join(c for c in COMSIP_NAMES if c in choices)
     group.add_argument(
@@ -338,6 +343,11 @@ def controller_from_args(args: argparse.Namespace, params: AcrobotParams) -> Any
         ``--gains``/``--variant`` with a controller that has no CoM-SIP part, or
         ``--lqr-threshold`` with one other than ``comsip_then_lqr``.
     """
+    user = user_controller(args)  # --controller module:function (._user)
+    if user is not None:
+        if args.gains is not None or args.variant is not None:
+            raise ValueError("--gains and --variant do not apply to --controller module:function")
+        return user
     name = args.controller
     if name not in COMSIP_NAMES and (args.gains is not None or args.variant is not None):
         raise ValueError(
@@ -362,6 +372,8 @@ def _gains(ctrl: ComSip) -> str:
 
 def controller_label(ctrl: Any) -> str:
     """One line naming a controller and its settings, for the printed header."""
+    if isinstance(ctrl, Compiled):
+        return repr(ctrl)
     if isinstance(ctrl, Saturated):
         return f"{controller_label(ctrl.inner)}, |τa| <= {ctrl.limit:g} N m"
     if isinstance(ctrl, ComSip):
