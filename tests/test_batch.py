@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 import pytest
 
@@ -29,8 +30,15 @@ from acrobot import (
 )
 from acrobot.batch import CONTROL_KINDS, kernels, simulate_many
 from acrobot.batch import engine as batch_engine
-from acrobot.controllers import ComSipThenLQR, EnergyLQR, NonCollocatedPFL, SpongSwingUp
+from acrobot.controllers import Compiled, ComSipThenLQR, EnergyLQR, NonCollocatedPFL, SpongSwingUp
 from acrobot.controllers.base import KIND_NAMES
+
+
+@numba.njit
+def _user_lqr(data, t, thp, tha, dthp, dtha):
+    """A user's function for kind 7 (acrobot.controllers.Compiled): τa = -K x."""
+    return -(data[0] * thp + data[1] * tha + data[2] * dthp + data[3] * dtha)
+
 
 TOL = 1e-10  # see module docstring
 PARAMS = AcrobotParams.paper()
@@ -278,6 +286,7 @@ def test_registry_is_wired():
         4: NonCollocatedPFL(PARAMS).kernel_spec().data,
         5: ComSipThenLQR.from_params(PARAMS).kernel_spec().data,
         6: EnergyLQR(PARAMS).kernel_spec().data,
+        7: kernels.controller_spec(Compiled(_user_lqr, LQR(PARAMS).K))[1],
     }
     assert set(CONTROL_KINDS) == set(datas)  # a new kind needs a case here too
     for kind, (_, fn) in CONTROL_KINDS.items():
