@@ -28,8 +28,9 @@ the largest applied ``|τa|`` and the range of the unwrapped elbow angle ``θa``
 Adding a controller kind
 ------------------------
 numba cannot call through a Python dict of functions in nopython mode, so dispatch is an
-``if``/``elif`` chain in :func:`_control`, **the one place that lists the kinds**. To add a
-kind (say 3, a new baseline):
+``if``/``elif`` chain in :func:`_control`, **the one place that lists the kinds**. (A user's
+own controller needs no kind: :class:`~acrobot.controllers.Compiled`, below.) To add a
+built-in kind (say 3, a new baseline):
 
 1. write its torque as a scalar ``@jit`` function ``_ctrl_xxx(data, t, thp, tha, dthp, dtha)
    -> τa`` [N m] that unpacks its parameters from the float64 vector ``data`` (below, next to
@@ -51,6 +52,33 @@ load it from the numba cache.
 The alternative design, one kernel generated per kind by a closure factory, compiles less
 per kind but cannot be cached reliably by numba (closures are keyed by their pickled cells);
 a single cached kernel costs one well-predicted branch per step on a loop-invariant kind.
+
+A user's function (kind 7)
+--------------------------
+A :class:`~acrobot.controllers.Compiled` controller is a user's ``@numba.njit`` function,
+unknown when the kernels were compiled. Kind 7 calls it through its native entry address,
+carried as a number in the controller's packed ``data`` row (layout at
+:func:`_ctrl_compiled`), with numba's own calling convention (:func:`_call_user`), so that
+
+- the one cached kernel serves every user function: nothing of the engine is compiled for a
+  new function, in this process or the next (the function itself compiles once, or comes
+  from numba's cache next to the user's module with ``cache=True``);
+- an exception raised in the function comes back as a status, not as an unwinding through
+  the parallel kernel nor as a message printed by a C wrapper: the row gets a NaN torque and
+  stops as diverged, the first failure's time and state are recorded in ``data``, and
+  :func:`raise_failures` (called after each kernel) re-evaluates the function there in
+  Python and raises one :class:`~acrobot.controllers.ControllerError` naming the
+  controller; a non-finite torque likewise;
+- a batch may mix any number of user functions with the built-in kinds.
+
+Its cost is one indirect, not inlined, call per step: ``bench/bench_user.py`` measures a
+user copy of LQR within a few per cent of the built-in LQR kind. numba's first-class
+function types (``numba.types.FunctionType``) would be the same indirect call, but through
+the C wrapper of the function (an exception there is printed, needs the GIL inside a
+parallel region, and the torque returned is meaningless) and with the kernel typed on the
+number of user functions; a kernel specialised per user function (closure factory) would
+inline the call but compile the whole engine (about 25 s) for every new function and needs
+a cache keyed by the user's code (see the benchmark's ``--cold``).
 """
 
 from __future__ import annotations

@@ -249,9 +249,9 @@ def simulate(
         ``adaptive`` only: tolerances of ``solve_ivp``.
     engine : {"python", "compiled", "auto"}
         ``rk4`` with ``zoh=True`` only: ``"compiled"`` runs the compiled kernel of
-        :func:`acrobot.batch.simulate_many` (a built-in controller with ``kernel_spec()``, or
-        None; same results); ``"auto"`` uses it when possible; ``"python"`` (default) is the
-        reference step loop.
+        :func:`acrobot.batch.simulate_many` (a built-in controller with ``kernel_spec()``, a
+        user's :class:`~acrobot.controllers.Compiled`, or None; same results); ``"auto"``
+        uses it when possible; ``"python"`` (default) is the reference step loop.
 
     Returns
     -------

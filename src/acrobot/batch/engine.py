@@ -3,7 +3,8 @@
 Each row is the reference scheme of :func:`acrobot.simulate.simulate` (``method="rk4"``,
 zero-order hold), run by the compiled kernels of :mod:`acrobot.batch.kernels` in parallel over
 rows when the controller is built in (it has a ``kernel_spec()``: :class:`ComSip` in both
-variants, :class:`LQR`, :class:`Saturated` around them, or ``None`` for the passive plant).
+variants, :class:`LQR`, :class:`Saturated` around them, a user's numba function wrapped in
+:class:`~acrobot.controllers.Compiled`, or ``None`` for the passive plant).
 Any other callable runs row by row through :func:`simulate` itself (same results, Python
 speed).
 
