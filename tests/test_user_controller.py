@@ -66,6 +66,11 @@ def nan_late(data, t, thp, tha, dthp, dtha):
     return math.nan if t > data[0] else 0.0
 
 
+@numba.njit(boundscheck=True)
+def reads_past_data(data, t, thp, tha, dthp, dtha):
+    return data[1] if t > data[0] else 0.0
+
+
 @numba.njit
 def two_args(data, t):
     return 0.0
@@ -201,7 +206,8 @@ def test_bad_controllers_are_refused_at_construction(fn, data, match):
     [
         (raises_late, "raised ValueError: no torque after t0"),
         (nan_late, r"returned a non-finite torque \(nan\)"),
-    ],  # fmt: skip
+        (reads_past_data, "raised IndexError: index is out of bounds"),
+    ],
 )
 def test_failure_inside_the_kernel_is_one_error_naming_the_controller(fn, what):
     ctrl = Compiled(fn, [0.25], name="late")
@@ -219,6 +225,17 @@ def test_failure_inside_the_kernel_is_one_error_naming_the_controller(fn, what):
         assert "\n" not in str(e.value)
     # the same run before the failure is fine
     assert simulate(PARAMS, ctrl, X0, 0.25, engine="compiled").u[-1] == 0.0
+
+
+def test_a_pickled_controller_runs_in_the_compiled_engine():
+    """What a process pool or Dask does: the copy is rebuilt without __post_init__."""
+    import pickle
+
+    ctrl = pickle.loads(pickle.dumps(_user()))
+    assert ctrl == _user()
+    a = simulate_many(PARAMS, ctrl, _x0s(2), 0.5)
+    b = simulate_many(PARAMS, _user(), _x0s(2), 0.5)
+    assert np.array_equal(a.x_final, b.x_final)
 
 
 def test_the_kernel_dispatches_kind_7_to_the_user_function():

@@ -35,6 +35,10 @@ at run time a non-finite torque or an exception raised inside the function stops
 with one message (the time and the state where it happened, and the exception's own message),
 on every engine.
 
+numba does not check indices unless asked: give ``data`` the length your function reads, or
+compile it with ``@numba.njit(boundscheck=True)`` (an index past the end is then an
+``IndexError``, reported as above).
+
 The function is found again by name (``module:qualname``, :func:`resolve`) where a run must be
 rebuilt in another process (a basin map's configuration, the CLI's ``--controller
 module:function``), so it must be importable: a module-level function of an importable
