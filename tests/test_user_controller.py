@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 import textwrap
@@ -126,6 +127,10 @@ def test_simulate_many_rows_equal_builtin_lqr_and_simulate():
     assert res.max_abs_torque[2] == 5.0  # the limit acted
     passive = simulate(PARAMS, None, x0s[3], 1.0, engine="python")
     assert np.array_equal(res.x_final[3], passive.x[-1])
+    # precision="fast": kind 7 has no SIMD lane form and runs on the exact kernel
+    fast = simulate_many(PARAMS, ctrls, x0s, 1.0, precision="fast")
+    for i in (0, 2, 3, 4):
+        assert np.array_equal(fast.x_final[i], res.x_final[i]), i
 
 
 def test_compare_and_robustness_match_builtin_lqr():
@@ -246,8 +251,8 @@ def test_the_kernel_dispatches_kind_7_to_the_user_function():
 
 
 # ------------------------------------------------------------------ the CLI
-def _write_module(tmp_path, cache: bool = True) -> None:
-    (tmp_path / "usermod.py").write_text(
+def _write_module(tmp_path, cache: bool = True, name: str = "usermod") -> None:
+    (tmp_path / f"{name}.py").write_text(
         textwrap.dedent(
             f"""
             import math
@@ -284,6 +289,7 @@ def _cli(tmp_path, *args: str) -> subprocess.CompletedProcess:
 
 
 def test_cli_controller_module_function(tmp_path):
+    """In a real process: the console path, the data vector, the label."""
     _write_module(tmp_path)
     data = ",".join(f"{v:.17g}" for v in K)
     ok = _cli(tmp_path, "simulate", "--preset", "spong", "--x0", "5,-5,0,0",
@@ -291,18 +297,38 @@ def test_cli_controller_module_function(tmp_path):
               "--controller-data", data)  # fmt: skip
     assert ok.returncode == 0, ok.stderr
     assert "usermod:lqr" in ok.stdout
-    cases = [
-        (["--controller", "usermod:boom"], "controller 'usermod:boom' raised RuntimeError: boom"),
-        (["--controller", "usermod:plain"], "must be compiled with @numba.njit"),
+    bad = _cli(tmp_path, "simulate", "--t-final", "1", "--controller", "usermod:boom")
+    assert bad.returncode == 2
+    lines = bad.stderr.strip().splitlines()
+    assert len(lines) == 1, bad.stderr
+    assert re.fullmatch(
+        r"acrobot: error: controller 'usermod:boom' raised RuntimeError: boom "
+        r"at t = 0\.101 s, x = \([^)]+\)",
+        lines[0],
+    )
+
+
+@pytest.mark.parametrize(
+    "extra, msg",
+    [
+        (["--controller", "usermod_cli:plain"], "must be compiled with @numba.njit"),
         (["--controller", "nosuchmod:f"], "cannot import 'nosuchmod'"),
-        (["--controller", "usermod:nope"], "usermod has no 'nope'"),
+        (["--controller", "usermod_cli:nope"], "usermod_cli has no 'nope'"),
+        (["--controller", "usermod_cli:lqr", "--controller-data", "1,x"], "expected numbers"),
         (["--controller", "lqr", "--controller-data", "1"], "--controller-data applies to"),
-    ]
-    for extra, msg in cases:
-        r = _cli(tmp_path, "simulate", "--t-final", "1", *extra)
-        assert r.returncode == 2, (extra, r.stderr)
-        assert msg in r.stderr
-        assert len(r.stderr.strip().splitlines()) == 1, r.stderr  # one line, no traceback
+        (["--controller", "usermod_cli:lqr", "--gains", "1,2,3,4"], "do not apply"),
+        (["--controller", "nosuch"], "or module:function"),
+    ],
+)
+def test_cli_bad_user_controller_is_one_line_exit_2(tmp_path, monkeypatch, capsys, extra, msg):
+    from acrobot.cli import main
+
+    _write_module(tmp_path, name="usermod_cli")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert main(["simulate", "--t-final", "0.1", *extra]) == 2
+    err = capsys.readouterr().err
+    assert msg in err
+    assert len(err.strip().splitlines()) == 1, err  # one line, no traceback
 
 
 # ------------------------------------------------------------------ caching
