@@ -302,7 +302,7 @@ def test_cli_controller_module_function(tmp_path):
     lines = bad.stderr.strip().splitlines()
     assert len(lines) == 1, bad.stderr
     assert re.fullmatch(
-        r"acrobot: error: controller 'usermod:boom' raised RuntimeError: boom "
+        r"acrobot( simulate)?: error: controller 'usermod:boom' raised RuntimeError: boom "
         r"at t = 0\.101 s, x = \([^)]+\)",
         lines[0],
     )
