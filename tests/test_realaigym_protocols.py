@@ -9,9 +9,8 @@ import pytest
 
 from acrobot.analysis import realaigym as rg
 from acrobot.analysis import realaigym_protocols as rp
-from acrobot.analysis.realaigym_kernel import _accel_tq
 from acrobot.controllers.spong import SpongSwingUp
-from acrobot.dynamics import bias, mass_matrix
+from acrobot.dynamics import _accel_tq, bias, mass_matrix
 from acrobot.params import AcrobotParams
 
 P2 = AcrobotParams.realaigym("v2")

@@ -4,7 +4,7 @@ The design behind their best non-learning entries (``ilqr_tvlqr``, ``ilqr_riccat
 written for this package's plant and step:
 
 - **iLQR** (:func:`plan_ilqr`) on the discrete dynamics of the protocol itself, one RK4 step
-  of ``dt`` with the elbow torque held (:func:`acrobot.analysis.realaigym_kernel._step`, the
+  of ``dt`` with the elbow torque held (:func:`acrobot.integrate.rk4_hold_step`, the
   model of eq. (1)–(3)), so that the plan is exactly what the simulation will do; cost
   ``Σ_k ((x_k − x*)ᵀ Q (x_k − x*) + r u_k²) dt + (x_N − x*)ᵀ Q_f (x_N − x*)`` with
   ``x* = 0`` (upright); the torque limit by clamping in the forward pass with the clamped
@@ -28,7 +28,7 @@ import numpy as np
 
 from ..controllers.lqr import LQR
 from ..params import AcrobotParams
-from .realaigym_kernel import _linearize, _rollout
+from ..batch.realaigym import _linearize, _rollout
 
 __all__ = ["PlannedSwingUp", "plan_ilqr", "tvlqr_gains", "planned_swingup"]
 

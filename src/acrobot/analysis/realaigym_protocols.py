@@ -15,7 +15,7 @@ mpar=mpar_nolim)``): one 60 s run from hanging; at 15 random times the swing-up 
 is switched off and a PID with gravity compensation on **both** joints (their plant in that
 test has a 6 N m shoulder limit too) drives the pendulum for 0.2 s towards a random
 configuration, after which the controller must swing up again; the score is the uptime
-divided by 60 s. The episode mechanics are those of :mod:`acrobot.analysis.realaigym_kernel`.
+divided by 60 s. The episode mechanics are those of :mod:`acrobot.batch.realaigym`.
 
 Reset distribution (theirs): goal angles ``q1, q2`` uniform on ``[−π, π)`` (their ``q``: 0
 hanging; here ``θp = q1 − π``), zero goal rates; reset times ``linspace(T/16, T − T/16, 15)``
@@ -43,11 +43,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..batch.kernels import controller_spec
+from ..batch.realaigym import gp_episodes
 from ..dynamics import _bias
+from ..integrate import rk4_hold_step, state_ok
 from ..params import AcrobotParams
 from ..simulate import RUNAWAY_RATE, simulate
 from . import realaigym as rg
-from .realaigym_kernel import _step, gp_episodes
 
 __all__ = [
     "LeaderboardRun",
@@ -267,10 +268,10 @@ def _episode_python(p, controller, tau_limit, goals, reset_times, cfg, thr, n_re
         u = np.clip(u, -tau_limit, tau_limit)
         if k < n_rec:
             xr[k], ur[k], tr[k] = x, u, t
-        x = np.array(_step(p, x[0], x[1], x[2], x[3], u[0], u[1], 0.0, 0.0, cfg.dt))
+        x = np.array(rk4_hold_step(p, x[0], x[1], x[2], x[3], u[0], u[1], 0.0, 0.0, cfg.dt))
         t += cfg.dt
         k += 1
-        if not (np.all(np.isfinite(x)) and np.all(np.abs(x[2:]) <= RUNAWAY_RATE)):
+        if not state_ok(x[0], x[1], x[2], x[3], RUNAWAY_RATE):
             k_fail = k
             break
     return uptime, k, c, k_fail, xr, ur, tr

@@ -23,8 +23,15 @@ The uptime is theirs (``get_uptime``): the sum of ``t_k − t_{k−1}`` over the
 ``height_thr``. A non-finite or runaway state ends the episode there (flagged; the uptime
 counts the rows before it).
 
-The integrator step ``_step`` has the signature of the package-wide
-``acrobot.integrate.rk4_hold_step`` (switching to it is the one import line below).
+The step is the package's :func:`acrobot.integrate.rk4_hold_step` (RK4 of eq. (1)–(3),
+both torques held; the shoulder torque enters as its ``tau_p``) and a divergence is
+:func:`acrobot.integrate.state_ok`, as in every other fixed-step path of the package.
+
+The module sits in the simulate/batch layer (it imports the model, the controllers'
+compiled cores through :mod:`acrobot.kernels` and the integrator only);
+:mod:`acrobot.analysis.realaigym_protocols` and :mod:`acrobot.analysis.realaigym_ilqr` call
+it. It also holds the compiled helpers of the iLQR planner (:func:`_linearize`,
+:func:`_rollout`), which step the same integrator.
 """
 
 from __future__ import annotations
@@ -35,43 +42,11 @@ import numpy as np
 from numba import njit, prange
 
 from .._jit import jit
-from ..batch.kernels import _clip, _control
-from ..dynamics import _accel, _bias, _mass
+from ..dynamics import _bias
+from ..integrate import rk4_hold_step, state_ok
+from ..kernels import _clip, _control
 
 __all__ = ["gp_episodes"]
-
-
-@jit
-def _accel_tq(p, thp, tha, dthp, dtha, tau_p, tau_a, fx, fy):
-    """Joint accelerations [rad/s²] with a shoulder torque ``tau_p`` [N m] as well: eq. (1)–(3)
-    through :func:`acrobot.dynamics._accel`, plus ``M⁻¹ (τp, 0)``."""
-    ddp, dda = _accel(p, thp, tha, dthp, dtha, tau_a, fx, fy)  # (1)-(3)
-    if tau_p != 0.0:
-        mpp, mpa, maa = _mass(p, thp, tha)  # (1)
-        det = mpp * maa - mpa * mpa
-        ddp += maa * tau_p / det
-        dda -= mpa * tau_p / det
-    return ddp, dda
-
-
-@jit
-def _step(p, thp, tha, dthp, dtha, tau_p, tau_a, fx, fy, h):
-    """One classical RK4 step of ``h`` [s] with the inputs held (the package's scheme)."""
-    hh = 0.5 * h
-    a1p, a1a = _accel_tq(p, thp, tha, dthp, dtha, tau_p, tau_a, fx, fy)
-    y0, y1, y2, y3 = thp + hh * dthp, tha + hh * dtha, dthp + hh * a1p, dtha + hh * a1a
-    a2p, a2a = _accel_tq(p, y0, y1, y2, y3, tau_p, tau_a, fx, fy)
-    z0, z1, z2, z3 = thp + hh * y2, tha + hh * y3, dthp + hh * a2p, dtha + hh * a2a
-    a3p, a3a = _accel_tq(p, z0, z1, z2, z3, tau_p, tau_a, fx, fy)
-    w0, w1, w2, w3 = thp + h * z2, tha + h * z3, dthp + h * a3p, dtha + h * a3a
-    a4p, a4a = _accel_tq(p, w0, w1, w2, w3, tau_p, tau_a, fx, fy)
-    h6 = h / 6.0
-    return (
-        thp + h6 * (dthp + 2.0 * y2 + 2.0 * z2 + w2),
-        tha + h6 * (dtha + 2.0 * y3 + 2.0 * z3 + w3),
-        dthp + h6 * (a1p + 2.0 * a2p + 2.0 * a3p + a4p),
-        dtha + h6 * (a1a + 2.0 * a2a + 2.0 * a3a + a4a),
-    )
 
 
 @jit
@@ -162,12 +137,10 @@ def _episode(
             urec[k, 0] = u1
             urec[k, 1] = u2
             trec[k] = t
-        thp, tha, dthp, dtha = _step(p, thp, tha, dthp, dtha, u1, u2, 0.0, 0.0, dt)
+        thp, tha, dthp, dtha = rk4_hold_step(p, thp, tha, dthp, dtha, u1, u2, 0.0, 0.0, dt)
         t += dt
         k += 1
-        if not (
-            math.isfinite(thp + tha + dthp + dtha) and abs(dthp) <= runaway and abs(dtha) <= runaway
-        ):
+        if not state_ok(thp, tha, dthp, dtha, runaway):
             k_fail = k
             break
     return uptime, k, c, k_fail
@@ -292,9 +265,9 @@ def gp_episodes(
 # ------------------------------------------------------------- planning (iLQR) helpers
 @jit
 def _linearize(p, xs, us, dt, eps, a_out, b_out):
-    """Jacobians of one held-torque RK4 step ``F(x, u)`` (:func:`_step`, elbow torque ``u``)
-    along ``xs`` (N + 1, 4), ``us`` (N,) by central differences of width ``eps``:
-    ``a_out[k] = ∂F/∂x`` (4, 4), ``b_out[k] = ∂F/∂u`` (4,)."""
+    """Jacobians of one held-torque RK4 step ``F(x, u)``
+    (:func:`acrobot.integrate.rk4_hold_step`, elbow torque ``u``) along ``xs`` (N + 1, 4),
+    ``us`` (N,) by central differences of width ``eps``: ``a_out[k] = ∂F/∂x`` (4, 4), ``b_out[k] = ∂F/∂u`` (4,)."""
     for k in range(us.shape[0]):
         u = us[k]
         for j in range(4):
@@ -312,12 +285,12 @@ def _linearize(p, xs, us, dt, eps, a_out, b_out):
             else:
                 xp3 += eps
                 xm3 -= eps
-            fp = _step(p, xp0, xp1, xp2, xp3, 0.0, u, 0.0, 0.0, dt)
-            fm = _step(p, xm0, xm1, xm2, xm3, 0.0, u, 0.0, 0.0, dt)
+            fp = rk4_hold_step(p, xp0, xp1, xp2, xp3, 0.0, u, 0.0, 0.0, dt)
+            fm = rk4_hold_step(p, xm0, xm1, xm2, xm3, 0.0, u, 0.0, 0.0, dt)
             for i in range(4):
                 a_out[k, i, j] = (fp[i] - fm[i]) / (2.0 * eps)
-        fp = _step(p, xs[k, 0], xs[k, 1], xs[k, 2], xs[k, 3], 0.0, u + eps, 0.0, 0.0, dt)
-        fm = _step(p, xs[k, 0], xs[k, 1], xs[k, 2], xs[k, 3], 0.0, u - eps, 0.0, 0.0, dt)
+        fp = rk4_hold_step(p, xs[k, 0], xs[k, 1], xs[k, 2], xs[k, 3], 0.0, u + eps, 0.0, 0.0, dt)
+        fm = rk4_hold_step(p, xs[k, 0], xs[k, 1], xs[k, 2], xs[k, 3], 0.0, u - eps, 0.0, 0.0, dt)
         for i in range(4):
             b_out[k, i] = (fp[i] - fm[i]) / (2.0 * eps)
 
@@ -337,7 +310,7 @@ def _rollout(p, x0, xs_ref, us_ref, kff, gain, alpha, dt, lim, xs_out, us_out):
         xs_out[k, 2] = dthp
         xs_out[k, 3] = dtha
         us_out[k] = u
-        thp, tha, dthp, dtha = _step(p, thp, tha, dthp, dtha, 0.0, u, 0.0, 0.0, dt)
+        thp, tha, dthp, dtha = rk4_hold_step(p, thp, tha, dthp, dtha, 0.0, u, 0.0, 0.0, dt)
     n = us_ref.shape[0]
     xs_out[n, 0] = thp
     xs_out[n, 1] = tha
