@@ -26,9 +26,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..batch.realaigym import _linearize, _rollout
 from ..controllers.lqr import LQR
 from ..params import AcrobotParams
-from ..batch.realaigym import _linearize, _rollout
 
 __all__ = ["PlannedSwingUp", "plan_ilqr", "tvlqr_gains", "planned_swingup"]
 

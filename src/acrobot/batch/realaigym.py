@@ -267,7 +267,8 @@ def gp_episodes(
 def _linearize(p, xs, us, dt, eps, a_out, b_out):
     """Jacobians of one held-torque RK4 step ``F(x, u)``
     (:func:`acrobot.integrate.rk4_hold_step`, elbow torque ``u``) along ``xs`` (N + 1, 4),
-    ``us`` (N,) by central differences of width ``eps``: ``a_out[k] = ∂F/∂x`` (4, 4), ``b_out[k] = ∂F/∂u`` (4,)."""
+    ``us`` (N,) by central differences of width ``eps``: ``a_out[k] = ∂F/∂x`` (4, 4),
+    ``b_out[k] = ∂F/∂u`` (4,)."""
     for k in range(us.shape[0]):
         u = us[k]
         for j in range(4):
