@@ -288,7 +288,8 @@ def test_compute_order_runs_what_a_section_needs_first():
     for i, spec in enumerate(order):
         assert set(spec.needs) <= set(keys[:i]), spec.key
     assert keys[-1] == "claims"  # the claims table reads every other group
-    assert set(claims_needs) == {s.key for s in ORDER} - {"claims", "tune"}
+    # the claims table reads every group of the paper (RealAIGym is not one of its claims)
+    assert set(claims_needs) == {s.key for s in ORDER} - {"claims", "tune", "realaigym"}
 
 
 def test_a_new_section_is_one_spec_in_the_order():

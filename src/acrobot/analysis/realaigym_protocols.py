@@ -61,6 +61,8 @@ __all__ = [
     "ILQR",
     "ENTRIES",
     "make_entry",
+    "leaderboard_table",
+    "global_table",
 ]
 
 #: Their hanging start, in this package's convention.
@@ -332,3 +334,39 @@ def make_entry(name: str, params: AcrobotParams, version: str = "v1"):
             raise ValueError(f"no tuned spong gains for {version}")
         return SpongSwingUp(params, **TUNED_SPONG[version])
     raise ValueError(f"unknown entry {name!r} (choose from {', '.join(ENTRIES)})")
+
+
+# ------------------------------------------------------------------ ours beside theirs
+def leaderboard_table(
+    version: str, runs: dict[str, LeaderboardRun]
+) -> tuple[list[str], list[list[str]], str]:
+    """Their simulation-leaderboard table for ``version`` with our ``runs`` (entry name ->
+    run) beside their published rows (:data:`acrobot.analysis.realaigym.PUBLISHED`), sorted
+    by score. Returns ``(header, rows, source of the published rows)``; cells are strings
+    as their table prints them (:func:`acrobot.analysis.realaigym.table_row`)."""
+    header = ["Controller", "Source", *rg.table_header(version), "Username"]
+    ours = [[name, "this package", *rg.table_row(run.criteria, version), "acrobot"]
+            for name, run in runs.items()]  # fmt: skip
+    source, pub = rg.PUBLISHED[version]
+    theirs = [[name, "published", *cells, user] for name, _e, user, cells in pub]
+    return header, sorted(ours + theirs, key=lambda r: -float(r[-2])), source
+
+
+def global_table(
+    params: AcrobotParams, results: dict[str, GlobalPolicyResult]
+) -> tuple[list[str], list[list[str]], str]:
+    """The global-policy table: our ``results`` (entry name -> episodes; mean, spread,
+    swing-ups of episode 0) beside their published single episodes (ICRA 2025), sorted by
+    score. Returns ``(header, rows, source of the published rows)``."""
+    header = ["Controller", "Source", "Episodes", "#swingups", "Uptime [s]", "RealAI Score",
+              "Score std", "Score min", "Score max", "Username"]  # fmt: skip
+    ours = []
+    for name, res in results.items():
+        n_up = rg.number_of_swingups(params, res.record)
+        ours.append([name, "this package", str(res.score.size), f"{n_up} (episode 0)",
+                     str(round(float(res.uptime.mean()), 3)), str(round(res.mean, 3)),
+                     str(round(res.std, 3)), str(round(float(res.score.min()), 3)),
+                     str(round(float(res.score.max()), 3)), "acrobot"])  # fmt: skip
+    source, pub = rg.PUBLISHED["v3"]
+    theirs = [[n, "published", "1", *cells[:3], "", "", "", user] for n, _e, user, cells in pub]
+    return header, sorted(ours + theirs, key=lambda r: -float(r[5])), source

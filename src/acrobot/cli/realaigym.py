@@ -142,16 +142,14 @@ def _score(args: argparse.Namespace) -> int:
     return 0
 
 
-def _published_rows(version: str, n_cells: int) -> tuple[str, list[list[str]]]:
-    from ..analysis import realaigym as rg
-
-    source, rows = rg.PUBLISHED[version]
-    return source, [[name, "published", *cells, user] for name, _e, user, cells in rows]
-
-
 def _leaderboard(args: argparse.Namespace) -> int:
     from ..analysis import realaigym as rg
-    from ..analysis.realaigym_protocols import ENTRIES, leaderboard_run, make_entry
+    from ..analysis.realaigym_protocols import (
+        ENTRIES,
+        leaderboard_run,
+        leaderboard_table,
+        make_entry,
+    )
     from ..params import AcrobotParams
 
     v = args.version
@@ -159,14 +157,8 @@ def _leaderboard(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-    header = ["Controller", "Source", *rg.table_header(v), "Username"]
-    ours, runs = [], {}
-    for name in args.entries:
-        run = leaderboard_run(params, make_entry(name, params, v), v)
-        runs[name] = run
-        ours.append([name, "this package", *rg.table_row(run.criteria, v), "acrobot"])
-    source, theirs = _published_rows(v, len(header))
-    rows = sorted(ours + theirs, key=lambda r: -float(r[-2]))
+    runs = {name: leaderboard_run(params, make_entry(name, params, v), v) for name in args.entries}
+    header, rows, source = leaderboard_table(v, runs)
     table = _table(header, rows, args.format)
     if args.format == "text":
         print(f"acrobot realaigym leaderboard {v}: AcrobotParams.realaigym({v!r}), hanging "
@@ -194,7 +186,7 @@ def _leaderboard(args: argparse.Namespace) -> int:
 
 def _global(args: argparse.Namespace) -> int:
     from ..analysis import realaigym as rg
-    from ..analysis.realaigym_protocols import ENTRIES, global_policy, make_entry
+    from ..analysis.realaigym_protocols import ENTRIES, global_policy, global_table, make_entry
     from ..params import AcrobotParams
 
     if args.seed < 0:
@@ -203,21 +195,17 @@ def _global(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-    header = ["Controller", "Source", "Episodes", "#swingups", "Uptime [s]", "RealAI Score",
-              "Score std", "Score min", "Score max", "Username"]  # fmt: skip
-    ours, results = [], {}
-    for name in args.entries:
-        res = global_policy(params, make_entry(name, params, "v3"), args.episodes,
-                            args.seed, legacy=args.legacy_seed)  # fmt: skip
-        results[name] = res
-        n_up = rg.number_of_swingups(params, res.record)
-        ours.append([name, "this package", str(args.episodes), f"{n_up} (episode 0)",
-                     str(round(float(res.uptime.mean()), 3)), str(round(res.mean, 3)),
-                     str(round(res.std, 3)), str(round(float(res.score.min()), 3)),
-                     str(round(float(res.score.max()), 3)), "acrobot"])  # fmt: skip
-    source, pub = rg.PUBLISHED["v3"]
-    theirs = [[n, "published", "1", *cells[:3], "", "", "", user] for n, _e, user, cells in pub]
-    rows = sorted(ours + theirs, key=lambda r: -float(r[5]))
+    results = {
+        name: global_policy(
+            params,
+            make_entry(name, params, "v3"),
+            args.episodes,
+            args.seed,
+            legacy=args.legacy_seed,
+        )  # fmt: skip
+        for name in args.entries
+    }
+    header, rows, source = global_table(params, results)
     if args.format == "text":
         print(
             "acrobot realaigym global: AcrobotParams.realaigym('v2'), 60 s from hanging, "

@@ -9,6 +9,7 @@ report from :mod:`acrobot.analysis` (data) and :mod:`acrobot.viz` (figures):
 - :mod:`.basins` (at rest, with velocities, horizons, the helicopter line);
 - :mod:`.signs` (other gain signs; Kpr and the posture);
 - :mod:`.kapitza` (the Kapitza analysis of the Acrobot; the classic pendulum);
+- :mod:`.realaigym` (our controllers on RealAIGym's benchmark, beside its published rows);
 - :mod:`.claims` (the claims table, built from the sections' results).
 
 :mod:`.report` is the builder (:data:`~.report.ORDER`, :func:`reproduce`, :func:`render`),

@@ -70,6 +70,11 @@ class ReproConfig:
         ``a/l`` of the Kapitza-pendulum thresholds (Floquet and effective; simulation).
     chart_ratios, chart_omegas
         Grid of the Floquet stability chart: ``a/l`` points and ``ω`` points [rad/s].
+    realaigym_episodes, realaigym_seed
+        Episodes and seed of RealAIGym's global-policy test (section "RealAIGym").
+    realaigym_ilqr
+        Whether that section plans the ``ilqr`` leaderboard entry (an iLQR solve per
+        leaderboard version, tens of seconds).
     chunk_rows
         Rows per chunk of the basin stores.
     workers
@@ -107,6 +112,9 @@ class ReproConfig:
     pendulum_sim_ratios: tuple[float, ...] = (0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.4)
     chart_ratios: int = 60
     chart_omegas: int = 160
+    realaigym_episodes: int = 100
+    realaigym_seed: int = 0
+    realaigym_ilqr: bool = True
     chunk_rows: int = 256
     workers: int | None = None
 
@@ -144,6 +152,8 @@ class ReproConfig:
             pendulum_sim_ratios=(0.1, 0.2),
             chart_ratios=20,
             chart_omegas=40,
+            realaigym_episodes=2,
+            realaigym_ilqr=False,
             chunk_rows=64,
         )
 

@@ -1,0 +1,57 @@
+"""The report's RealAIGym section and the committed RealAIGym designs."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+
+from acrobot.analysis import realaigym as rg
+from acrobot.analysis import realaigym_protocols as rp
+from acrobot.design import Design
+from acrobot.paper import ORDER, ReproConfig
+from acrobot.paper.realaigym import DESIGN_DIR, committed_designs, section_realaigym
+from acrobot.params import AcrobotParams
+
+P2 = AcrobotParams.realaigym("v2")
+
+
+def test_committed_designs_reproduce_their_scores():
+    """Every design file of ``designs/realaigym`` is on their v2 plant and its committed
+    global-policy score is what the protocol gives on the same episodes."""
+    designs = committed_designs()
+    assert designs, f"no design files in {DESIGN_DIR}"
+    for name, d in designs.items():
+        assert d.params == P2, name
+        sc = d.scores["global_policy"]
+        res = rp.global_policy(P2, d.controller, sc["episodes"], sc["seed"])
+        assert res.mean == pytest.approx(sc["mean"], abs=1e-12), name
+        assert res.std == pytest.approx(sc["std"], abs=1e-12), name
+
+
+def test_section_tables_put_ours_beside_theirs():
+    cfg = replace(ReproConfig.quick_run(), realaigym_episodes=2, realaigym_seed=3)
+    spong = rp.make_entry("spong", P2, "v3")
+    res = rp.global_policy(P2, spong, 2, 3)
+    values = {("r" if k == "R" else k): v for k, v in rp.TUNED_SPONG["v3"].items()}
+    d = Design("spong", values, P2, 6.0,
+               scores={"global_policy": {"seed": 3, "episodes": 2, "mean": res.mean,
+                                         "std": res.std}})  # fmt: skip
+    sec = section_realaigym(cfg, {"mine": d})
+    assert sec.key == "realaigym" and "realaigym_global.png" in sec.figures
+    for v in ("v1", "v2", "v3"):
+        for name, *_ in rg.PUBLISHED[v][1]:
+            assert f"| {name} | published |" in sec.markdown
+    assert "ilqr" not in sec.data["leaderboard"]["v1"]  # quick: no iLQR plan
+    assert sec.data["leaderboard"]["v1"]["spong"] > 0.869  # above their best (mcpilco)
+    assert sec.data["global"]["spong"]["mean"] == res.mean
+    assert sec.data["global"]["design mine"]["mean"] == res.mean  # the same controller
+    row = next(line for line in sec.markdown.splitlines() if "mine.json" in line)
+    assert row.endswith("| yes |")
+    assert any(s.key == "realaigym" for s in ORDER)
+
+
+def test_quick_run_keeps_the_section_small():
+    full, quick = ReproConfig.full(), ReproConfig.quick_run()
+    assert quick.realaigym_episodes < full.realaigym_episodes == 100
+    assert full.realaigym_ilqr and not quick.realaigym_ilqr
