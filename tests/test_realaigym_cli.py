@@ -8,6 +8,7 @@ from pathlib import Path
 
 from acrobot.analysis import realaigym as rg
 from acrobot.cli import main
+from acrobot.params import AcrobotParams
 
 DATA = Path(__file__).parent / "data" / "realaigym"
 
@@ -81,3 +82,21 @@ def test_errors_are_one_line(capsys, tmp_path):
     assert code == 2 and err.count("\n") == 1
     code, out, err = run(capsys, "realaigym", "global", "--seed", "-1")
     assert code == 2 and err.count("\n") == 1 and "seed" in err
+
+
+def test_global_takes_design_files(capsys, tmp_path):
+    from acrobot.analysis.realaigym_protocols import TUNED_SPONG
+    from acrobot.design import Design, save
+
+    values = {("r" if k == "R" else k): v for k, v in TUNED_SPONG["v3"].items()}
+    path = save(Design("spong", values, AcrobotParams.realaigym("v2"), 6.0), tmp_path / "my.json")
+    code, out, err = run(capsys, "realaigym", "global", "--entries", "spong", "--design",
+                         str(path), "--episodes", "2", "--format", "csv")  # fmt: skip
+    assert code == 0, err
+    rows = {r.split(",")[0]: r.split(",") for r in out.splitlines()[1:]}
+    assert rows["my"][1] == "this package" and rows["my"][2:] == rows["spong"][2:]  # same gains
+    other = save(Design("spong", values, AcrobotParams.paper(), 6.0), tmp_path / "paper.json")
+    code, out, err = run(capsys, "realaigym", "global", "--design", str(other))
+    assert code == 2 and err.count("\n") == 1 and "another plant" in err
+    code, out, err = run(capsys, "realaigym", "global", "--design", str(tmp_path / "no.json"))
+    assert code == 2 and err.count("\n") == 1 and "cannot read" in err

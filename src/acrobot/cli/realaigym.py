@@ -92,6 +92,10 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
             q.add_argument("--seed", type=int, default=0, help="seed of the reset draws (0)")
             q.add_argument("--legacy-seed", action="store_true",
                            help="draw as their code after np.random.seed(seed + i)")  # fmt: skip
+            q.add_argument("--design", action="append", default=[], metavar="FILE.json",
+                           help="also a design file (acrobot.design) on their v2 plant, as "
+                           "an entry named after the file (repeatable; e.g. "
+                           "designs/realaigym/*.json)")  # fmt: skip
     return p
 
 
@@ -187,23 +191,26 @@ def _leaderboard(args: argparse.Namespace) -> int:
 def _global(args: argparse.Namespace) -> int:
     from ..analysis import realaigym as rg
     from ..analysis.realaigym_protocols import ENTRIES, global_policy, global_table, make_entry
+    from ..design import load as load_design
     from ..params import AcrobotParams
 
     if args.seed < 0:
         raise ValueError(f"--seed must be >= 0, got {args.seed}")
     params = AcrobotParams.realaigym("v2")
+    ctrls = {name: make_entry(name, params, "v3") for name in args.entries}
+    for path in args.design:
+        design = load_design(path)
+        if design.params != params:
+            raise ValueError(f"{path}: designed for another plant, not RealAIGym's v2")
+        if Path(path).stem in ctrls:
+            raise ValueError(f"{path}: entry name {Path(path).stem!r} given twice")
+        ctrls[Path(path).stem] = design.controller
     out = Path(args.out) if args.out else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
     results = {
-        name: global_policy(
-            params,
-            make_entry(name, params, "v3"),
-            args.episodes,
-            args.seed,
-            legacy=args.legacy_seed,
-        )  # fmt: skip
-        for name in args.entries
+        name: global_policy(params, ctrl, args.episodes, args.seed, legacy=args.legacy_seed)
+        for name, ctrl in ctrls.items()
     }
     header, rows, source = global_table(params, results)
     if args.format == "text":
@@ -217,7 +224,8 @@ def _global(args: argparse.Namespace) -> int:
         print(f"published rows (one episode each, np.random.seed(777)): {source}")
         for name, res in results.items():
             steps = float(args.episodes * len(res.record.t))  # episode 0's length
-            print(f"  {name}: {ENTRIES[name]}; {res.diverged.sum()} diverged; "
+            what = ENTRIES.get(name, "design file")
+            print(f"  {name}: {what}; {res.diverged.sum()} diverged; "
                   f"{args.episodes / res.seconds:.1f} episodes/s ({steps / res.seconds:.3g} "
                   "steps/s)")  # fmt: skip
     if out is not None:
