@@ -27,6 +27,9 @@ def test_committed_designs_reproduce_their_scores():
         res = rp.global_policy(P2, d.controller, sc["episodes"], sc["seed"])
         assert res.mean == pytest.approx(sc["mean"], abs=1e-12), name
         assert res.std == pytest.approx(sc["std"], abs=1e-12), name
+    # the committed spong design is the v3 entry of the CLI: the two cannot drift apart
+    v3 = {("r" if k == "R" else k): v for k, v in rp.TUNED_SPONG["v3"].items()}
+    assert {k: designs["global_spong"].values[k] for k in v3} == v3
 
 
 def test_section_tables_put_ours_beside_theirs():
