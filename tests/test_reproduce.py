@@ -97,7 +97,7 @@ def test_every_section_is_in_the_report_in_order(quick_report):
     text = (out / REPORT_NAME).read_text(encoding="utf-8")
     positions = [text.index(f"## {i}. ") for i in range(1, len(ORDER) + 1)]
     assert positions == sorted(positions)
-    assert "## 16. " not in text
+    assert f"## {len(ORDER) + 1}. " not in text
 
 
 def test_claims_table_has_a_verdict_for_both_variants(quick_report):
@@ -287,7 +287,8 @@ def test_compute_order_runs_what_a_section_needs_first():
     assert sorted(keys) == sorted(s.key for s in ORDER)
     for i, spec in enumerate(order):
         assert set(spec.needs) <= set(keys[:i]), spec.key
-    assert keys[-1] == "claims"  # the claims table reads every other group
+    # the claims table reads every other group of the paper (RealAIGym is not one)
+    assert [k for k in keys if k != "realaigym"][-1] == "claims"
     # the claims table reads every group of the paper (RealAIGym is not one of its claims)
     assert set(claims_needs) == {s.key for s in ORDER} - {"claims", "tune", "realaigym"}
 
