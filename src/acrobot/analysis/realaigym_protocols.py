@@ -15,7 +15,7 @@ mpar=mpar_nolim)``): one 60 s run from hanging; at 15 random times the swing-up 
 is switched off and a PID with gravity compensation on **both** joints (their plant in that
 test has a 6 N m shoulder limit too) drives the pendulum for 0.2 s towards a random
 configuration, after which the controller must swing up again; the score is the uptime
-divided by 60 s. The episode mechanics are those of :mod:`acrobot.analysis.realaigym_kernel`.
+divided by 60 s. The episode mechanics are those of :mod:`acrobot.batch.realaigym`.
 
 Reset distribution (theirs): goal angles ``q1, q2`` uniform on ``[−π, π)`` (their ``q``: 0
 hanging; here ``θp = q1 − π``), zero goal rates; reset times ``linspace(T/16, T − T/16, 15)``
@@ -43,11 +43,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..batch.kernels import controller_spec
+from ..batch.realaigym import gp_episodes
 from ..dynamics import _bias
+from ..integrate import rk4_hold_step, state_ok
 from ..params import AcrobotParams
 from ..simulate import RUNAWAY_RATE, simulate
 from . import realaigym as rg
-from .realaigym_kernel import _step, gp_episodes
 
 __all__ = [
     "LeaderboardRun",
@@ -60,6 +61,8 @@ __all__ = [
     "ILQR",
     "ENTRIES",
     "make_entry",
+    "leaderboard_table",
+    "global_table",
 ]
 
 #: Their hanging start, in this package's convention.
@@ -267,10 +270,10 @@ def _episode_python(p, controller, tau_limit, goals, reset_times, cfg, thr, n_re
         u = np.clip(u, -tau_limit, tau_limit)
         if k < n_rec:
             xr[k], ur[k], tr[k] = x, u, t
-        x = np.array(_step(p, x[0], x[1], x[2], x[3], u[0], u[1], 0.0, 0.0, cfg.dt))
+        x = np.array(rk4_hold_step(p, x[0], x[1], x[2], x[3], u[0], u[1], 0.0, 0.0, cfg.dt))
         t += cfg.dt
         k += 1
-        if not (np.all(np.isfinite(x)) and np.all(np.abs(x[2:]) <= RUNAWAY_RATE)):
+        if not state_ok(x[0], x[1], x[2], x[3], RUNAWAY_RATE):
             k_fail = k
             break
     return uptime, k, c, k_fail, xr, ur, tr
@@ -331,3 +334,39 @@ def make_entry(name: str, params: AcrobotParams, version: str = "v1"):
             raise ValueError(f"no tuned spong gains for {version}")
         return SpongSwingUp(params, **TUNED_SPONG[version])
     raise ValueError(f"unknown entry {name!r} (choose from {', '.join(ENTRIES)})")
+
+
+# ------------------------------------------------------------------ ours beside theirs
+def leaderboard_table(
+    version: str, runs: dict[str, LeaderboardRun]
+) -> tuple[list[str], list[list[str]], str]:
+    """Their simulation-leaderboard table for ``version`` with our ``runs`` (entry name ->
+    run) beside their published rows (:data:`acrobot.analysis.realaigym.PUBLISHED`), sorted
+    by score. Returns ``(header, rows, source of the published rows)``; cells are strings
+    as their table prints them (:func:`acrobot.analysis.realaigym.table_row`)."""
+    header = ["Controller", "Source", *rg.table_header(version), "Username"]
+    ours = [[name, "this package", *rg.table_row(run.criteria, version), "acrobot"]
+            for name, run in runs.items()]  # fmt: skip
+    source, pub = rg.PUBLISHED[version]
+    theirs = [[name, "published", *cells, user] for name, _e, user, cells in pub]
+    return header, sorted(ours + theirs, key=lambda r: -float(r[-2])), source
+
+
+def global_table(
+    params: AcrobotParams, results: dict[str, GlobalPolicyResult]
+) -> tuple[list[str], list[list[str]], str]:
+    """The global-policy table: our ``results`` (entry name -> episodes; mean, spread,
+    swing-ups of episode 0) beside their published single episodes (ICRA 2025), sorted by
+    score. Returns ``(header, rows, source of the published rows)``."""
+    header = ["Controller", "Source", "Episodes", "#swingups", "Uptime [s]", "RealAI Score",
+              "Score std", "Score min", "Score max", "Username"]  # fmt: skip
+    ours = []
+    for name, res in results.items():
+        n_up = rg.number_of_swingups(params, res.record)
+        ours.append([name, "this package", str(res.score.size), f"{n_up} (episode 0)",
+                     str(round(float(res.uptime.mean()), 3)), str(round(res.mean, 3)),
+                     str(round(res.std, 3)), str(round(float(res.score.min()), 3)),
+                     str(round(float(res.score.max()), 3)), "acrobot"])  # fmt: skip
+    source, pub = rg.PUBLISHED["v3"]
+    theirs = [[n, "published", "1", *cells[:3], "", "", "", user] for n, _e, user, cells in pub]
+    return header, sorted(ours + theirs, key=lambda r: -float(r[5])), source

@@ -92,6 +92,10 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
             q.add_argument("--seed", type=int, default=0, help="seed of the reset draws (0)")
             q.add_argument("--legacy-seed", action="store_true",
                            help="draw as their code after np.random.seed(seed + i)")  # fmt: skip
+            q.add_argument("--design", action="append", default=[], metavar="FILE.json",
+                           help="also a design file (acrobot.design) on their v2 plant, as "
+                           "an entry named after the file (repeatable; e.g. "
+                           "designs/realaigym/*.json)")  # fmt: skip
     return p
 
 
@@ -142,16 +146,14 @@ def _score(args: argparse.Namespace) -> int:
     return 0
 
 
-def _published_rows(version: str, n_cells: int) -> tuple[str, list[list[str]]]:
-    from ..analysis import realaigym as rg
-
-    source, rows = rg.PUBLISHED[version]
-    return source, [[name, "published", *cells, user] for name, _e, user, cells in rows]
-
-
 def _leaderboard(args: argparse.Namespace) -> int:
     from ..analysis import realaigym as rg
-    from ..analysis.realaigym_protocols import ENTRIES, leaderboard_run, make_entry
+    from ..analysis.realaigym_protocols import (
+        ENTRIES,
+        leaderboard_run,
+        leaderboard_table,
+        make_entry,
+    )
     from ..params import AcrobotParams
 
     v = args.version
@@ -159,14 +161,8 @@ def _leaderboard(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-    header = ["Controller", "Source", *rg.table_header(v), "Username"]
-    ours, runs = [], {}
-    for name in args.entries:
-        run = leaderboard_run(params, make_entry(name, params, v), v)
-        runs[name] = run
-        ours.append([name, "this package", *rg.table_row(run.criteria, v), "acrobot"])
-    source, theirs = _published_rows(v, len(header))
-    rows = sorted(ours + theirs, key=lambda r: -float(r[-2]))
+    runs = {name: leaderboard_run(params, make_entry(name, params, v), v) for name in args.entries}
+    header, rows, source = leaderboard_table(v, runs)
     table = _table(header, rows, args.format)
     if args.format == "text":
         print(f"acrobot realaigym leaderboard {v}: AcrobotParams.realaigym({v!r}), hanging "
@@ -194,30 +190,29 @@ def _leaderboard(args: argparse.Namespace) -> int:
 
 def _global(args: argparse.Namespace) -> int:
     from ..analysis import realaigym as rg
-    from ..analysis.realaigym_protocols import ENTRIES, global_policy, make_entry
+    from ..analysis.realaigym_protocols import ENTRIES, global_policy, global_table, make_entry
+    from ..design import load as load_design
     from ..params import AcrobotParams
 
     if args.seed < 0:
         raise ValueError(f"--seed must be >= 0, got {args.seed}")
     params = AcrobotParams.realaigym("v2")
+    ctrls = {name: make_entry(name, params, "v3") for name in args.entries}
+    for path in args.design:
+        design = load_design(path)
+        if design.params != params:
+            raise ValueError(f"{path}: designed for another plant, not RealAIGym's v2")
+        if Path(path).stem in ctrls:
+            raise ValueError(f"{path}: entry name {Path(path).stem!r} given twice")
+        ctrls[Path(path).stem] = design.controller
     out = Path(args.out) if args.out else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-    header = ["Controller", "Source", "Episodes", "#swingups", "Uptime [s]", "RealAI Score",
-              "Score std", "Score min", "Score max", "Username"]  # fmt: skip
-    ours, results = [], {}
-    for name in args.entries:
-        res = global_policy(params, make_entry(name, params, "v3"), args.episodes,
-                            args.seed, legacy=args.legacy_seed)  # fmt: skip
-        results[name] = res
-        n_up = rg.number_of_swingups(params, res.record)
-        ours.append([name, "this package", str(args.episodes), f"{n_up} (episode 0)",
-                     str(round(float(res.uptime.mean()), 3)), str(round(res.mean, 3)),
-                     str(round(res.std, 3)), str(round(float(res.score.min()), 3)),
-                     str(round(float(res.score.max()), 3)), "acrobot"])  # fmt: skip
-    source, pub = rg.PUBLISHED["v3"]
-    theirs = [[n, "published", "1", *cells[:3], "", "", "", user] for n, _e, user, cells in pub]
-    rows = sorted(ours + theirs, key=lambda r: -float(r[5]))
+    results = {
+        name: global_policy(params, ctrl, args.episodes, args.seed, legacy=args.legacy_seed)
+        for name, ctrl in ctrls.items()
+    }
+    header, rows, source = global_table(params, results)
     if args.format == "text":
         print(
             "acrobot realaigym global: AcrobotParams.realaigym('v2'), 60 s from hanging, "
@@ -229,7 +224,8 @@ def _global(args: argparse.Namespace) -> int:
         print(f"published rows (one episode each, np.random.seed(777)): {source}")
         for name, res in results.items():
             steps = float(args.episodes * len(res.record.t))  # episode 0's length
-            print(f"  {name}: {ENTRIES[name]}; {res.diverged.sum()} diverged; "
+            what = ENTRIES.get(name, "design file")
+            print(f"  {name}: {what}; {res.diverged.sum()} diverged; "
                   f"{args.episodes / res.seconds:.1f} episodes/s ({steps / res.seconds:.3g} "
                   "steps/s)")  # fmt: skip
     if out is not None:
