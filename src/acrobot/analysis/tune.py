@@ -1,16 +1,21 @@
-r"""Gain design for the CoM-SIP controller: a design set of initial states and a gain search.
+r"""Controller design: a design set of initial states and a search over a family's parameters.
 
 The paper leaves the "controller design problem" open (end of sec. III): choose the range of
 initial joint states to design for, then the gains ``(Kpθ, Kdθ, Kpr, Kdr)`` of eq. (27)–(28)
-that give the desired convergence over it. This module makes both steps explicit:
+that give the desired convergence over it. This module makes both steps explicit, for any
+controller family of :data:`acrobot.controllers.registry.FAMILIES`:
 
-- :func:`design_set`: the initial states, a grid or a seeded uniform sample of a box.
-- :func:`score`: what a gain set achieves on them, one number :attr:`Score.value` that
-  orders gain sets lexicographically (module section "Objective" below).
-- :func:`evaluate_gains`: one gain set through the batch engine (:func:`acrobot.batch.
-  simulate_many`), scored.
-- :func:`tune_gains`: an Optuna TPE search that maximises that number, resumable from an
-  SQLite study and runnable in several processes; returns a :class:`TuneResult`.
+- :func:`design_set`: the initial states, a grid, the whole torus, or a seeded uniform
+  sample of a box.
+- :func:`score`: what a design achieves on them; :attr:`Score.value` orders designs
+  lexicographically, :attr:`Score.graded_value` adds the continuous companion
+  (:func:`closeness`) that still ranks designs when none converges (section "Objective").
+- :func:`evaluate`: one design through the batch engine (:func:`acrobot.batch.
+  simulate_many`) under a torque limit, scored; :func:`evaluate_gains` for plain ComSip.
+- :func:`tune_design`: an Optuna search (TPE or CMA-ES) that maximises that number, with the
+  torque limit as a design constraint (saturation in the loop), resumable from an SQLite
+  study and runnable in several processes; returns a :class:`TuneResult`.
+  :func:`tune_gains` is the CoM-SIP gain search of the reproduction (lexicographic, TPE).
 
 Objective
 ---------
@@ -33,6 +38,24 @@ ranking of the results (:attr:`Score.key`, :attr:`TuneResult.top`) uses the exac
 ``(−k, mean settle, τ, trial number)`` and so never depends on that resolution.
 TPE only ranks the values (its split into good and bad trials is by quantile), so their
 scale is immaterial to the search.
+
+That objective is flat when nothing converges (every trial scores ``−w1 − w2 q``), which is
+what made the reproduction's first gain search blind. The **graded** objective (the default
+of :func:`tune_design`) adds the closeness ``C`` of the rows that did not converge: per row,
+the mean over samples every :data:`RECORD_EVERY_S` seconds of
+``φ(x) = exp(−½ Σ_j (x̃_j/σ_j)²)`` (angles wrapped, ``σ`` = :data:`CLOSENESS_SCALE`), i.e.
+a graded "time spent near upright"; ``C = 1`` when every row converged::
+
+    graded value = k/N + (C − s)/(3N) − q/(12 N² n)
+
+Ranking by :attr:`Score.graded_key` = ``(−k, s − C, τ)`` is exact; the value orders the
+same way up to floating point: ``|C − s| < 1`` so one more converged row always wins.
+
+Signs and samplers: a parameter on the "symlog" scale (the CoM-SIP gains, the kick) is one
+continuous coordinate through zero, so TPE and CMA-ES both move across a sign change; the
+sign pattern is a region of that coordinate, handled explicitly by ``ranges`` (a one-sided
+range fixes a sign) rather than by a categorical parameter. CMA-ES starts at the reference
+design's coordinates with ``σ0`` chosen by Optuna (a sixth of the widest range).
 
 Gain parametrisation
 --------------------
@@ -62,18 +85,20 @@ by row whatever its thread count.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..batch import simulate_many
-from ..controllers import VARIANTS, ComSip
+from ..controllers import VARIANTS
+from ..controllers import registry as _registry
 from ..criteria import ConvergenceCriterion
 from ..params import AcrobotParams
 
@@ -92,7 +117,14 @@ __all__ = [
     "design_set",
     "score",
     "evaluate_gains",
+    "evaluate",
+    "closeness",
     "tune_gains",
+    "tune_design",
+    "SAMPLERS",
+    "OBJECTIVES",
+    "CLOSENESS_SCALE",
+    "RECORD_EVERY_S",
     "to_search",
     "from_search",
 ]
@@ -115,6 +147,20 @@ N_STARTUP = 10
 _K0 = 1.0
 #: Version of the objective and parametrisation, stored with a study.
 _SCHEME = "symlog10(1+|K|/1), 4 significant digits; value = k/N - s/(2N) - q/(4N^2 n); v1"
+_SCHEME_GRADED = "family search; value = k/N + (C - s)/(3N) - q/(12 N^2 n); v2"
+#: Samplers of :func:`tune_design`.
+SAMPLERS: tuple[str, ...] = ("tpe", "cmaes")
+#: Objectives of :func:`tune_design` (module section "Objective").
+OBJECTIVES: tuple[str, ...] = ("graded", "lexicographic")
+#: ``σ`` of :func:`closeness` [rad, rad, rad/s, rad/s].
+CLOSENESS_SCALE: tuple[float, float, float, float] = (
+    math.radians(20.0),
+    math.radians(20.0),
+    2.0,
+    2.0,
+)
+#: Sampling interval of the states that :func:`closeness` averages [s].
+RECORD_EVERY_S = 0.05
 #: Seconds SQLite waits for a lock held by another process.
 _SQLITE_TIMEOUT = 60.0
 
@@ -145,10 +191,13 @@ def design_set(
 
     Parameters
     ----------
-    kind : {"grid", "random"}
+    kind : {"grid", "torus", "random"}
         ``"grid"``: ``n`` evenly spaced values (ends included) on every axis whose range has
         ``lo < hi``, all combinations, the other axes at their fixed value (default: an
         ``n x n`` grid of ``(θp, θa)`` at rest); rows ordered with θp slowest.
+        ``"torus"``: the whole torus of ``(θp, θa)``, ``n x n`` points ``−180° + 360° k/n``
+        (the end excluded: −180° and 180° are one angle), the rates at ``dthp[0]``,
+        ``dtha[0]``; the angle ranges are ignored.
         ``"random"``: ``n`` states drawn uniformly from the box with
         ``numpy.random.default_rng(seed)``.
     thp_deg, tha_deg : (float, float)
@@ -178,7 +227,15 @@ def design_set(
     ]
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
         raise ValueError(f"n must be an integer, got {n!r}")
-    if kind == "grid":
+    if kind == "torus":
+        if n < 1:
+            raise ValueError(f"a torus grid needs n >= 1 points per angle, got {n}")
+        ang = -180.0 + 360.0 * np.arange(int(n)) / int(n)
+        tp, ta = np.meshgrid(ang, ang, indexing="ij")
+        x_deg = np.zeros((tp.size, 4))
+        x_deg[:, 0], x_deg[:, 1] = tp.ravel(), ta.ravel()
+        x_deg[:, 2], x_deg[:, 3] = ranges[2][0], ranges[3][0]
+    elif kind == "grid":
         if n < 2 and any(lo < hi for lo, hi in ranges):
             raise ValueError(f"a grid needs n >= 2 points per axis, got {n}")
         axes = [np.linspace(lo, hi, int(n)) if lo < hi else np.array([lo]) for lo, hi in ranges]
@@ -194,7 +251,7 @@ def design_set(
         hi = np.array([r[1] for r in ranges])
         x_deg = lo + (hi - lo) * rng.random((int(n), 4))
     else:
-        raise ValueError(f"unknown design set kind {kind!r} (choose grid or random)")
+        raise ValueError(f"unknown design set kind {kind!r} (choose grid, torus or random)")
     return np.radians(x_deg)
 
 
@@ -230,6 +287,7 @@ class Score:
     max_torque: float
     diverged: int = 0
     helicopter: int = 0
+    closeness: float = 0.0
 
     @property
     def fraction(self) -> float:
@@ -245,6 +303,25 @@ class Score:
         tau = self.max_torque
         q = 1.0 if not math.isfinite(tau) else tau / (tau + TORQUE_SCALE)
         return self.fraction - w1 * s - w2 * q
+
+    @property
+    def graded_value(self) -> float:
+        """The graded objective (maximised): ``k/N + (C − s)/(3N) − q/(12 N² n)``."""
+        s = 1.0 if self.converged == 0 else self.settle_steps / (self.converged * self.steps)
+        tau = self.max_torque
+        q = 1.0 if not math.isfinite(tau) else tau / (tau + TORQUE_SCALE)
+        return (
+            self.fraction
+            + (self.closeness - s) / (3.0 * self.n)
+            - q / (12.0 * self.n**2 * self.steps)
+        )
+
+    @property
+    def graded_key(self) -> tuple[int, float, float]:
+        """Exact sort key of the graded objective (ascending is better): ``(−k, s − C, τ)``."""
+        s = 1.0 if self.converged == 0 else self.settle_steps / (self.converged * self.steps)
+        tau = self.max_torque if math.isfinite(self.max_torque) else math.inf
+        return (-self.converged, s - self.closeness, tau)
 
     @property
     def key(self) -> tuple[int, float, float]:
@@ -304,6 +381,102 @@ def score(
     )
 
 
+def closeness(x: np.ndarray, scale: Sequence[float] | None = None) -> np.ndarray:
+    """Graded nearness of recorded states to upright, the continuous companion of the
+    objective (module section "Objective"): per row, the mean over the samples of
+    ``φ(x) = exp(−½ Σ_j (x̃_j / σ_j)²)``, angles wrapped.
+
+    Parameters
+    ----------
+    x : ndarray, shape (N, K, 4)
+        Recorded states of N rows [rad, rad/s]; NaN samples (after a divergence) count 0.
+    scale : 4 floats, optional
+        ``σ`` [rad, rad, rad/s, rad/s]; default :data:`CLOSENESS_SCALE`.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        In [0, 1]: 1 only for a row that sits exactly at upright at every sample.
+    """
+    sig = np.asarray(CLOSENESS_SCALE if scale is None else scale, dtype=float)
+    x = np.asarray(x, dtype=float)
+    w = x.copy()
+    w[..., :2] = np.pi - np.mod(np.pi - w[..., :2], 2 * np.pi)
+    phi = np.exp(-0.5 * np.sum((w / sig) ** 2, axis=-1))
+    return np.where(np.isfinite(phi), phi, 0.0).mean(axis=-1)
+
+
+def evaluate(
+    family: str,
+    params: AcrobotParams,
+    values: Mapping[str, float] | Sequence[float] | None,
+    x0s: np.ndarray,
+    t_final: float = 20.0,
+    dt: float = 1e-3,
+    criterion: ConvergenceCriterion | None = None,
+    torque_limit: float | None = None,
+    options: Mapping[str, str] | None = None,
+    workers: int | None = None,
+    graded: bool = True,
+) -> Score:
+    """Simulate a family's controller from every row of ``x0s`` and score it.
+
+    Parameters
+    ----------
+    family : str
+        A key of :data:`acrobot.controllers.registry.FAMILIES`.
+    params : AcrobotParams
+        Plant and controller model.
+    values : mapping or vector, optional
+        The family's parameters (:meth:`~acrobot.controllers.registry.Family.values`).
+    x0s : ndarray, shape (N, 4)
+        Design states [rad, rad/s].
+    t_final, dt : float
+        Duration and RK4 step [s].
+    criterion : ConvergenceCriterion, optional
+    torque_limit : float, optional
+        Saturation in the loop [N m].
+    options : dict, optional
+        The family's options (e.g. ``{"variant": "consistent"}``).
+    workers : int, optional
+        Threads of the batch engine (default all).
+    graded : bool
+        Also record every :data:`RECORD_EVERY_S` seconds and compute :func:`closeness`.
+
+    Returns
+    -------
+    Score
+    """
+    ctrl = _registry.family(family).build(params, values, **dict(options or {}))
+    rec = max(1, int(round(RECORD_EVERY_S / dt))) if graded else None
+    res = simulate_many(
+        params,
+        ctrl,
+        x0s,
+        t_final,
+        dt=dt,
+        criterion=criterion,
+        workers=workers,
+        torque_limit=torque_limit,
+        record_every=rec,
+    )
+    sc = score(
+        res.converged,
+        res.settle_time,
+        res.max_abs_torque,
+        t_final,
+        dt,
+        diverged=res.diverged,
+        helicopter=res.helicopter,
+    )
+    if graded:
+        near = closeness(res.x)
+        free = ~res.converged
+        c = float(near[free].mean()) if free.any() else 1.0
+        sc = dataclasses.replace(sc, closeness=c)
+    return sc
+
+
 def evaluate_gains(
     params: AcrobotParams,
     gains: Sequence[float],
@@ -314,38 +487,18 @@ def evaluate_gains(
     variant: str = "literal",
     workers: int | None = None,
 ) -> Score:
-    """Simulate ``ComSip(params, gains, variant)`` from every row of ``x0s`` and score it.
-
-    Parameters
-    ----------
-    params : AcrobotParams
-        Plant and controller model.
-    gains : (float, float, float, float)
-        ``(Kpθ, Kdθ, Kpr, Kdr)`` of eq. (27)–(28).
-    x0s : ndarray, shape (N, 4)
-        Design states [rad, rad/s].
-    t_final, dt : float
-        Duration and RK4 step [s].
-    criterion : ConvergenceCriterion, optional
-        Default ``ConvergenceCriterion()``.
-    variant : {"literal", "consistent"}
-    workers : int, optional
-        Threads of the batch engine (default all).
-
-    Returns
-    -------
-    Score
-    """
-    ctrl = ComSip(params, gains=tuple(gains), variant=variant)
-    res = simulate_many(params, ctrl, x0s, t_final, dt=dt, criterion=criterion, workers=workers)
-    return score(
-        res.converged,
-        res.settle_time,
-        res.max_abs_torque,
+    """:func:`evaluate` of ``ComSip(params, gains, variant)``, without the graded part."""
+    return evaluate(
+        "comsip",
+        params,
+        tuple(gains),
+        x0s,
         t_final,
         dt,
-        diverged=res.diverged,
-        helicopter=res.helicopter,
+        criterion,
+        options={"variant": variant},
+        workers=workers,
+        graded=False,
     )
 
 
@@ -382,13 +535,18 @@ def _check_ranges(ranges) -> tuple[tuple[float, float], ...]:
 # ---------------------------------------------------------------------------- the search
 @dataclass
 class TuneResult:
-    """Outcome of :func:`tune_gains`.
+    """Outcome of :func:`tune_design` (and :func:`tune_gains`).
 
     Attributes
     ----------
-    gains : (float, float, float, float)
-        Best ``(Kpθ, Kdθ, Kpr, Kdr)`` found (exact lexicographic order, ties to the earlier
-        trial).
+    family : str
+        The controller family searched.
+    values : dict of str to float
+        Best parameter values found (every parameter of the family; exact order of
+        :attr:`Score.key`-like keys, ties to the earlier trial).
+    gains : tuple of float
+        The CoM-SIP gains ``(Kpθ, Kdθ, Kpr, Kdr)`` of the best trial, for the families that
+        have them, else ``()``.
     fraction : float
         Its converged fraction.
     converged, n_states : int
@@ -402,15 +560,16 @@ class TuneResult:
     trial : int
         Its trial number.
     reference : dict or None
-        Row (as in :attr:`top`) of the reference trial (the paper's gains), if any.
+        Row (as in :attr:`top`) of the reference trial, if any.
     top : list of dict
-        The best :data:`TOP` trials, best first, keys ``rank, trial, Kpt, Kdt, Kpr, Kdr,
-        converged, n, fraction, mean_settle [s], max_torque [N m], diverged, helicopter,
-        value, reference``.
+        The best :data:`TOP` trials, best first: ``rank, trial``, one key per searched
+        parameter, ``values, converged, n, fraction, closeness, mean_settle [s],
+        max_torque [N m], diverged, helicopter, value, reference``.
     history : dict of str to ndarray
         All complete trials in trial order, arrays of shape (T,): ``trial`` (int),
-        ``value``, ``fraction``, ``best_fraction`` and ``best_value`` (of the best so far),
-        ``reference`` (bool); and ``gains``, shape (T, 4).
+        ``value``, ``fraction``, ``closeness``, ``best_fraction`` and ``best_value`` (of the
+        best so far), ``reference`` (bool); ``vectors``, shape (T, P) (the family's full
+        parameter vectors), and for CoM-SIP families ``gains``, shape (T, 4).
     n_trials : int
         Complete trials in the study.
     budget : int
@@ -424,7 +583,9 @@ class TuneResult:
         ``problem`` (what the study was made for), ``elapsed`` [s], ``processes``.
     """
 
-    gains: tuple[float, float, float, float]
+    family: str
+    values: dict[str, float]
+    gains: tuple[float, ...]
     fraction: float
     converged: int
     n_states: int
@@ -452,67 +613,60 @@ def _import_optuna():
     return optuna
 
 
-def _make_sampler(seed: int, worker: int, n_startup: int):
-    """A sampler that re-seeds a fresh TPESampler before every trial (module docstring)."""
+def _make_sampler(seed: int, worker: int, n_startup: int, kind: str = "tpe", x0=None):
+    """A sampler re-created with a fresh seed before every trial (module docstring):
+    ``kind`` ``"tpe"`` (multivariate TPE) or ``"cmaes"`` (CMA-ES started at ``x0``, the
+    reference's search coordinates, with σ0 a quarter of the widest range; its state lives
+    in the study, so a fresh sampler continues it)."""
     _import_optuna()
-    from optuna.samplers import BaseSampler, TPESampler
+    import warnings
+
+    from optuna.samplers import BaseSampler, CmaEsSampler, TPESampler
     from optuna.trial import TrialState
 
-    class _ReseededTPE(BaseSampler):
-        def __init__(self) -> None:
-            self._tpe = self._fresh(0)
-
-        @staticmethod
-        def _fresh(k: int) -> TPESampler:
-            s = int(np.random.SeedSequence([seed, worker, k]).generate_state(1)[0])
-            return TPESampler(
+    def fresh(k: int):
+        s = int(np.random.SeedSequence([seed, worker, k]).generate_state(1)[0])
+        if kind == "tpe":
+            return TPESampler(seed=s, n_startup_trials=n_startup, multivariate=True)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # experimental-feature warnings
+            return CmaEsSampler(
+                x0=x0,
+                sigma0=None,
                 seed=s,
                 n_startup_trials=n_startup,
-                multivariate=True,
+                independent_sampler=TPESampler(seed=s, n_startup_trials=n_startup),
+                warn_independent_sampling=False,
             )
+
+    class _Reseeded(BaseSampler):
+        def __init__(self) -> None:
+            self._inner = fresh(0)
 
         def before_trial(self, study, trial) -> None:
             k = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
-            self._tpe = self._fresh(k)
-            self._tpe.before_trial(study, trial)
+            self._inner = fresh(k)
+            self._inner.before_trial(study, trial)
 
         def infer_relative_search_space(self, study, trial):
-            return self._tpe.infer_relative_search_space(study, trial)
+            return self._inner.infer_relative_search_space(study, trial)
 
         def sample_relative(self, study, trial, search_space):
-            return self._tpe.sample_relative(study, trial, search_space)
+            return self._inner.sample_relative(study, trial, search_space)
 
         def sample_independent(self, study, trial, param_name, param_distribution):
-            return self._tpe.sample_independent(study, trial, param_name, param_distribution)
+            return self._inner.sample_independent(study, trial, param_name, param_distribution)
 
         def after_trial(self, study, trial, state, values) -> None:
-            self._tpe.after_trial(study, trial, state, values)
+            self._inner.after_trial(study, trial, state, values)
 
         def reseed_rng(self) -> None:
-            self._tpe.reseed_rng()
+            self._inner.reseed_rng()
 
-    return _ReseededTPE()
-
-
-def _problem(params, x0s, variant, ranges, t_final, dt, crit, seed, n_startup, reference):
-    """JSON-able description of what a study optimises; a resumed study must match it."""
-    return {
-        "scheme": _SCHEME,
-        "params": [float(v) for v in params.as_array()],
-        "variant": variant,
-        "design_set": hashlib.sha256(np.ascontiguousarray(x0s, dtype="<f8").tobytes()).hexdigest(),
-        "n_states": int(x0s.shape[0]),
-        "ranges": [list(r) for r in ranges],
-        "t_final": float(t_final),
-        "dt": float(dt),
-        "criterion": [crit.angle_tol_deg, crit.rate_tol, crit.hold],
-        "seed": int(seed),
-        "n_startup": int(n_startup),
-        "reference": None if reference is None else [float(v) for v in reference],
-    }
+    return _Reseeded()
 
 
-def _open_study(storage, study_name: str, seed: int, worker: int, n_startup: int):
+def _open_study(storage, study_name: str, seed: int, worker: int, problem: dict[str, Any]):
     optuna = _import_optuna()
     if isinstance(storage, str):
         try:
@@ -521,11 +675,14 @@ def _open_study(storage, study_name: str, seed: int, worker: int, n_startup: int
             )
         except Exception as e:  # sqlalchemy errors: not a database, unreadable file, ...
             raise ValueError(f"cannot open the study storage: {e}") from e
+    x0 = None
+    if problem.get("reference") is not None:
+        x0 = {n: z for n, z in zip(problem["searched"], problem["reference_z"], strict=True)}
     return optuna.create_study(
         storage=storage,
         study_name=study_name,
         direction="maximize",
-        sampler=_make_sampler(seed, worker, n_startup),
+        sampler=_make_sampler(seed, worker, problem["n_startup"], problem["sampler"], x0),
         load_if_exists=True,
     )
 
@@ -536,6 +693,18 @@ def _complete(study) -> list:
     return study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
 
 
+def _trial_values(problem: dict[str, Any], zs: Sequence[float], reference: bool) -> dict:
+    """The full parameter values of a trial with search coordinates ``zs``."""
+    fam = _registry.family(problem["family"])
+    values = dict(problem["fixed"])
+    if reference:
+        values.update(problem["reference"])  # exact, not through the rounding
+    else:
+        for name, z in zip(problem["searched"], zs, strict=True):
+            values[name] = fam.parameter(name).from_search(z, SIGNIFICANT_DIGITS)
+    return values
+
+
 def _run_trial(study, problem: dict[str, Any], params: AcrobotParams, x0s, crit, workers):
     """Ask one trial, evaluate it, tell its value. A Ctrl-C marks the trial failed."""
     from optuna.trial import TrialState
@@ -543,27 +712,27 @@ def _run_trial(study, problem: dict[str, Any], params: AcrobotParams, x0s, crit,
     trial = study.ask()
     try:
         zs = [
-            trial.suggest_float(name, to_search(lo), to_search(hi))
-            for name, (lo, hi) in zip(GAIN_NAMES, problem["ranges"], strict=True)
+            trial.suggest_float(name, lo, hi)
+            for name, (lo, hi) in zip(problem["searched"], problem["ranges_z"], strict=True)
         ]
-        if trial.user_attrs.get("reference"):
-            gains = tuple(problem["reference"])  # exact, not through the rounding
-        else:
-            gains = tuple(from_search(z) for z in zs)
-        sc = evaluate_gains(
+        values = _trial_values(problem, zs, bool(trial.user_attrs.get("reference")))
+        sc = evaluate(
+            problem["family"],
             params,
-            gains,
+            values,
             x0s,
             problem["t_final"],
             problem["dt"],
             crit,
-            problem["variant"],
+            torque_limit=problem["torque_limit"],
+            options=problem["options"],
             workers=workers,
+            graded=problem["objective"] == "graded",
         )
     except BaseException:
         study.tell(trial, state=TrialState.FAIL)
         raise
-    trial.set_user_attr("gains", list(gains))
+    trial.set_user_attr("values", values)
     trial.set_user_attr("converged", sc.converged)
     trial.set_user_attr("n", sc.n)
     trial.set_user_attr("settle_steps", sc.settle_steps)
@@ -571,24 +740,21 @@ def _run_trial(study, problem: dict[str, Any], params: AcrobotParams, x0s, crit,
     trial.set_user_attr("max_torque", sc.max_torque if math.isfinite(sc.max_torque) else None)
     trial.set_user_attr("diverged", sc.diverged)
     trial.set_user_attr("helicopter", sc.helicopter)
-    study.tell(trial, sc.value)
+    trial.set_user_attr("closeness", sc.closeness)
+    study.tell(trial, sc.graded_value if problem["objective"] == "graded" else sc.value)
 
 
 def _worker(spec: dict[str, Any], quota: int) -> int:
     """Entry point of an extra process: run ``quota`` trials of the stored study."""
     study = _open_study(
-        spec["storage"],
-        spec["study_name"],
-        spec["seed"],
-        spec["worker"],
-        spec["problem"]["n_startup"],
+        spec["storage"], spec["study_name"], spec["seed"], spec["worker"], spec["problem"]
     )
     for _ in range(quota):
         _run_trial(study, spec["problem"], spec["params"], spec["x0s"], spec["criterion"], 1)
     return quota
 
 
-def _row(t, dt: float) -> dict[str, Any]:
+def _row(t, dt: float, problem: dict[str, Any]) -> dict[str, Any]:
     """A table row of a complete trial, with its exact sort key ``_key``."""
     a = t.user_attrs
     tau = math.inf if a.get("max_torque") is None else float(a["max_torque"])
@@ -602,32 +768,49 @@ def _row(t, dt: float) -> dict[str, Any]:
         max_torque=tau,
         diverged=a["diverged"],
         helicopter=a["helicopter"],
+        closeness=float(a.get("closeness", 0.0)),
     )
-    gains = tuple(float(v) for v in a["gains"])
+    values = {n: float(v) for n, v in a["values"].items()}
+    graded = problem["objective"] == "graded"
     return {
         "trial": t.number,
-        **dict(zip(GAIN_NAMES, gains, strict=True)),
-        "gains": gains,
+        **{n: values[n] for n in problem["searched"]},
+        "values": values,
         "converged": sc.converged,
         "n": sc.n,
         "fraction": sc.fraction,
+        "closeness": sc.closeness,
         "mean_settle": sc.mean_settle,
         "max_torque": tau,
         "diverged": sc.diverged,
         "helicopter": sc.helicopter,
         "value": float(t.value),
         "reference": bool(a.get("reference", False)),
-        "_key": (*sc.key, t.number),
+        "_key": (*(sc.graded_key if graded else sc.key), t.number),
     }
 
 
-def tune_gains(
+def _positive_int(v: Any, what: str) -> int:
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+        raise ValueError(f"{what} must be a positive integer, got {v!r}")
+    return int(v)
+
+
+def tune_design(
+    family: str,
     params: AcrobotParams,
     x0s: np.ndarray,
     budget: int,
     seed: int = 0,
-    variant: str = "literal",
-    ranges: Sequence[Sequence[float]] | None = None,
+    *,
+    sampler: str = "tpe",
+    torque_limit: float | None = None,
+    options: Mapping[str, str] | None = None,
+    search: Sequence[str] | None = None,
+    ranges: Mapping[str, Sequence[float]] | None = None,
+    fixed: Mapping[str, float] | None = None,
+    reference: Mapping[str, float] | None | bool = True,
+    objective: str = "graded",
     t_final: float = 20.0,
     dt: float = 1e-3,
     criterion: ConvergenceCriterion | None = None,
@@ -635,49 +818,56 @@ def tune_gains(
     study_name: str = "acrobot-tune",
     processes: int = 1,
     progress: bool = False,
-    reference: Sequence[float] | None = PAPER_GAINS,
     n_startup: int = N_STARTUP,
 ) -> TuneResult:
-    """Search the CoM-SIP gains that converge from most of a design set (module docstring).
+    """Search a controller family's parameters that converge from most of a design set.
 
     Parameters
     ----------
+    family : str
+        A key of :data:`acrobot.controllers.registry.FAMILIES`.
     params : AcrobotParams
         Plant, and the model inside the controller.
     x0s : ndarray, shape (N, 4)
         Design states [rad, rad/s], e.g. from :func:`design_set`.
     budget : int
-        Complete trials the study should hold at the end. A resumed study runs only the
-        missing ones (none if it already holds ``budget`` or more).
+        Complete trials the study should hold at the end (a resumed study runs only the
+        missing ones).
     seed : int
         Seed of the search (see "Reproducibility").
-    variant : {"literal", "consistent"}
-        ComSip variant.
-    ranges : 4 pairs (lo, hi), optional
-        Search range of each gain ``(Kpθ, Kdθ, Kpr, Kdr)``, ``lo < hi``, signs free; default
-        :data:`DEFAULT_RANGE` for each.
+    sampler : {"tpe", "cmaes"}
+        Optuna's multivariate TPE, or its CMA-ES (started at the reference).
+    torque_limit : float, optional
+        Saturation in the loop [N m], a design constraint: every run is clipped to it.
+    options : dict, optional
+        The family's options (e.g. ``{"variant": "consistent"}``), fixed for the search.
+    search : sequence of str, optional
+        Parameters varied; default those with ``searched=True``.
+    ranges : dict of str to (lo, hi), optional
+        Ranges replacing the parameters' default bounds on this plant.
+    fixed : dict of str to float, optional
+        Values of the parameters not searched (the rest at their defaults). A searched
+        parameter listed here is the reference's value for it.
+    reference : True, dict, or None
+        The study's first trial: ``True`` for the family's defaults (with ``fixed``), a dict
+        of values, None for none. Each searched value must lie in its range.
+    objective : {"graded", "lexicographic"}
+        ``"graded"`` (module "Objective": the converged fraction, then the closeness of the
+        others, settle time and peak torque); ``"lexicographic"`` (fraction, settle, torque
+        only: flat when nothing converges).
     t_final, dt : float
         Duration and RK4 step of every run [s]; ``t_final`` must exceed the criterion's hold.
     criterion : ConvergenceCriterion, optional
-        Default ``ConvergenceCriterion()``.
     storage : str or optuna storage, optional
-        Where the study lives, e.g. ``"sqlite:///study.db"`` (resumable, shareable between
-        processes); default in memory.
+        Where the study lives, e.g. ``"sqlite:///study.db"`` (resumable); default in memory.
     study_name : str
-        Name of the study in the storage.
     processes : int
         Processes evaluating trials at once (the extra ones through ``storage``, which must
-        then be a URL). With 1 (default) the batch engine uses all its threads and the
-        result is reproducible; with more, each process uses one thread and the result is
-        not bit-reproducible.
+        then be a URL); more than 1 is not bit-reproducible.
     progress : bool
         Show a tqdm progress bar on stderr.
-    reference : (float, float, float, float) or None
-        Gains enqueued as the study's first trial (default the paper's printed
-        :data:`PAPER_GAINS`), so that every result compares against them; must lie within
-        ``ranges``. None for no reference trial.
     n_startup : int
-        Random trials before TPE models the history (the reference counts as one).
+        Random trials before the sampler models the history (the reference counts as one).
 
     Returns
     -------
@@ -687,34 +877,30 @@ def tune_gains(
     ------
     ValueError
         Bad arguments, a storage that cannot be opened, or a stored study made for a
-        different problem (other design set, plant, variant, ranges, run, criterion, seed).
+        different problem.
     """
     t_start = time.perf_counter()
-    if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget < 1:
-        raise ValueError(f"budget must be a positive integer, got {budget!r}")
+    fam = _registry.family(family)
+    budget = _positive_int(budget, "budget")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    if isinstance(processes, bool) or not isinstance(processes, (int, np.integer)):
-        raise ValueError(f"processes must be a positive integer, got {processes!r}")
-    if processes < 1:
-        raise ValueError(f"processes must be a positive integer, got {processes}")
+    processes = _positive_int(processes, "processes")
     if processes > 1 and not isinstance(storage, str):
         raise ValueError(
             "several processes share their trials through a storage URL "
             "(e.g. sqlite:///study.db): give one"
         )
-    if isinstance(n_startup, bool) or not isinstance(n_startup, (int, np.integer)):
-        raise ValueError(f"n_startup must be a positive integer, got {n_startup!r}")
-    if n_startup < 1:
-        raise ValueError(f"n_startup must be a positive integer, got {n_startup}")
-    if variant not in VARIANTS:
-        raise ValueError(f"unknown variant {variant!r} (choose {' or '.join(sorted(VARIANTS))})")
+    n_startup = _positive_int(n_startup, "n_startup")
+    if sampler not in SAMPLERS:
+        raise ValueError(f"unknown sampler {sampler!r} (choose {' or '.join(SAMPLERS)})")
+    if objective not in OBJECTIVES:
+        raise ValueError(f"unknown objective {objective!r} (choose {' or '.join(OBJECTIVES)})")
     if not isinstance(params, AcrobotParams):
         raise ValueError(f"params must be AcrobotParams, got {params!r}")
+    opts = fam.check_options(dict(options or {}))
     x0s = np.array(x0s, dtype=np.float64)
     if x0s.ndim != 2 or x0s.shape[1] != 4 or x0s.shape[0] < 1 or not np.isfinite(x0s).all():
         raise ValueError(f"x0s must be finite numbers of shape (N, 4), got shape {x0s.shape}")
-    rs = _check_ranges(ranges)
     crit = ConvergenceCriterion() if criterion is None else criterion
     if not isinstance(crit, ConvergenceCriterion):
         raise ValueError(f"criterion must be a ConvergenceCriterion, got {criterion!r}")
@@ -726,51 +912,112 @@ def tune_gains(
             f"t_final = {t_final:g} s leaves no time to converge: it must exceed the "
             f"criterion's hold of {crit.hold:g} s"
         )
-    if reference is not None:
-        reference = tuple(float(v) for v in reference)
-        if len(reference) != 4 or not all(math.isfinite(v) for v in reference):
-            raise ValueError(f"reference must be 4 finite gains, got {reference!r}")
-        out = [
-            n for n, g, (lo, hi) in zip(GAIN_NAMES, reference, rs, strict=True) if not lo <= g <= hi
-        ]
+    if torque_limit is not None:
+        torque_limit = float(torque_limit)
+        if not torque_limit > 0:
+            raise ValueError(f"torque limit must be positive, got {torque_limit}")
+        if math.isinf(torque_limit):
+            torque_limit = None
+    names = tuple(p.name for p in fam.parameters if p.searched) if search is None else tuple(search)
+    if not names:
+        raise ValueError(f"{family}: nothing to search")
+    for n in names:
+        fam.parameter(n)
+    if len(set(names)) != len(names):
+        raise ValueError(f"{family}: a parameter is named twice in the search")
+    ranges = dict(ranges or {})
+    for n in ranges:
+        if n not in names:
+            raise ValueError(f"range given for {n!r}, which is not searched")
+    base = fam.values(dict(fixed or {}), params)
+    rng_z = []
+    for n in names:
+        p = fam.parameter(n)
+        lo, hi = _range(ranges[n], f"{n} range") if n in ranges else p.bounds(params)
+        if not lo < hi:
+            raise ValueError(f"{n} range: lo must be below hi, got ({lo:g}, {hi:g})")
+        rng_z.append((p.to_search(lo), p.to_search(hi)))
+    ref: dict[str, float] | None
+    if reference is True:
+        ref = {n: base[n] for n in names}
+    elif reference is None or reference is False:
+        ref = None
+    else:
+        ref = {n: float(fam.values(dict(reference), params)[n]) for n in names}
+    ref_z = None
+    if ref is not None:
+        ref_z = [fam.parameter(n).to_search(ref[n]) for n in names]
+        out = [n for n, z, (lo, hi) in zip(names, ref_z, rng_z, strict=True) if not lo <= z <= hi]
         if out:
             raise ValueError(
-                f"the reference gains {reference} lie outside the search ranges of "
-                f"{', '.join(out)}: widen them or drop the reference"
+                f"the reference values lie outside the search ranges of {', '.join(out)}: "
+                "widen them or drop the reference"
             )
+    problem = {
+        "scheme": _SCHEME if objective == "lexicographic" else _SCHEME_GRADED,
+        "family": family,
+        "options": opts,
+        "searched": list(names),
+        "ranges_z": [list(r) for r in rng_z],
+        "fixed": {n: v for n, v in base.items() if n not in names},
+        "reference": ref,
+        "reference_z": ref_z,
+        "objective": objective,
+        "sampler": sampler,
+        "torque_limit": torque_limit,
+        "params": [float(v) for v in params.plant_array()],
+        "design_set": hashlib.sha256(np.ascontiguousarray(x0s, dtype="<f8").tobytes()).hexdigest(),
+        "n_states": int(x0s.shape[0]),
+        "t_final": t_final,
+        "dt": dt,
+        "criterion": [crit.angle_tol_deg, crit.rate_tol, crit.hold],
+        "seed": int(seed),
+        "n_startup": n_startup,
+    }
+    return _search(problem, params, x0s, crit, budget, storage, study_name, processes, progress,
+                   t_start)  # fmt: skip
 
-    _import_optuna()  # a clear error without it; Optuna's logging silenced
-    problem = _problem(params, x0s, variant, rs, t_final, dt, crit, seed, n_startup, reference)
-    study = _open_study(storage, study_name, seed, 0, n_startup)
+
+def _check_problem(study, problem: dict[str, Any], study_name: str) -> None:
     stored = study.user_attrs.get("problem")
     if stored is None:
         if study.get_trials(deepcopy=False):
-            raise ValueError(f"study {study_name!r} holds trials not made by tune_gains")
+            raise ValueError(f"study {study_name!r} holds trials not made by acrobot tune")
         study.set_user_attr("problem", problem)
     elif stored != problem:
-        diff = next(k for k in problem if stored.get(k) != problem[k])
+        diff = next((k for k in problem if stored.get(k) != problem[k]), "scheme")
+        old, new = stored.get(diff), problem.get(diff)
+        if isinstance(old, dict) and isinstance(new, dict):  # name the option that differs
+            diff = next((k for k in {**old, **new} if old.get(k) != new.get(k)), diff)
         raise ValueError(
             f"study {study_name!r} was made for another problem ({diff.replace('_', ' ')} "
             "differs): use another study file or study name"
         )
-    from optuna.trial import TrialState
 
+
+def _search(problem, params, x0s, crit, budget, storage, study_name, processes, progress,
+            t_start) -> TuneResult:  # fmt: skip
+    """Run the study of ``problem`` to ``budget`` complete trials; the result tables."""
+    _import_optuna()  # a clear error without it; Optuna's logging silenced
+    from optuna.trial import TrialState
+    from tqdm import tqdm
+
+    study = _open_study(storage, study_name, problem["seed"], 0, problem)
+    _check_problem(study, problem, study_name)
     done = len(_complete(study))
-    remaining = max(0, int(budget) - done)
-    if reference is not None and remaining > 0:
+    remaining = max(0, budget - done)
+    if problem["reference"] is not None and remaining > 0:
         have_ref = any(t.user_attrs.get("reference") for t in _complete(study))
         waiting = study.get_trials(deepcopy=False, states=(TrialState.WAITING,))
         if not have_ref and not waiting:
-            zs = {n: to_search(g) for n, g in zip(GAIN_NAMES, reference, strict=True)}
+            zs = dict(zip(problem["searched"], problem["reference_z"], strict=True))
             study.enqueue_trial(zs, user_attrs={"reference": True})
 
-    n_proc = max(1, min(int(processes), remaining))
+    n_proc = max(1, min(processes, remaining))
     quotas = [remaining // n_proc + (i < remaining % n_proc) for i in range(n_proc)]
-    from tqdm import tqdm
-
     bar = tqdm(
-        total=int(budget),
-        initial=min(done, int(budget)),
+        total=budget,
+        initial=min(done, budget),
         disable=not progress,
         desc="tune",
         unit="trial",
@@ -790,7 +1037,7 @@ def tune_gains(
                 spec = {
                     "storage": storage,
                     "study_name": study_name,
-                    "seed": seed,
+                    "seed": problem["seed"],
                     "worker": w,
                     "problem": problem,
                     "params": params,
@@ -801,44 +1048,59 @@ def tune_gains(
         workers = None if n_proc == 1 else 1
         for _ in range(quotas[0]):
             _run_trial(study, problem, params, x0s, crit, workers)
-            bar.n = min(len(_complete(study)), int(budget))
+            bar.n = min(len(_complete(study)), budget)
             bar.refresh()
         for f in futures:
             f.result()
     finally:
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
-        bar.n = min(len(_complete(study)), int(budget))
+        bar.n = min(len(_complete(study)), budget)
         bar.close()
+    return _result(study, problem, budget, done, storage, study_name, n_proc, t_start)
 
-    rows = [_row(t, dt) for t in sorted(_complete(study), key=lambda t: t.number)]
+
+def _result(study, problem, budget, done, storage, study_name, n_proc, t_start) -> TuneResult:
+    """The :class:`TuneResult` of a finished study."""
+    dt = problem["dt"]
+    fam = _registry.family(problem["family"])
+    rows = [_row(t, dt, problem) for t in sorted(_complete(study), key=lambda t: t.number)]
     ranked = sorted(rows, key=lambda r: r["_key"])
     for i, r in enumerate(ranked):
         r["rank"] = i + 1
     best = ranked[0]
-    # best so far, in trial order, by the exact key
-    best_idx = []
+    best_idx: list[int] = []
     for i, r in enumerate(rows):
         if not best_idx or r["_key"] < rows[best_idx[-1]]["_key"]:
             best_idx.append(i)
         else:
             best_idx.append(best_idx[-1])
+    gain_names = [n for n in GAIN_NAMES if n in fam.names]
     history = {
         "trial": np.array([r["trial"] for r in rows], dtype=np.int64),
         "value": np.array([r["value"] for r in rows]),
         "fraction": np.array([r["fraction"] for r in rows]),
-        "gains": np.array([r["gains"] for r in rows], dtype=float).reshape(-1, 4),
+        "closeness": np.array([r["closeness"] for r in rows]),
+        "vectors": np.array([[r["values"][n] for n in fam.names] for r in rows], dtype=float),
         "best_fraction": np.array([rows[j]["fraction"] for j in best_idx]),
         "best_value": np.array([rows[j]["value"] for j in best_idx]),
         "reference": np.array([r["reference"] for r in rows], dtype=bool),
     }
+    if len(gain_names) == 4:
+        history["gains"] = np.array(
+            [[r["values"][n] for n in gain_names] for r in rows], dtype=float
+        ).reshape(-1, 4)
+        for r in rows:
+            r["gains"] = tuple(r["values"][n] for n in gain_names)
 
     def public(r: dict[str, Any]) -> dict[str, Any]:
         return {k: v for k, v in r.items() if not k.startswith("_")}
 
     ref = next((public(r) for r in ranked if r["reference"]), None)
     return TuneResult(
-        gains=best["gains"],
+        family=problem["family"],
+        values=dict(best["values"]),
+        gains=tuple(best.get("gains", ())),
         fraction=best["fraction"],
         converged=best["converged"],
         n_states=best["n"],
@@ -850,7 +1112,7 @@ def tune_gains(
         top=[public(r) for r in ranked[:TOP]],
         history=history,
         n_trials=len(rows),
-        budget=int(budget),
+        budget=budget,
         resumed_from=done,
         study_name=study_name,
         storage=storage if isinstance(storage, str) or storage is None else repr(storage),
@@ -859,4 +1121,61 @@ def tune_gains(
             "elapsed": time.perf_counter() - t_start,
             "processes": n_proc,
         },
+    )
+
+
+def tune_gains(
+    params: AcrobotParams,
+    x0s: np.ndarray,
+    budget: int,
+    seed: int = 0,
+    variant: str = "literal",
+    ranges: Sequence[Sequence[float]] | None = None,
+    t_final: float = 20.0,
+    dt: float = 1e-3,
+    criterion: ConvergenceCriterion | None = None,
+    storage: str | optuna.storages.BaseStorage | None = None,
+    study_name: str = "acrobot-tune",
+    processes: int = 1,
+    progress: bool = False,
+    reference: Sequence[float] | None = PAPER_GAINS,
+    n_startup: int = N_STARTUP,
+) -> TuneResult:
+    """The CoM-SIP gains of the plain ``comsip`` family by TPE with the lexicographic
+    objective: :func:`tune_design` as it was before families (same trials, same study
+    contents), kept for the reproduction and its tests.
+
+    Parameters are those of :func:`tune_design`, with ``ranges`` four pairs (one per gain,
+    default :data:`DEFAULT_RANGE`), ``variant`` the ComSip variant and ``reference`` four
+    gains (default :data:`PAPER_GAINS`) or None.
+    """
+    if variant not in VARIANTS:
+        raise ValueError(f"unknown variant {variant!r} (choose {' or '.join(sorted(VARIANTS))})")
+    rs = _check_ranges(ranges)
+    ref = None
+    if reference is not None:
+        g = tuple(float(v) for v in reference)
+        if len(g) != 4 or not all(math.isfinite(v) for v in g):
+            raise ValueError(f"reference must be 4 finite gains, got {reference!r}")
+        ref = dict(zip(GAIN_NAMES, g, strict=True))
+    return tune_design(
+        "comsip",
+        params,
+        x0s,
+        budget,
+        seed,
+        sampler="tpe",
+        options={"variant": variant},
+        search=GAIN_NAMES,
+        ranges=dict(zip(GAIN_NAMES, rs, strict=True)),
+        reference=ref,
+        objective="lexicographic",
+        t_final=t_final,
+        dt=dt,
+        criterion=criterion,
+        storage=storage,
+        study_name=study_name,
+        processes=processes,
+        progress=progress,
+        n_startup=n_startup,
     )
