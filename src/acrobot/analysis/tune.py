@@ -818,7 +818,7 @@ def tune_design(
     study_name: str = "acrobot-tune",
     processes: int = 1,
     progress: bool = False,
-    n_startup: int = N_STARTUP,
+    n_startup: int | None = None,
 ) -> TuneResult:
     """Search a controller family's parameters that converge from most of a design set.
 
@@ -866,8 +866,10 @@ def tune_design(
         then be a URL); more than 1 is not bit-reproducible.
     progress : bool
         Show a tqdm progress bar on stderr.
-    n_startup : int
-        Random trials before the sampler models the history (the reference counts as one).
+    n_startup : int, optional
+        Random trials before the sampler models the history (the reference counts as one);
+        default :data:`N_STARTUP` for TPE and 1 for CMA-ES (which starts at the reference
+        and needs no random trials).
 
     Returns
     -------
@@ -890,9 +892,11 @@ def tune_design(
             "several processes share their trials through a storage URL "
             "(e.g. sqlite:///study.db): give one"
         )
-    n_startup = _positive_int(n_startup, "n_startup")
     if sampler not in SAMPLERS:
         raise ValueError(f"unknown sampler {sampler!r} (choose {' or '.join(SAMPLERS)})")
+    if n_startup is None:
+        n_startup = N_STARTUP if sampler == "tpe" else 1
+    n_startup = _positive_int(n_startup, "n_startup")
     if objective not in OBJECTIVES:
         raise ValueError(f"unknown objective {objective!r} (choose {' or '.join(OBJECTIVES)})")
     if not isinstance(params, AcrobotParams):

@@ -1,0 +1,216 @@
+r"""Region of attraction of LQR at upright under a torque limit, estimated by simulation.
+
+The quadratic cost-to-go ``J(x) = x̃ᵀ S x̃`` of LQR (angles wrapped) is a Lyapunov function of
+the *linear* closed loop; on the real plant with the torque clipped, only some sublevel set
+``{J < ρ}`` is a region of attraction. This module estimates the largest such ``ρ`` by
+falsification, the "prob" method of RealAIGym's ``double_pendulum`` (their
+``roa/ellipsoid`` estimation by simulation):
+
+1. start from ``ρ = rho_max``;
+2. draw states in ``{J ≤ ρ}``: a quarter of them on the shell ``{J = ρ}`` (where a
+   sublevel set first fails), the rest uniformly in its volume; simulate LQR with the torque
+   limit from each for ``t_final``;
+3. the states that do not converge (:class:`~acrobot.criteria.ConvergenceCriterion`) are
+   counterexamples: shrink ``ρ`` to just below the smallest ``J`` among them and repeat with
+   fresh samples;
+4. stop when a round of ``n_samples`` draws finds no counterexample.
+
+The answer is an *estimate*: no sampled state inside the final ``ρ`` failed, which is what
+the tests check (a fresh sample inside it is also run), not a proof. Uniform samples on the
+ellipsoid shell come from uniform directions on the unit sphere mapped through
+``S^{-1/2}`` (Cholesky factor of ``S``).
+
+:func:`mode_switches` counts how often a stateless switching controller changes mode along
+recorded runs (chattering on the region's edge).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..batch import simulate_many
+from ..controllers import LQR, Saturated
+from ..criteria import ConvergenceCriterion
+from ..params import AcrobotParams
+
+__all__ = ["RoaEstimate", "estimate_lqr_roa", "sample_shell", "mode_switches"]
+
+
+@dataclass
+class RoaEstimate:
+    """Outcome of :func:`estimate_lqr_roa`.
+
+    Attributes
+    ----------
+    rho : float
+        Estimated level: every sampled state with ``J < rho`` converged.
+    S : ndarray, shape (4, 4)
+        Riccati solution of the LQR.
+    K : ndarray, shape (4,)
+        Its gain.
+    torque_limit : float or None
+        Limit [N m] the estimate holds under.
+    rounds : int
+        Sampling rounds run.
+    simulated : int
+        States simulated in all.
+    counterexamples : ndarray, shape (C, 4)
+        The states that failed, in the order found (each shrank ``rho``).
+    history : list of float
+        ``rho`` after each round.
+    info : dict
+        ``t_final``, ``dt``, ``n_samples``, ``seed``, ``margin``.
+    """
+
+    rho: float
+    S: np.ndarray
+    K: np.ndarray
+    torque_limit: float | None
+    rounds: int
+    simulated: int
+    counterexamples: np.ndarray
+    history: list[float] = field(default_factory=list)
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def contains(self, x: np.ndarray) -> np.ndarray:
+        """Whether each state (shape (..., 4)) lies inside ``{J < rho}``."""
+        return cost_to_go(self.S, x) < self.rho
+
+
+def cost_to_go(S: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``x̃ᵀ S x̃`` of each state (shape (..., 4)), angles wrapped to (−π, π]."""
+    x = np.array(x, dtype=float)
+    x[..., :2] = np.pi - np.mod(np.pi - x[..., :2], 2 * np.pi)
+    return np.einsum("...i,ij,...j->...", x, S, x)
+
+
+def sample_shell(S: np.ndarray, rho: float | np.ndarray, n: int, rng) -> np.ndarray:
+    """``n`` states uniformly distributed in direction on ``{xᵀ S x = rho}``, shape (n, 4).
+
+    ``rho`` may be an array of ``n`` levels (one per sample).
+    """
+    L = np.linalg.cholesky(S)  # S = L Lᵀ, so xᵀ S x = |Lᵀ x|²
+    z = rng.normal(size=(n, 4))
+    z /= np.linalg.norm(z, axis=1, keepdims=True)
+    z *= np.sqrt(np.broadcast_to(np.asarray(rho, dtype=float), (n,)))[:, None]
+    return np.linalg.solve(L.T, z.T).T
+
+
+def estimate_lqr_roa(
+    params: AcrobotParams,
+    lqr: LQR | None = None,
+    torque_limit: float | None = None,
+    *,
+    rho_max: float = 1e4,
+    n_samples: int = 500,
+    t_final: float = 10.0,
+    dt: float = 1e-3,
+    criterion: ConvergenceCriterion | None = None,
+    margin: float = 0.99,
+    max_rounds: int = 60,
+    seed: int = 0,
+    plant: AcrobotParams | None = None,
+) -> RoaEstimate:
+    """Largest ``ρ`` such that LQR brings every sampled state of ``{J < ρ}`` to upright.
+
+    Parameters
+    ----------
+    params : AcrobotParams
+        Model of the LQR (and the plant unless ``plant`` is given).
+    lqr : LQR, optional
+        The controller; default ``LQR(params)``.
+    torque_limit : float, optional
+        Saturation [N m] in the loop.
+    rho_max : float
+        Level to start from.
+    n_samples : int
+        States per round; a round with no counterexample ends the search.
+    t_final, dt : float
+        Run of each sample [s].
+    criterion : ConvergenceCriterion, optional
+        What "brought to upright" means (default ``ConvergenceCriterion()``).
+    margin : float
+        ``ρ`` shrinks to ``margin ×`` the counterexample's ``J``.
+    max_rounds : int
+        Give up (returning the current ``ρ``) after this many rounds.
+    seed : int
+        Seed of the samples.
+    plant : AcrobotParams, optional
+        The simulated plant, if it differs from the model.
+
+    Returns
+    -------
+    RoaEstimate
+    """
+    if not (rho_max > 0 and math.isfinite(rho_max)):
+        raise ValueError(f"rho_max must be positive and finite, got {rho_max}")
+    if n_samples < 1 or max_rounds < 1:
+        raise ValueError("n_samples and max_rounds must be positive")
+    if not 0 < margin < 1:
+        raise ValueError(f"margin must lie in (0, 1), got {margin}")
+    lqr = LQR(params) if lqr is None else lqr
+    ctrl = lqr if torque_limit is None else Saturated(lqr, torque_limit)
+    rng = np.random.default_rng(seed)
+    rho = float(rho_max)
+    history: list[float] = []
+    found: list[np.ndarray] = []
+    simulated = 0
+    n_shell = max(1, n_samples // 4)
+    rounds = 0
+    for rounds in range(1, max_rounds + 1):  # noqa: B007 - the count is returned
+        # uniform in the volume of a 4-D ellipsoid: radius ∝ u^(1/4), so J = ρ u^(1/2)
+        level = np.ones(n_samples)
+        level[n_shell:] = np.sqrt(rng.random(n_samples - n_shell))
+        x0 = sample_shell(lqr.S, rho * level, n_samples, rng)
+        res = simulate_many(
+            plant or params, ctrl, x0, t_final, dt=dt, criterion=criterion, workers=None
+        )
+        simulated += n_samples
+        bad = ~res.converged
+        if not bad.any():
+            history.append(rho)
+            break
+        j = cost_to_go(lqr.S, x0[bad])
+        k = int(np.argmin(j))
+        found.append(x0[bad][k])
+        rho = float(margin * j[k])
+        history.append(rho)
+    return RoaEstimate(
+        rho=rho,
+        S=lqr.S.copy(),
+        K=np.asarray(lqr.K, dtype=float).copy(),
+        torque_limit=torque_limit,
+        rounds=rounds,
+        simulated=simulated,
+        counterexamples=np.array(found).reshape(-1, 4),
+        history=history,
+        info={"t_final": t_final, "dt": dt, "n_samples": n_samples, "seed": seed,
+              "margin": margin},
+    )  # fmt: skip
+
+
+def mode_switches(x: np.ndarray, S: np.ndarray, threshold: float) -> np.ndarray:
+    """Mode changes of a stateless switch ``J(x) < threshold`` along recorded runs.
+
+    Parameters
+    ----------
+    x : ndarray, shape (N, K, 4)
+        Every sample of N runs (``record_every=1``: the switch is decided at each sample);
+        NaN samples (after a divergence) are ignored.
+    S : ndarray, shape (4, 4)
+    threshold : float
+
+    Returns
+    -------
+    ndarray of int, shape (N,)
+        Number of times the mode changed between consecutive samples.
+    """
+    x = np.asarray(x, dtype=float)
+    ok = np.all(np.isfinite(x), axis=-1)
+    inside = (cost_to_go(S, np.where(ok[..., None], x, 0.0)) < threshold) & ok
+    change = (inside[:, 1:] != inside[:, :-1]) & ok[:, 1:] & ok[:, :-1]
+    return change.sum(axis=1).astype(np.int64)
