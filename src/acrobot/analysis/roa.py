@@ -13,7 +13,7 @@ falsification, the "prob" method of RealAIGym's ``double_pendulum`` (their
 3. the states that do not converge (:class:`~acrobot.criteria.ConvergenceCriterion`) are
    counterexamples: shrink ``ρ`` to just below the smallest ``J`` among them and repeat with
    fresh samples;
-4. stop when a round of ``n_samples`` draws finds no counterexample.
+4. stop when ``confirm`` consecutive rounds of ``n_samples`` draws find no counterexample.
 
 The answer is an *estimate*: no sampled state inside the final ``ρ`` failed, which is what
 the tests check (a fresh sample inside it is also run), not a proof. Uniform samples on the
@@ -37,7 +37,7 @@ from ..controllers import LQR, Saturated
 from ..criteria import ConvergenceCriterion
 from ..params import AcrobotParams
 
-__all__ = ["RoaEstimate", "estimate_lqr_roa", "sample_shell", "mode_switches"]
+__all__ = ["RoaEstimate", "cost_to_go", "estimate_lqr_roa", "sample_shell", "mode_switches"]
 
 
 @dataclass
@@ -107,6 +107,7 @@ def estimate_lqr_roa(
     *,
     rho_max: float = 1e4,
     n_samples: int = 500,
+    confirm: int = 2,
     t_final: float = 10.0,
     dt: float = 1e-3,
     criterion: ConvergenceCriterion | None = None,
@@ -128,7 +129,9 @@ def estimate_lqr_roa(
     rho_max : float
         Level to start from.
     n_samples : int
-        States per round; a round with no counterexample ends the search.
+        States per round.
+    confirm : int
+        Consecutive rounds without a counterexample that end the search.
     t_final, dt : float
         Run of each sample [s].
     criterion : ConvergenceCriterion, optional
@@ -148,8 +151,8 @@ def estimate_lqr_roa(
     """
     if not (rho_max > 0 and math.isfinite(rho_max)):
         raise ValueError(f"rho_max must be positive and finite, got {rho_max}")
-    if n_samples < 1 or max_rounds < 1:
-        raise ValueError("n_samples and max_rounds must be positive")
+    if n_samples < 1 or max_rounds < 1 or confirm < 1:
+        raise ValueError("n_samples, confirm and max_rounds must be positive")
     if not 0 < margin < 1:
         raise ValueError(f"margin must lie in (0, 1), got {margin}")
     lqr = LQR(params) if lqr is None else lqr
@@ -161,6 +164,7 @@ def estimate_lqr_roa(
     simulated = 0
     n_shell = max(1, n_samples // 4)
     rounds = 0
+    clean = 0
     for rounds in range(1, max_rounds + 1):  # noqa: B007 - the count is returned
         # uniform in the volume of a 4-D ellipsoid: radius ∝ u^(1/4), so J = ρ u^(1/2)
         level = np.ones(n_samples)
@@ -173,7 +177,11 @@ def estimate_lqr_roa(
         bad = ~res.converged
         if not bad.any():
             history.append(rho)
-            break
+            clean += 1
+            if clean >= confirm:
+                break
+            continue
+        clean = 0
         j = cost_to_go(lqr.S, x0[bad])
         k = int(np.argmin(j))
         found.append(x0[bad][k])
@@ -189,6 +197,7 @@ def estimate_lqr_roa(
         counterexamples=np.array(found).reshape(-1, 4),
         history=history,
         info={"t_final": t_final, "dt": dt, "n_samples": n_samples, "seed": seed,
+              "confirm": confirm,
               "margin": margin},
     )  # fmt: skip
 

@@ -55,7 +55,7 @@ Signs and samplers: a parameter on the "symlog" scale (the CoM-SIP gains, the ki
 continuous coordinate through zero, so TPE and CMA-ES both move across a sign change; the
 sign pattern is a region of that coordinate, handled explicitly by ``ranges`` (a one-sided
 range fixes a sign) rather than by a categorical parameter. CMA-ES starts at the reference
-design's coordinates with ``σ0`` chosen by Optuna (a sixth of the widest range).
+design's coordinates with ``σ0`` = :data:`CMAES_SIGMA0` (a factor of about 3).
 
 Gain parametrisation
 --------------------
@@ -159,6 +159,9 @@ CLOSENESS_SCALE: tuple[float, float, float, float] = (
     2.0,
     2.0,
 )
+#: Initial step of CMA-ES in search coordinates (symlog/log10 units: 0.5 is a factor of
+#: about 3 on a gain or a weight), so that it starts as a local search around the reference.
+CMAES_SIGMA0 = 0.5
 #: Sampling interval of the states that :func:`closeness` averages [s].
 RECORD_EVERY_S = 0.05
 #: Seconds SQLite waits for a lock held by another process.
@@ -632,7 +635,7 @@ def _make_sampler(seed: int, worker: int, n_startup: int, kind: str = "tpe", x0=
             warnings.simplefilter("ignore")  # experimental-feature warnings
             return CmaEsSampler(
                 x0=x0,
-                sigma0=None,
+                sigma0=CMAES_SIGMA0,
                 seed=s,
                 n_startup_trials=n_startup,
                 independent_sampler=TPESampler(seed=s, n_startup_trials=n_startup),

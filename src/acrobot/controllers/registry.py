@@ -19,6 +19,7 @@ positive range; ``"linear"`` searches ``v``. A range may depend on the plant (a 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -270,6 +271,10 @@ _LQR_WEIGHTS = (
 )
 
 
+#: The same weights with Q searched (R stays: only the ratio Q/R shapes K and S).
+_LQR_WEIGHTS_SEARCHED = tuple(dataclasses.replace(p, searched=p.name != "r") for p in _LQR_WEIGHTS)
+
+
 def _qr(v: Mapping[str, float]) -> tuple[np.ndarray | None, float | None]:
     """LQR weights ``(Q, R)`` from the values; ``(None, None)`` at the defaults, so that the
     controller is the very object the class builds by default (equal, same repr)."""
@@ -375,7 +380,11 @@ register(
         "comsip_then_lqr",
         "CoM-SIP → LQR",
         "the paper's CoM-SIP law far from upright, LQR inside its region",
-        (*_GAINS, Parameter("threshold", 50.0, 1e-3, 1e4, "log", "", _THRESHOLD), *_LQR_WEIGHTS),
+        (
+            *_GAINS,
+            Parameter("threshold", 50.0, 1e-3, 1e4, "log", "", _THRESHOLD),
+            *_LQR_WEIGHTS_SEARCHED,
+        ),
         _build_comsip_then_lqr,
         {"variant": tuple(VARIANTS)},
         ComSipThenLQR,
