@@ -616,11 +616,13 @@ def _import_optuna():
     return optuna
 
 
-def _make_sampler(seed: int, worker: int, n_startup: int, kind: str = "tpe", x0=None):
+def _make_sampler(seed: int, worker: int, n_startup: int, kind: str = "tpe", x0=None, widths=None):
     """A sampler re-created with a fresh seed before every trial (module docstring):
     ``kind`` ``"tpe"`` (multivariate TPE) or ``"cmaes"`` (CMA-ES started at ``x0``, the
-    reference's search coordinates, with σ0 a quarter of the widest range; its state lives
-    in the study, so a fresh sampler continues it)."""
+    reference's search coordinates, with σ0 = :data:`CMAES_SIGMA0` search units on average:
+    Optuna's CMA-ES works on the ranges scaled to [0, 1], so σ0 is divided by the mean width
+    ``widths`` of the ranges; its state lives in the study, so a fresh sampler continues
+    it)."""
     _import_optuna()
     import warnings
 
@@ -635,7 +637,7 @@ def _make_sampler(seed: int, worker: int, n_startup: int, kind: str = "tpe", x0=
             warnings.simplefilter("ignore")  # experimental-feature warnings
             return CmaEsSampler(
                 x0=x0,
-                sigma0=CMAES_SIGMA0,
+                sigma0=CMAES_SIGMA0 / float(np.mean(widths)) if widths else None,
                 seed=s,
                 n_startup_trials=n_startup,
                 independent_sampler=TPESampler(seed=s, n_startup_trials=n_startup),
@@ -685,7 +687,14 @@ def _open_study(storage, study_name: str, seed: int, worker: int, problem: dict[
         storage=storage,
         study_name=study_name,
         direction="maximize",
-        sampler=_make_sampler(seed, worker, problem["n_startup"], problem["sampler"], x0),
+        sampler=_make_sampler(
+            seed,
+            worker,
+            problem["n_startup"],
+            problem["sampler"],
+            x0,
+            [hi - lo for lo, hi in problem["ranges_z"]],
+        ),
         load_if_exists=True,
     )
 

@@ -1,0 +1,314 @@
+r"""What a design achieves over the whole state space: maps, failure kinds, torque, MuJoCo.
+
+The target of almost-global balance is every initial state except a set of measure zero
+(Sontag; Bhat and Bernstein 2000: no continuous feedback makes upright globally stable on the
+torus, so some equilibria and their separatrices must remain). :func:`verify_design` measures
+a design on the sets that the almost-global-balance issue names:
+
+- the ``n × n`` torus of ``(θp, θa)`` at rest (``−180° + 360° k/n``, end excluded);
+- velocity slices: the same torus with ``(θ̇p, θ̇a)`` fixed, e.g. (1, 0), (3, 0), (0, 1),
+  (0, 3) rad/s;
+- random 4-D states: angles uniform on the torus, rates uniform in ``[−r, r]``;
+
+and reports per set the converged fraction, settle times (median, p90), the peak torque, and
+**every failing state by kind** (:func:`failure_kind`):
+
+- ``diverged``: the state became non-finite or a rate ran away;
+- ``not settled``: the final state is inside the criterion's box (or its rates are small
+  and the angles within 10° of upright) but the box has not been held for ``hold`` s: it
+  was still arriving when the run ended;
+- ``equilibrium``: the last ``hold`` seconds are at rest away from upright (rates below the
+  criterion's rate bound at every recorded sample): the closed loop sits at another
+  equilibrium (e.g. hanging straight, or a "hunched" posture);
+- ``limit cycle``: anything else, the state keeps moving (a periodic or chaotic motion that
+  did not reach the catch region within the run).
+
+:func:`mujoco_agreement` replays states under MuJoCo's integrator and compares outcomes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..batch import simulate_many
+from ..criteria import ConvergenceCriterion
+from ..params import AcrobotParams
+
+__all__ = [
+    "FAILURE_KINDS",
+    "SetResult",
+    "torus_states",
+    "random_states",
+    "failure_kind",
+    "evaluate_set",
+    "verify_design",
+    "mujoco_agreement",
+]
+
+#: The kinds of failure :func:`failure_kind` assigns, in report order.
+FAILURE_KINDS: tuple[str, ...] = ("diverged", "not settled", "equilibrium", "limit cycle")
+#: Sampling interval of the recorded tail used to classify failures [s].
+_RECORD_S = 0.05
+_NEAR_DEG = 10.0
+
+
+def torus_states(n: int, rates: Sequence[float] = (0.0, 0.0)) -> np.ndarray:
+    """The ``n × n`` torus of ``(θp, θa)`` at ``−π + 2π k/n`` (θp slowest) with the given
+    rates [rad/s]; shape (n², 4)."""
+    if n < 1:
+        raise ValueError(f"n must be >= 1, got {n}")
+    ang = -math.pi + 2.0 * math.pi * np.arange(n) / n
+    tp, ta = np.meshgrid(ang, ang, indexing="ij")
+    x = np.zeros((n * n, 4))
+    x[:, 0], x[:, 1] = tp.ravel(), ta.ravel()
+    x[:, 2], x[:, 3] = float(rates[0]), float(rates[1])
+    return x
+
+
+def random_states(n: int, rate_max: float = 3.0, seed: int = 0) -> np.ndarray:
+    """``n`` states: angles uniform in [−π, π), rates uniform in [−rate_max, rate_max]
+    [rad/s]; seeded (``numpy.random.default_rng(seed)``); shape (n, 4)."""
+    rng = np.random.default_rng(seed)
+    x = np.empty((n, 4))
+    x[:, :2] = rng.uniform(-math.pi, math.pi, (n, 2))
+    x[:, 2:] = rng.uniform(-rate_max, rate_max, (n, 2))
+    return x
+
+
+def failure_kind(
+    converged: np.ndarray,
+    diverged: np.ndarray,
+    x_final: np.ndarray,
+    tail: np.ndarray,
+    criterion: ConvergenceCriterion,
+) -> np.ndarray:
+    """The kind of each row (module docstring): ``""`` for a converged row, else one of
+    :data:`FAILURE_KINDS`.
+
+    Parameters
+    ----------
+    converged, diverged : ndarray of bool, shape (N,)
+    x_final : ndarray, shape (N, 4)
+    tail : ndarray, shape (N, K, 4)
+        Recorded states over the last ``hold`` seconds.
+    criterion : ConvergenceCriterion
+
+    Returns
+    -------
+    ndarray of str, shape (N,)
+    """
+    n = len(converged)
+    kind = np.full(n, "", dtype=object)
+    wrapped = np.pi - np.mod(np.pi - x_final[:, :2], 2 * np.pi)
+    slow = np.all(np.abs(x_final[:, 2:]) < 10 * criterion.rate_tol, axis=1)
+    near = np.all(np.abs(wrapped) < math.radians(_NEAR_DEG), axis=1) & slow
+    at_rest = np.all(np.nan_to_num(np.abs(tail[..., 2:]), nan=np.inf) < criterion.rate_tol,
+                     axis=(1, 2))  # fmt: skip
+    for i in range(n):
+        if converged[i]:
+            continue
+        if diverged[i]:
+            kind[i] = "diverged"
+        elif criterion.inside(x_final[i]) or near[i]:
+            kind[i] = "not settled"
+        elif at_rest[i]:
+            kind[i] = "equilibrium"
+        else:
+            kind[i] = "limit cycle"
+    return kind.astype(str)
+
+
+@dataclass
+class SetResult:
+    """What a design achieved on one set of initial states.
+
+    Attributes
+    ----------
+    name : str
+        The set, e.g. ``"torus 73² at rest"``.
+    x0 : ndarray, shape (N, 4)
+    converged : ndarray of bool, shape (N,)
+    settle_time : ndarray, shape (N,)
+        [s], NaN where not converged.
+    max_abs_torque : ndarray, shape (N,)
+        [N m].
+    kind : ndarray of str, shape (N,)
+        Failure kind (``""`` when converged).
+    """
+
+    name: str
+    x0: np.ndarray
+    converged: np.ndarray
+    settle_time: np.ndarray
+    max_abs_torque: np.ndarray
+    kind: np.ndarray
+
+    @property
+    def fraction(self) -> float:
+        """Converged fraction."""
+        return float(np.mean(self.converged))
+
+    def summary(self) -> dict[str, Any]:
+        """Fraction, settle median and p90 [s], peak torque [N m], failures per kind."""
+        st = self.settle_time[self.converged]
+        return {
+            "set": self.name,
+            "n": int(self.converged.size),
+            "fraction": self.fraction,
+            "settle_median": float(np.median(st)) if st.size else math.nan,
+            "settle_p90": float(np.percentile(st, 90)) if st.size else math.nan,
+            "peak_torque": float(np.nanmax(self.max_abs_torque)),
+            **{k: int(np.sum(self.kind == k)) for k in FAILURE_KINDS},
+        }
+
+    def failures(self) -> list[dict[str, Any]]:
+        """Every failing initial state with its kind (angles in degrees, rates in rad/s)."""
+        out = []
+        for i in np.flatnonzero(~self.converged):
+            x = self.x0[i]
+            out.append({
+                "thp_deg": float(np.degrees(x[0])),
+                "tha_deg": float(np.degrees(x[1])),
+                "dthp": float(x[2]),
+                "dtha": float(x[3]),
+                "kind": str(self.kind[i]),
+            })  # fmt: skip
+        return out
+
+
+def evaluate_set(
+    name: str,
+    params: AcrobotParams,
+    controller: Any,
+    x0: np.ndarray,
+    t_final: float = 30.0,
+    dt: float = 1e-3,
+    criterion: ConvergenceCriterion | None = None,
+    torque_limit: float | None = None,
+    block: int = 4096,
+) -> SetResult:
+    """Run ``controller`` from every row of ``x0`` and classify the failures.
+
+    The recorded tail (every 50 ms over the last ``hold`` s) is kept only for the block
+    being run, so memory stays bounded.
+    """
+    crit = ConvergenceCriterion() if criterion is None else criterion
+    rec = max(1, int(round(_RECORD_S / dt)))
+    n_tail = max(1, int(round(crit.hold / (rec * dt))))
+    parts = []
+    for s in range(0, len(x0), block):
+        r = simulate_many(params, controller, x0[s : s + block], t_final, dt=dt,
+                          criterion=crit, torque_limit=torque_limit, record_every=rec)  # fmt: skip
+        kind = failure_kind(r.converged, r.diverged, r.x_final, r.x[:, -n_tail:], crit)
+        parts.append((r.converged, r.settle_time, r.max_abs_torque, kind))
+    return SetResult(
+        name,
+        np.asarray(x0, dtype=float),
+        np.concatenate([p[0] for p in parts]),
+        np.concatenate([p[1] for p in parts]),
+        np.concatenate([p[2] for p in parts]),
+        np.concatenate([p[3] for p in parts]),
+    )
+
+
+@dataclass
+class Verification:
+    """Outcome of :func:`verify_design`: one :class:`SetResult` per set, and the settings."""
+
+    sets: list[SetResult]
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def table(self) -> list[dict[str, Any]]:
+        """:meth:`SetResult.summary` of every set."""
+        return [s.summary() for s in self.sets]
+
+
+def verify_design(
+    params: AcrobotParams,
+    controller: Any,
+    *,
+    torque_limit: float | None = None,
+    n_torus: int = 73,
+    slices: Sequence[tuple[float, float]] = ((1.0, 0.0), (3.0, 0.0), (0.0, 1.0), (0.0, 3.0)),
+    n_slice: int | None = None,
+    n_random: int = 2000,
+    rate_max: float = 3.0,
+    seed: int = 0,
+    t_final: float = 30.0,
+    dt: float = 1e-3,
+    criterion: ConvergenceCriterion | None = None,
+) -> Verification:
+    """A design on the torus at rest, the velocity slices and random 4-D states.
+
+    Parameters
+    ----------
+    params : AcrobotParams
+    controller : Controller
+        E.g. :attr:`acrobot.design.Design.controller`.
+    torque_limit : float, optional
+        [N m]; the run-wide clip (a saturated controller clips itself as well).
+    n_torus, n_slice : int
+        Points per angle of the torus at rest and of each slice (``n_slice`` defaults to
+        ``n_torus``).
+    slices : sequence of (θ̇p, θ̇a)
+        Rates of the velocity slices [rad/s].
+    n_random, rate_max, seed : int, float, int
+        The random 4-D set.
+    t_final, dt : float
+        [s].
+    criterion : ConvergenceCriterion, optional
+
+    Returns
+    -------
+    Verification
+    """
+    n_slice = n_torus if n_slice is None else n_slice
+    kw = dict(t_final=t_final, dt=dt, criterion=criterion, torque_limit=torque_limit)
+    sets = [evaluate_set(f"torus {n_torus}² at rest", params, controller,
+                         torus_states(n_torus), **kw)]  # fmt: skip
+    for rp, ra in slices:
+        sets.append(evaluate_set(f"slice {n_slice}², (θ̇p, θ̇a) = ({rp:g}, {ra:g}) rad/s",
+                                 params, controller, torus_states(n_slice, (rp, ra)), **kw))  # fmt: skip
+    if n_random:
+        sets.append(evaluate_set(f"random 4-D ({n_random}, |θ̇| ≤ {rate_max:g} rad/s)", params,
+                                 controller, random_states(n_random, rate_max, seed), **kw))  # fmt: skip
+    return Verification(sets, {"n_torus": n_torus, "n_slice": n_slice, "n_random": n_random,
+                               "rate_max": rate_max, "seed": seed, "t_final": t_final,
+                               "dt": dt, "torque_limit": torque_limit})  # fmt: skip
+
+
+def mujoco_agreement(
+    params: AcrobotParams,
+    controller: Any,
+    x0: np.ndarray,
+    *,
+    t_final: float = 30.0,
+    dt: float = 1e-3,
+    criterion: ConvergenceCriterion | None = None,
+    torque_limit: float | None = None,
+) -> dict[str, Any]:
+    """Outcome (converged or not) of each row of ``x0`` in this package's RK4 and under
+    MuJoCo's integrator (:func:`acrobot.mujoco.simulate`, same step and hold).
+
+    Returns
+    -------
+    dict
+        ``ours``, ``mujoco`` (bool arrays), ``agree`` (fraction), ``disagree`` (indices).
+    """
+    from ..mujoco import simulate as mj_simulate
+
+    crit = ConvergenceCriterion() if criterion is None else criterion
+    ours = simulate_many(params, controller, x0, t_final, dt=dt, criterion=crit,
+                         torque_limit=torque_limit).converged  # fmt: skip
+    theirs = np.zeros(len(x0), dtype=bool)
+    for i, x in enumerate(x0):
+        tr = mj_simulate(params, controller, x, t_final, dt=dt, torque_limit=torque_limit)
+        theirs[i] = crit.evaluate(tr.t, tr.x)[0]
+    agree = ours == theirs
+    return {"ours": ours, "mujoco": theirs, "agree": float(agree.mean()),
+            "disagree": np.flatnonzero(~agree)}  # fmt: skip
