@@ -272,11 +272,13 @@ def verify_design(
     sets = [evaluate_set(f"torus {n_torus}² at rest", params, controller,
                          torus_states(n_torus), **kw)]  # fmt: skip
     for rp, ra in slices:
-        sets.append(evaluate_set(f"slice {n_slice}², (θ̇p, θ̇a) = ({rp:g}, {ra:g}) rad/s",
-                                 params, controller, torus_states(n_slice, (rp, ra)), **kw))  # fmt: skip
+        name = f"slice {n_slice}², (θ̇p, θ̇a) = ({rp:g}, {ra:g}) rad/s"
+        x0 = torus_states(n_slice, (rp, ra))
+        sets.append(evaluate_set(name, params, controller, x0, **kw))
     if n_random:
-        sets.append(evaluate_set(f"random 4-D ({n_random}, |θ̇| ≤ {rate_max:g} rad/s)", params,
-                                 controller, random_states(n_random, rate_max, seed), **kw))  # fmt: skip
+        name = f"random 4-D ({n_random}, |θ̇| ≤ {rate_max:g} rad/s)"
+        x0 = random_states(n_random, rate_max, seed)
+        sets.append(evaluate_set(name, params, controller, x0, **kw))
     return Verification(sets, {"n_torus": n_torus, "n_slice": n_slice, "n_random": n_random,
                                "rate_max": rate_max, "seed": seed, "t_final": t_final,
                                "dt": dt, "torque_limit": torque_limit})  # fmt: skip
