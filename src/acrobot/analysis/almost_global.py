@@ -58,11 +58,12 @@ _NEAR_DEG = 10.0
 
 
 def torus_states(n: int, rates: Sequence[float] = (0.0, 0.0)) -> np.ndarray:
-    """The ``n × n`` torus of ``(θp, θa)`` at ``−π + 2π k/n`` (θp slowest) with the given
-    rates [rad/s]; shape (n², 4)."""
+    """The ``n × n`` torus of ``(θp, θa)`` at ``−180° + 360° k/n`` (θp slowest, computed in
+    degrees and converted, so that every design set and map of the project has the same
+    states bit for bit) with the given rates [rad/s]; shape (n², 4)."""
     if n < 1:
         raise ValueError(f"n must be >= 1, got {n}")
-    ang = -math.pi + 2.0 * math.pi * np.arange(n) / n
+    ang = np.radians(-180.0 + 360.0 * np.arange(n) / n)
     tp, ta = np.meshgrid(ang, ang, indexing="ij")
     x = np.zeros((n * n, 4))
     x[:, 0], x[:, 1] = tp.ravel(), ta.ravel()

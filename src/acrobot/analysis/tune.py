@@ -121,6 +121,7 @@ __all__ = [
     "closeness",
     "tune_gains",
     "tune_design",
+    "result_design",
     "SAMPLERS",
     "OBJECTIVES",
     "CLOSENESS_SCALE",
@@ -231,14 +232,12 @@ def design_set(
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
         raise ValueError(f"n must be an integer, got {n!r}")
     if kind == "torus":
+        from .almost_global import torus_states
+
         if n < 1:
             raise ValueError(f"a torus grid needs n >= 1 points per angle, got {n}")
-        ang = -180.0 + 360.0 * np.arange(int(n)) / int(n)
-        tp, ta = np.meshgrid(ang, ang, indexing="ij")
-        x_deg = np.zeros((tp.size, 4))
-        x_deg[:, 0], x_deg[:, 1] = tp.ravel(), ta.ravel()
-        x_deg[:, 2], x_deg[:, 3] = ranges[2][0], ranges[3][0]
-    elif kind == "grid":
+        return torus_states(int(n), np.radians([ranges[2][0], ranges[3][0]]))
+    if kind == "grid":
         if n < 2 and any(lo < hi for lo, hi in ranges):
             raise ValueError(f"a grid needs n >= 2 points per axis, got {n}")
         axes = [np.linspace(lo, hi, int(n)) if lo < hi else np.array([lo]) for lo, hi in ranges]
@@ -605,6 +604,45 @@ class TuneResult:
     study_name: str
     storage: str | None
     info: dict[str, Any] = field(default_factory=dict)
+
+
+def result_design(
+    result: TuneResult, params: AcrobotParams, design_set_info: Mapping[str, Any]
+) -> Any:
+    """The best design of ``result`` as an :class:`acrobot.design.Design`: its family,
+    values, options, plant and torque limit, what it was found for (``design_set_info``, the
+    run, the criterion, the search) and its scores on that design set."""
+    from ..design import Design
+
+    p = result.info["problem"]
+    best = result.top[0]
+    return Design(
+        family=result.family,
+        values=result.values,
+        params=params,
+        torque_limit=p["torque_limit"],
+        options=p["options"],
+        found_for={
+            "design_set": dict(design_set_info),
+            "t_final": p["t_final"],
+            "dt": p["dt"],
+            "criterion": p["criterion"],
+            "search": f"acrobot tune: {p['sampler']} seed {p['seed']}, objective "
+            f"{p['objective']}, {result.n_trials} trials (best: trial {result.trial})",
+            "searched": p["searched"],
+            "ranges_z": p["ranges_z"],
+        },
+        scores={
+            "converged": best["converged"],
+            "n": best["n"],
+            "fraction": best["fraction"],
+            "closeness": best["closeness"],
+            "mean_settle": best["mean_settle"],
+            "max_torque": best["max_torque"],
+            "diverged": best["diverged"],
+            "helicopter": best["helicopter"],
+        },
+    )
 
 
 def _import_optuna():

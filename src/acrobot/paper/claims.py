@@ -473,6 +473,30 @@ def _fig4(cfg: ReproConfig, params: AcrobotParams, s: Data) -> list[Row]:
     ]
 
 
+def _goal(cfg: ReproConfig, params: AcrobotParams, s: Data) -> list[Row]:
+    """The paper's goal reached by a designed controller: section "What brings ... upright"."""
+    u = s["upright"]
+    if not u.get("designs"):
+        return []
+    best, sets = u["best"], u["table"]
+    lim = best["torque_limit"]
+    m = f"{best['family']} (|τa| ≤ {md.g(lim if lim is not None else math.inf)} N m): " + "; ".join(
+        f"{r['set']}: {md.pct(r['fraction'])}" for r in sets
+    )
+    ok = all(r["fraction"] >= 0.99 for r in sets)
+    worst = min(r["fraction"] for r in sets)
+    v = md.verdict(ok, partly=None if ok else f"{md.pct(worst)} on the hardest set")
+    return [
+        _per(
+            "The goal, balance from any initial position or velocity, by a controller the "
+            "project designs (the printed law alone never settles)",
+            "committed design files; torus at rest, velocity slices, random 4-D states",
+            dict.fromkeys(VARIANT_NAMES, m),
+            dict.fromkeys(VARIANT_NAMES, v),
+        )
+    ]
+
+
 #: The groups of claims in the order of the table: (rows from the sections' data, the keys of
 #: the sections they read).
 CLAIM_GROUPS: tuple[tuple[Callable[[ReproConfig, AcrobotParams, Data], list[Row]], tuple], ...] = (
@@ -484,6 +508,7 @@ CLAIM_GROUPS: tuple[tuple[Callable[[ReproConfig, AcrobotParams, Data], list[Row]
     (_helicopter, ("line", "rest")),
     (_fig3, ("fig3", "signs")),
     (_fig4, ("fig4", "signs")),
+    (_goal, ("upright",)),
 )
 #: Every section the claims table reads.
 NEEDS: tuple[str, ...] = tuple(dict.fromkeys(k for _, keys in CLAIM_GROUPS for k in keys))

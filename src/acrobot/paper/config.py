@@ -72,6 +72,12 @@ class ReproConfig:
         Grid of the Floquet stability chart: ``a/l`` points and ``ω`` points [rad/s].
     chunk_rows
         Rows per chunk of the basin stores.
+    upright_n, upright_slice_n, upright_random, upright_t, upright_pareto_n, upright_limits
+        The designs' verification: torus at rest and velocity slices (points per angle),
+        random 4-D states, run [s], the Pareto torus and its torque limits [N m].
+    upright_roa_samples, upright_switch_rows, upright_mujoco
+        Samples per round of the LQR region estimate, runs whose mode switches are counted,
+        map states replayed under MuJoCo.
     workers
         numba threads (None: all).
     """
@@ -108,6 +114,15 @@ class ReproConfig:
     chart_ratios: int = 60
     chart_omegas: int = 160
     chunk_rows: int = 256
+    upright_n: int = 73
+    upright_slice_n: int = 37
+    upright_random: int = 2000
+    upright_t: float = 30.0
+    upright_pareto_n: int = 24
+    upright_limits: tuple[float, ...] = (1000.0, 500.0, 300.0, 200.0, 150.0, 100.0)
+    upright_roa_samples: int = 500
+    upright_switch_rows: int = 200
+    upright_mujoco: int = 200
     workers: int | None = None
 
     @classmethod
@@ -145,6 +160,15 @@ class ReproConfig:
             chart_ratios=20,
             chart_omegas=40,
             chunk_rows=64,
+            upright_n=6,
+            upright_slice_n=3,
+            upright_random=16,
+            upright_t=6.0,
+            upright_pareto_n=4,
+            upright_limits=(500.0, 150.0),
+            upright_roa_samples=40,
+            upright_switch_rows=3,
+            upright_mujoco=2,
         )
 
     def rows(self) -> list[tuple[str, str]]:

@@ -16,7 +16,7 @@ from pathlib import Path
 from .. import __version__
 from ..analysis.basin import engine_digest
 from ..params import AcrobotParams
-from . import basins, claims, denominator, fig2, figs34, kapitza, signs, structure, tune
+from . import basins, claims, denominator, fig2, figs34, kapitza, signs, structure, tune, upright
 from . import markdown as md
 from .config import DPI, REPORT_NAME, ReproConfig
 from .section import Context, ReproductionResult, Section, SectionSpec
@@ -40,6 +40,7 @@ ORDER: tuple[SectionSpec, ...] = (
     signs.SPEC_POSTURE,
     kapitza.SPEC_KAPITZA,
     kapitza.SPEC_PENDULUM,
+    upright.SPEC,
 )
 
 

@@ -116,7 +116,10 @@ def section_tune(cfg: ReproConfig, params: AcrobotParams, stores: Path | None = 
         f"{cfg.dt:g} s, judged by the project's criterion ({crit.describe()}). Its objective "
         "ranks gain sets by the number of converged states, then mean settle time, then peak "
         "torque: when no trial converges anywhere, the 'best' gains are merely those of the "
-        "lowest peak torque."
+        "lowest peak torque. That flatness is a property of this search, not of the plant: "
+        "the graded objective of `tune_design` (which also ranks how close the unconverged "
+        "runs come to upright) and an LQR catch find designs that do reach upright from "
+        "almost the whole torus (section 'What brings the paper's Acrobot to upright')."
         + "".join(
             f" **{v}: {r['positive_trials']} of {r['n_trials']} trials converged from any "
             "design state"

@@ -1,0 +1,276 @@
+"""Section "What brings the paper's Acrobot to upright": designs found by the project's search.
+
+The paper's goal is balance from any initial position or velocity; its law alone never
+brings the joints to rest (sections on the basins). This section reads the committed design
+files (``designs/paper/*.json``, made by ``acrobot tune --write-design``: the search is not
+redone here) and measures each one:
+
+- on the torus at rest, the velocity slices and random 4-D states, with every failing state
+  listed by kind (:mod:`acrobot.analysis.almost_global`);
+- against the torque limit (the Pareto figure), with the printed-gain ComSip and Spong's
+  defaults as reference points;
+- LQR's verified catch region ``x̃ᵀ S x̃ < ρ`` under each limit
+  (:func:`acrobot.analysis.roa.estimate_lqr_roa`) and the mode switches of the best
+  switching design (chattering);
+- the outcome of random map states replayed under MuJoCo's integrator.
+
+Topology first: no continuous state feedback makes upright globally asymptotically stable
+on the torus (Bhat and Bernstein 2000), so the target is almost-global: everything except
+equilibria and separatrices that the failure list names.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..analysis.almost_global import (
+    evaluate_set,
+    mujoco_agreement,
+    random_states,
+    torus_states,
+    verify_design,
+)
+from ..analysis.roa import estimate_lqr_roa, mode_switches
+from ..batch import simulate_many
+from ..controllers import make_controller
+from ..design import Design, load
+from ..params import AcrobotParams
+from . import markdown as md
+from .config import ReproConfig
+from .section import Section, SectionSpec
+
+__all__ = ["DESIGNS_DIR", "load_designs", "section_upright", "SPEC"]
+
+#: Where the committed design files live (the repository's ``designs/paper``).
+DESIGNS_DIR = Path(__file__).resolve().parents[3] / "designs" / "paper"
+
+
+def load_designs(directory: Path | None = None, params: AcrobotParams | None = None):
+    """Every design file of ``directory`` (default :data:`DESIGNS_DIR`) made for the plant
+    ``params``, sorted by family and torque limit (largest first)."""
+    d = DESIGNS_DIR if directory is None else Path(directory)
+    out = [load(p) for p in sorted(d.glob("*.json"))] if d.is_dir() else []
+    if params is not None:
+        out = [x for x in out if x.params == params]
+    return sorted(out, key=lambda x: (x.family, -(x.torque_limit or math.inf)))
+
+
+def _best(designs: list[Design]) -> Design | None:
+    """The design with the best converged fraction recorded in its file (ties: largest
+    limit first in the list order)."""
+    scored = [d for d in designs if "fraction" in d.scores]
+    return max(scored, key=lambda d: d.scores["fraction"]) if scored else None
+
+
+def _pareto(cfg: ReproConfig, params: AcrobotParams, designs: list[Design]) -> dict[str, Any]:
+    """Converged fraction on the Pareto torus per family and torque limit: each family's
+    design for the limit (its file) or, failing that, its best design clipped to the limit."""
+    x0 = torus_states(cfg.upright_pareto_n)
+    curves: dict[str, tuple[list[float], list[float]]] = {}
+    for fam in sorted({d.family for d in designs}):
+        own = [d for d in designs if d.family == fam]
+        lims, fracs = [], []
+        for lim in cfg.upright_limits:
+            d = next((x for x in own if x.torque_limit == lim), None) or _best(own) or own[0]
+            r = simulate_many(params, d.controller, x0, cfg.upright_t, dt=cfg.dt,
+                              torque_limit=lim, workers=cfg.workers)  # fmt: skip
+            lims.append(lim)
+            fracs.append(float(r.converged.mean()))
+        curves[fam] = (lims, fracs)
+    refs = {}
+    for label, ctrl, lim in (
+        ("comsip, paper's printed gains", make_controller("comsip", params), None),
+        ("spong, Drake's gains (±20 N m)", make_controller("spong", params), 20.0),
+    ):
+        r = simulate_many(params, ctrl, x0, cfg.upright_t, dt=cfg.dt, torque_limit=lim,
+                          workers=cfg.workers)  # fmt: skip
+        peak = float(np.nanmax(r.max_abs_torque))
+        refs[label] = (lim or peak, float(r.converged.mean()))
+    return {"curves": curves, "references": refs, "n": cfg.upright_pareto_n}
+
+
+def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -> Section:
+    """Measure the committed designs (module docstring)."""
+    from ..viz.almost_global import plot_outcome_map, plot_pareto
+
+    designs = load_designs(designs_dir, params)
+    title = "What brings the paper's Acrobot to upright"
+    if not designs:
+        body = "No design files were found (`designs/paper/*.json`): nothing to measure."
+        return Section("upright", title, body, {}, {"designs": 0})
+    best = _best(designs) or designs[0]
+    lim = best.torque_limit
+    ver = verify_design(params, best.controller, torque_limit=lim, n_torus=cfg.upright_n,
+                        n_slice=cfg.upright_slice_n, n_random=cfg.upright_random,
+                        t_final=cfg.upright_t, dt=cfg.dt, slices=cfg.velocities)  # fmt: skip
+    table = ver.table()
+    pareto = _pareto(cfg, params, designs)
+    roa = {}
+    for L in cfg.upright_limits[:: max(1, len(cfg.upright_limits) // 3)]:
+        e = estimate_lqr_roa(params, torque_limit=L, n_samples=cfg.upright_roa_samples,
+                             rho_max=100.0, t_final=10.0, dt=cfg.dt, seed=0)  # fmt: skip
+        roa[L] = e.rho
+    switches = None
+    ctrl = best.controller
+    inner = getattr(ctrl, "inner", ctrl)
+    if hasattr(inner, "lqr") or hasattr(inner, "S"):
+        S = inner.lqr.S if hasattr(inner, "lqr") else inner.S
+        x0 = random_states(cfg.upright_switch_rows, 0.0, seed=1)
+        r = simulate_many(params, ctrl, x0, cfg.upright_t, dt=cfg.dt, torque_limit=lim,
+                          record_every=1, workers=cfg.workers)  # fmt: skip
+        sw = mode_switches(r.x, S, inner.threshold)
+        switches = {"median": float(np.median(sw)), "p90": float(np.percentile(sw, 90)),
+                    "max": int(sw.max()), "rows": int(sw.size)}  # fmt: skip
+    mj = None
+    if cfg.upright_mujoco:
+        try:
+            x0 = torus_states(cfg.upright_n)
+            pick = np.random.default_rng(2).choice(len(x0), cfg.upright_mujoco, replace=False)
+            mj = mujoco_agreement(params, ctrl, x0[pick], t_final=cfg.upright_t, dt=cfg.dt,
+                                  torque_limit=lim)  # fmt: skip
+        except ImportError:
+            mj = None
+    rest = ver.sets[0]
+    n = cfg.upright_n
+    axis = -180.0 + 360.0 * np.arange(n) / n
+    figures = {
+        "upright_pareto.png": plot_pareto(pareto["curves"], pareto["references"]),
+        "upright_map.png": plot_outcome_map(
+            axis, axis, rest.kind.reshape(n, n), title=f"{best.family}, |τa| ≤ {lim:g} N m"
+        ),  # fmt: skip
+    }
+    data = {
+        "designs": len(designs),
+        "best": best.to_dict(),
+        "table": table,
+        "failures": rest.failures(),
+        "pareto": pareto,
+        "roa": roa,
+        "switches": switches,
+        "mujoco": None
+        if mj is None
+        else {
+            "agree": mj["agree"],
+            "n": len(mj["ours"]),
+            "disagree": len(mj["disagree"]),
+        },  # fmt: skip
+        "moonshot": _moonshot(cfg, params, designs),
+    }
+    return Section("upright", title, _markdown(cfg, designs, best, data), figures, data)
+
+
+def _moonshot(cfg: ReproConfig, params: AcrobotParams, designs: list[Design]) -> dict:
+    """The best converged fraction at 150 N m on the verification torus, by any design."""
+    x0 = torus_states(cfg.upright_n)
+    best = (None, -1.0)
+    for d in designs:
+        if d.torque_limit is not None and d.torque_limit <= 150.0:
+            r = evaluate_set("moonshot", params, d.controller, x0, cfg.upright_t, cfg.dt,
+                             torque_limit=150.0)  # fmt: skip
+            if r.fraction > best[1]:
+                best = (d.family, r.fraction)
+    return {"family": best[0], "fraction": best[1], "met": best[1] >= 0.99}
+
+
+def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict) -> str:
+    rows = []
+    for d in designs:
+        f = d.found_for
+        rows.append([
+            d.family,
+            md.g(d.torque_limit or math.inf),
+            ", ".join(f"{k} = {v:.4g}" for k, v in d.values.items()),
+            f.get("search", "—"),
+            md.pct(d.scores["fraction"]) if "fraction" in d.scores else "—",
+        ])  # fmt: skip
+    t_rows = [
+        [r["set"], r["n"], md.pct(r["fraction"]), md.g(r["settle_median"]),
+         md.g(r["settle_p90"]), md.g(r["peak_torque"], 4),
+         *(r[k] for k in ("diverged", "not settled", "equilibrium", "limit cycle"))]
+        for r in data["table"]
+    ]  # fmt: skip
+    fails = data["failures"]
+    f_rows = [[md.g(f["thp_deg"], 4), md.g(f["tha_deg"], 4), f["kind"]] for f in fails]
+    curves = data["pareto"]["curves"]
+    p_rows = [[fam, *(md.pct(v) for v in fr)] for fam, (_, fr) in curves.items()]
+    lims = next(iter(curves.values()))[0] if curves else []
+    sw = data["switches"]
+    mj = data["mujoco"]
+    ms = data["moonshot"]
+    body = [
+        "No continuous feedback makes upright globally asymptotically stable on the torus "
+        "(Bhat and Bernstein 2000), so the target is *almost*-global balance: every initial "
+        "state except equilibria and separatrices, which are listed below. The designs are "
+        "read from the committed design files (made by `acrobot tune --write-design`: the "
+        "search is not redone here).",
+        "",
+        md.table(
+            ["family", "|τa| ≤ [N m]", "parameters", "found by", "on its design set"], rows
+        ),  # fmt: skip
+        "",
+        f"**The best design** ({best.family}, |τa| ≤ {md.g(best.torque_limit or math.inf)} "
+        f"N m), {cfg.upright_t:g} s runs, the project's criterion:",
+        "",
+        md.table(
+            [
+                "set",
+                "states",
+                "converged",
+                "settle median [s]",
+                "settle p90 [s]",
+                "peak torque [N m]",
+                "diverged",
+                "not settled",
+                "equilibrium",
+                "limit cycle",
+            ],
+            t_rows,
+        ),  # fmt: skip
+        "",
+        md.figure("upright_map.png", "Outcome of each state of the torus at rest."),
+        "",
+        f"Every failing state of the torus at rest ({len(fails)}):",
+        "",
+        md.table(["θp(0) [deg]", "θa(0) [deg]", "kind"], f_rows) if fails else "(none)",
+        "",
+        f"Converged fraction against the torque limit ({data['pareto']['n']}² torus at "
+        "rest; each family's design file for that limit, or its best design clipped to it):",
+        "",
+        md.table(["family", *(f"{md.g(x)} N m" for x in lims)], p_rows),
+        "",
+        md.figure("upright_pareto.png", "Converged fraction against the torque limit."),
+        "",
+        "LQR's verified catch region under the torque limit (sampled falsification, "
+        + ", ".join(f"ρ = {md.g(v)} at {md.g(k)} N m" for k, v in data["roa"].items())
+        + ").",
+    ]
+    if sw is not None:
+        body.append(
+            f"Mode switches of the best design along {sw['rows']} runs from random angles at "
+            f"rest: median {md.g(sw['median'])}, p90 {md.g(sw['p90'])}, max {sw['max']} "
+            "(the stateless switch chatters on the region's edge when these are large)."
+        )
+    if mj is not None:
+        body.append(
+            f"MuJoCo replay of {mj['n']} random states of the map: outcomes agree for "
+            f"{md.pct(mj['agree'])} ({mj['disagree']} disagree; the swing-up is chaotic, "
+            "so exact trajectories differ)."
+        )
+    body += [
+        "",
+        f"**Moonshot (≥ 99 % of the {cfg.upright_n}² torus at |τa| ≤ 150 N m, any family): "
+        + ("met" if ms["met"] else "not met")
+        + (
+            f"** — best {md.pct(ms['fraction'])} ({ms['family']})."
+            if ms["family"]
+            else "** — no design file for 150 N m or below."
+        ),  # fmt: skip
+    ]
+    return "\n".join(body)
+
+
+SPEC = SectionSpec("upright", lambda ctx: section_upright(ctx.cfg, ctx.params))

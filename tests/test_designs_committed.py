@@ -1,0 +1,37 @@
+"""The committed design files (``designs/``): each loads, builds, and still achieves the
+converged count it records on its own design set (the search is not redone: one batch run per
+file, a few seconds on 2 cores)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from acrobot.analysis.almost_global import torus_states
+from acrobot.batch import simulate_many
+from acrobot.criteria import ConvergenceCriterion
+from acrobot.design import load
+
+ROOT = Path(__file__).resolve().parents[1] / "designs"
+FILES = sorted(ROOT.rglob("*.json")) if ROOT.is_dir() else []
+
+
+def test_there_are_committed_designs():
+    assert FILES, f"no design files under {ROOT}"
+
+
+@pytest.mark.parametrize("path", FILES, ids=[p.name for p in FILES])
+def test_design_reproduces_its_recorded_score(path):
+    d = load(path)
+    f = d.found_for
+    if f.get("design_set", {}).get("kind") != "torus":
+        pytest.skip(f"{path.name}: its design set is not a torus grid")
+    n = int(f["design_set"]["n"])
+    rates = f["design_set"].get("rates", (0.0, 0.0))
+    crit = ConvergenceCriterion(*f["criterion"])
+    res = simulate_many(d.params, d.controller, torus_states(n, rates), f["t_final"],
+                        dt=f["dt"], criterion=crit, torque_limit=d.torque_limit)  # fmt: skip
+    assert int(res.converged.sum()) == d.scores["converged"]
+    assert np.nanmax(res.max_abs_torque) <= (d.torque_limit or np.inf) + 1e-9
