@@ -420,6 +420,7 @@ def evaluate(
     options: Mapping[str, str] | None = None,
     workers: int | None = None,
     graded: bool = True,
+    precision: str = "exact",
 ) -> Score:
     """Simulate a family's controller from every row of ``x0s`` and score it.
 
@@ -444,6 +445,10 @@ def evaluate(
         Threads of the batch engine (default all).
     graded : bool
         Also record every :data:`RECORD_EVERY_S` seconds and compute :func:`closeness`.
+    precision : {"exact", "fast"}
+        The batch kernel (:func:`~acrobot.batch.simulate_many`): ``"fast"`` is the SIMD
+        kernel (7-10x; outcomes agree except on chaotic rows, so a design found with it is
+        verified with the exact kernel before it is reported).
 
     Returns
     -------
@@ -461,6 +466,7 @@ def evaluate(
         workers=workers,
         torque_limit=torque_limit,
         record_every=rec,
+        precision=precision,
     )
     sc = score(
         res.converged,
@@ -778,6 +784,7 @@ def _run_trial(study, problem: dict[str, Any], params: AcrobotParams, x0s, crit,
             options=problem["options"],
             workers=workers,
             graded=problem["objective"] == "graded",
+            precision=problem.get("precision", "exact"),
         )
     except BaseException:
         study.tell(trial, state=TrialState.FAIL)
@@ -869,6 +876,7 @@ def tune_design(
     processes: int = 1,
     progress: bool = False,
     n_startup: int | None = None,
+    precision: str = "exact",
 ) -> TuneResult:
     """Search a controller family's parameters that converge from most of a design set.
 
@@ -920,6 +928,8 @@ def tune_design(
         Random trials before the sampler models the history (the reference counts as one);
         default :data:`N_STARTUP` for TPE and 1 for CMA-ES (which starts at the reference
         and needs no random trials).
+    precision : {"exact", "fast"}
+        Batch kernel of the trials (:func:`evaluate`).
 
     Returns
     -------
@@ -1028,6 +1038,10 @@ def tune_design(
         "seed": int(seed),
         "n_startup": n_startup,
     }
+    if precision not in ("exact", "fast"):
+        raise ValueError(f"precision must be 'exact' or 'fast', got {precision!r}")
+    if precision != "exact":  # stored only when not the default: older studies still match
+        problem["precision"] = precision
     return _search(problem, params, x0s, crit, budget, storage, study_name, processes, progress,
                    t_start)  # fmt: skip
 
