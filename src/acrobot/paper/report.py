@@ -78,6 +78,7 @@ def reproduce(
     *,
     config: ReproConfig | None = None,
     params: AcrobotParams | None = None,
+    only: Sequence[str] | None = None,
 ) -> ReproductionResult:
     """Regenerate every figure and number; write ``out/reproduction.md`` and the PNGs.
 
@@ -94,6 +95,9 @@ def reproduce(
         Overrides ``quick``.
     params : AcrobotParams, optional
         Default the paper's.
+    only : sequence of str, optional
+        Keys of the sections to compute (with the sections they need); the report then holds
+        only those. Default all of :data:`ORDER`.
 
     Returns
     -------
@@ -116,9 +120,10 @@ def reproduce(
     out.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda _msg: None)
     ctx = Context(cfg=cfg, params=params, stores=out / "stores")
+    order = ORDER if only is None else _with_needs(only)
     t_all = time.perf_counter()
-    for spec in compute_order(ORDER):
-        say(f"[{len(ctx.done) + 1}/{len(ORDER)}] {spec.key} ...")
+    for spec in compute_order(order):
+        say(f"[{len(ctx.done) + 1}/{len(order)}] {spec.key} ...")
         t0 = time.perf_counter()
         sec = spec.build(ctx)
         sec.elapsed = time.perf_counter() - t0
@@ -126,12 +131,28 @@ def reproduce(
             fig.savefig(out / name, dpi=DPI)
         sec.figures = dict.fromkeys(sec.figures)  # drop the figures once written
         ctx.done[spec.key] = sec
-        say(f"[{len(ctx.done)}/{len(ORDER)}] {spec.key} done in {sec.elapsed:.1f} s")
+        say(f"[{len(ctx.done)}/{len(order)}] {spec.key} done in {sec.elapsed:.1f} s")
     elapsed = time.perf_counter() - t_all
-    sections = [ctx.done[s.key] for s in ORDER]
+    sections = [ctx.done[s.key] for s in order]
     report = out / REPORT_NAME
     report.write_text(render(cfg, params, sections, elapsed), encoding="utf-8")
     return ReproductionResult(report=report, sections=sections, config=cfg, elapsed=elapsed)
+
+
+def _with_needs(keys: Sequence[str]) -> tuple[SectionSpec, ...]:
+    """The specs of ``keys`` and of every section they need, in the order of :data:`ORDER`."""
+    by_key = {s.key: s for s in ORDER}
+    unknown = [k for k in keys if k not in by_key]
+    if unknown:
+        raise ValueError(f"unknown section(s) {', '.join(unknown)} (choose {', '.join(by_key)})")
+    want: set[str] = set()
+    stack = list(keys)
+    while stack:
+        k = stack.pop()
+        if k not in want:
+            want.add(k)
+            stack.extend(by_key[k].needs)
+    return tuple(s for s in ORDER if s.key in want)
 
 
 def render(
