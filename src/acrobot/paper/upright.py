@@ -147,7 +147,7 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
         "designs": len(designs),
         "best": best.to_dict(),
         "table": table,
-        "failures": rest.failures(),
+        "failures": {r.name: r.failures() for r in ver.sets},
         "pareto": pareto,
         "roa": roa,
         "switches": switches,
@@ -194,7 +194,13 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
         for r in data["table"]
     ]  # fmt: skip
     fails = data["failures"]
-    f_rows = [[md.g(f["thp_deg"], 4), md.g(f["tha_deg"], 4), f["kind"]] for f in fails]
+    f_rows = [
+        [name, md.g(f["thp_deg"], 4), md.g(f["tha_deg"], 4), md.g(f["dthp"], 3),
+         md.g(f["dtha"], 3), f["kind"]]
+        for name, fs in fails.items()
+        for f in fs
+    ]  # fmt: skip
+    n_fail = len(f_rows)
     curves = data["pareto"]["curves"]
     p_rows = [[fam, *(md.pct(v) for v in fr)] for fam, (_, fr) in curves.items()]
     lims = next(iter(curves.values()))[0] if curves else []
@@ -233,9 +239,13 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
         "",
         md.figure("upright_map.png", "Outcome of each state of the torus at rest."),
         "",
-        f"Every failing state of the torus at rest ({len(fails)}):",
+        f"Every failing initial state, by set and kind ({n_fail}):",
         "",
-        md.table(["θp(0) [deg]", "θa(0) [deg]", "kind"], f_rows) if fails else "(none)",
+        md.table(
+            ["set", "θp(0) [deg]", "θa(0) [deg]", "θ̇p(0) [rad/s]", "θ̇a(0) [rad/s]", "kind"], f_rows
+        )
+        if f_rows
+        else "(none)",  # fmt: skip
         "",
         f"Converged fraction against the torque limit ({data['pareto']['n']}² torus at "
         "rest; each family's design file for that limit, or its best design clipped to it):",
