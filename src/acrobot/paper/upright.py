@@ -109,14 +109,15 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
                         t_final=cfg.upright_t, dt=cfg.dt, slices=cfg.velocities)  # fmt: skip
     table = ver.table()
     pareto = _pareto(cfg, params, designs)
-    roa = {}
-    for L in cfg.upright_limits[:: max(1, len(cfg.upright_limits) // 3)]:
-        e = estimate_lqr_roa(params, torque_limit=L, n_samples=cfg.upright_roa_samples,
-                             rho_max=100.0, t_final=10.0, dt=cfg.dt, seed=0)  # fmt: skip
-        roa[L] = e.rho
-    switches = None
     ctrl = best.controller
     inner = getattr(ctrl, "inner", ctrl)
+    roa = {}
+    for L in cfg.upright_limits[:: max(1, len(cfg.upright_limits) // 3)]:
+        e = estimate_lqr_roa(params, getattr(inner, "lqr", None), torque_limit=L,
+                             n_samples=cfg.upright_roa_samples, rho_max=100.0, t_final=10.0,
+                             dt=cfg.dt, seed=0)  # fmt: skip
+        roa[L] = e.rho
+    switches = None
     if hasattr(inner, "lqr") or hasattr(inner, "S"):
         S = inner.lqr.S if hasattr(inner, "lqr") else inner.S
         x0 = random_states(cfg.upright_switch_rows, 0.0, seed=1)
@@ -254,7 +255,8 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
         "",
         md.figure("upright_pareto.png", "Converged fraction against the torque limit."),
         "",
-        "LQR's verified catch region under the torque limit (sampled falsification, "
+        "The best design's LQR: its catch region verified under the torque limit (sampled "
+        "falsification, "
         + ", ".join(f"ρ = {md.g(v)} at {md.g(k)} N m" for k, v in data["roa"].items())
         + ").",
     ]
