@@ -296,9 +296,9 @@ def test_compute_order_runs_what_a_section_needs_first():
 def test_a_new_section_is_one_spec_in_the_order():
     """A section is a spec (key, build, needs): appended to the order it runs after what it
     needs, and the builder checks unknown needs and cycles."""
-    new = SectionSpec("upright", lambda ctx: Section("upright", "t", "m"), needs=("fig2",))
+    new = SectionSpec("extra", lambda ctx: Section("extra", "t", "m"), needs=("fig2",))
     keys = [s.key for s in compute_order((new, *ORDER))]
-    assert keys.index("upright") > keys.index("fig2")
+    assert keys.index("extra") > keys.index("fig2")
     with pytest.raises(ValueError, match="unknown"):
         compute_order((SectionSpec("x", new.build, needs=("nope",)),))
     a = SectionSpec("a", new.build, needs=("b",))
