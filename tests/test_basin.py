@@ -30,6 +30,7 @@ from acrobot.analysis.basin import (
     run_basin,
 )
 from acrobot.analysis.sweep import (
+    BOOKKEEPING,
     DONE,
     Output,
     Sweep,
@@ -176,8 +177,11 @@ def test_store_round_trip_and_reopen_without_work(tmp_path, small_ref):
     again = run_basin(sweep, store=store)  # chunk_rows taken from the store
     assert again.report.chunks_computed == 0 and again.report.chunks_skipped == 8
     xr.testing.assert_identical(basin_dataset(sweep, again.data), small_ref)
-    meta = xr.open_zarr(store, consolidated=False).attrs["acrobot_sweep"]
+    import zarr
+
+    meta = zarr.open_group(str(store), mode="r")[BOOKKEEPING].attrs["acrobot_sweep"]
     assert meta["config_sha256"] == sweep.config_hash and meta["config"] == sweep.config
+    assert meta["grid_dims"] == ["velocity", "theta_p", "theta_a"]
 
 
 def test_partly_written_chunks_are_recomputed(tmp_path, small_ref):
@@ -188,17 +192,19 @@ def test_partly_written_chunks_are_recomputed(tmp_path, small_ref):
     sweep = basin_sweep(P, COMSIP, **SMALL)
     run_basin(sweep, store=store, chunk_rows=7)
     g = zarr.open_group(str(store), mode="r+")
-    # chunk 2: garbage in every output, marker cleared (killed between data and marker)
+    # chunk 2 (rows 14-20: slice 0, θp index 2, 3, 4): garbage in every output, marker
+    # cleared (killed between data and marker)
     for name in ("converged", "helicopter", "diverged"):
-        g[name][14:21] = ~np.asarray(g[name][14:21])
-    g["settle_time"][14:21] = -1.0
-    g["x_final"][14:21] = np.nan
-    g[DONE][2] = 0
-    # chunk 5: a truncated data file and a leftover temporary file, marker cleared
-    chunk_file = store / "max_abs_torque" / "c" / "5"  # never all fill (NaN): a real file
+        g[name][0, 3, :] = ~np.asarray(g[name][0, 3, :])
+    g["settle_time"][0, 3, :] = -1.0
+    g["x_final"][0, 3, :] = np.nan
+    g[f"{BOOKKEEPING}/{DONE}"][2] = 0
+    # chunk 5 (rows 35-41: slice 1, θp index 2, 3): a truncated data file and a leftover
+    # temporary file, marker cleared
+    chunk_file = store / "max_abs_torque" / "c" / "1" / "2" / "0"  # never all NaN: a file
     chunk_file.write_bytes(chunk_file.read_bytes()[:3])
-    (store / "x_final" / "c" / "5.0.deadbeef.partial").write_bytes(b"\x00")
-    g[DONE][5] = 0
+    (store / "x_final" / "c" / "1" / "2" / "0.0.deadbeef.partial").write_bytes(b"\x00")
+    g[f"{BOOKKEEPING}/{DONE}"][5] = 0
     resumed = run_basin(sweep, store=store)
     assert resumed.report.chunks_computed == 2 and resumed.report.chunks_skipped == 6
     xr.testing.assert_identical(basin_dataset(sweep, resumed.data), small_ref)
@@ -315,7 +321,7 @@ def test_unreachable_scheduler_fails_fast_with_one_line():
 
 # ------------------------------------------------------------------------------ CLI
 def _done_count(store: Path) -> int:
-    d = store / DONE / "c"
+    d = store / BOOKKEEPING / DONE / "c"
     return len([f for f in os.listdir(d) if not f.endswith(".partial")]) if d.is_dir() else 0
 
 
@@ -335,7 +341,7 @@ def test_cli_killed_then_rerun_equals_an_uninterrupted_run(tmp_path):
     sweep = basin_sweep(P, COMSIP, **grid)
     import zarr
 
-    done = np.asarray(zarr.open_group(str(store), mode="r")[DONE][:])
+    done = np.asarray(zarr.open_group(str(store), mode="r")[f"{BOOKKEEPING}/{DONE}"][:])
     # 64 chunks of one 20 s run (~10-30 ms each): the kill lands long before the end
     assert 2 <= done.sum() < 64
 

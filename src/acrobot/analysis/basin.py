@@ -278,7 +278,8 @@ def basin_sweep(
         "engine_sha256": engine_digest(),
     }
     n_rows = len(vel) * axes["theta_p_deg"]["n"] * axes["theta_a_deg"]["n"]
-    return Sweep(config=config, n_rows=n_rows, outputs=OUTPUTS, compute=basin_rows, label="basin")
+    return Sweep(config=config, n_rows=n_rows, outputs=OUTPUTS, compute=basin_rows, label="basin",
+                 dataset=basin_dataset)  # fmt: skip
 
 
 # ------------------------------------------------------------------------ the chunk task
@@ -345,15 +346,19 @@ def basin_rows(
 
 
 # ------------------------------------------------------------------------ the dataset
-def basin_dataset(sweep: Sweep, data: Mapping[str, np.ndarray]):
+def basin_dataset(sweep: Sweep, data: Mapping[str, np.ndarray] | None):
     """The :class:`xarray.Dataset` of a finished basin sweep (flat rows -> grid).
+
+    Also the layout of the sweep's Zarr store (:mod:`acrobot.analysis.sweep`): the store,
+    opened with ``xarray.open_zarr(path)``, is this Dataset.
 
     Parameters
     ----------
     sweep : Sweep
         From :func:`basin_sweep`.
-    data : mapping
-        ``SweepResult.data``: every output, shape ``(n_rows, ...)``.
+    data : mapping or None
+        ``SweepResult.data``: every output, shape ``(n_rows, ...)``; ``None``: the layout
+        only (every value the output's fill value, no summary attributes).
 
     Returns
     -------
@@ -363,9 +368,17 @@ def basin_dataset(sweep: Sweep, data: Mapping[str, np.ndarray]):
         ``velocity``, ``state``; attributes: the configuration as JSON values
         (``params``, ``controller``, ``criterion``, ``t_final``, ``dt``, ``grid``, ...),
         ``config_sha256``, ``converged_fraction`` (overall) and
-        ``converged_fraction_by_velocity``, ``helicopter_fraction``, ``diverged_count``.
+        ``converged_fraction_by_velocity``, ``helicopter_fraction``, ``diverged_count``
+        (these four only with ``data``).
     """
     import xarray as xr
+
+    if data is None:
+        data = {o.name: np.full((sweep.n_rows, *o.shape), o.fill, dtype=o.dtype)
+                for o in OUTPUTS}  # fmt: skip
+        summary = False
+    else:
+        summary = True
 
     cfg = sweep.config
     grid = cfg["grid"]
@@ -381,16 +394,17 @@ def basin_dataset(sweep: Sweep, data: Mapping[str, np.ndarray]):
     coords = {
         "theta_p": ("theta_p", thp, {"units": "deg", "long_name": "initial θp (from upright)"}),
         "theta_a": ("theta_a", tha, {"units": "deg", "long_name": "initial θa (relative)"}),
-        "velocity": ("velocity", np.arange(shape[0])),
+        "velocity": ("velocity", np.arange(shape[0]), {"long_name": "initial-velocity slice"}),
         "dthp": ("velocity", vel[:, 0], {"units": "rad/s", "long_name": "initial θ̇p"}),
         "dtha": ("velocity", vel[:, 1], {"units": "rad/s", "long_name": "initial θ̇a"}),
         "state": ("state", list(STATE_NAMES)),
     }
     converged = np.asarray(data["converged"], dtype=bool).reshape(shape)
     attrs = {k: v for k, v in cfg.items() if k != "kind"}
+    attrs.update(title="basin of attraction", config_sha256=sweep.config_hash)
+    if not summary:
+        return xr.Dataset(variables, coords=coords, attrs=attrs)
     attrs.update(
-        title="basin of attraction",
-        config_sha256=sweep.config_hash,
         converged_fraction=float(converged.mean()),
         converged_fraction_by_velocity=[float(f) for f in converged.mean(axis=(1, 2))],
         helicopter_fraction=float(np.mean(data["helicopter"])),
@@ -413,6 +427,7 @@ def basin_map(
     scheduler: Any = None,
     progress: bool | None = None,
     workers: int | None = None,
+    lock_timeout: float | None = 0.0,
 ):
     """Basin of attraction of ``controller`` on a grid of initial angles.
 
@@ -441,6 +456,9 @@ def basin_map(
         tqdm bar on stderr; default only when stderr is a terminal.
     workers : int, optional
         numba threads of a local run (default all).
+    lock_timeout : float or None
+        Seconds to wait while another process writes ``store`` (0: refuse at once; ``None``:
+        until it is done); see :func:`~acrobot.analysis.sweep.run_sweep`.
 
     Returns
     -------
@@ -456,7 +474,7 @@ def basin_map(
     """
     sweep = basin_sweep(params, controller, thp_deg, tha_deg, velocities, t_final, dt, criterion)
     result = run_basin(sweep, store=store, chunk_rows=chunk_rows, scheduler=scheduler,
-                       progress=progress, workers=workers)  # fmt: skip
+                       progress=progress, workers=workers, lock_timeout=lock_timeout)  # fmt: skip
     return basin_dataset(sweep, result.data)
 
 
@@ -468,6 +486,7 @@ def run_basin(
     scheduler: Any = None,
     progress: bool | None = None,
     workers: int | None = None,
+    lock_timeout: float | None = 0.0,
 ) -> SweepResult:
     """:func:`~acrobot.analysis.sweep.run_sweep` of a basin sweep, ``workers`` checked first."""
     if workers is not None:
@@ -487,4 +506,5 @@ def run_basin(
         scheduler=scheduler,
         workers=workers,
         progress=progress,
+        lock_timeout=lock_timeout,
     )

@@ -69,6 +69,7 @@ import logging
 import math
 import os
 import shutil
+import socket
 import sys
 import threading
 import time
@@ -88,23 +89,30 @@ __all__ = [
     "SweepResult",
     "SweepInterrupted",
     "SweepStore",
+    "StoreLock",
+    "StoreLocked",
+    "describe_holder",
+    "flat_dataset",
     "run_sweep",
     "chunk_bounds",
     "config_hash",
     "STORE_FORMAT",
     "ATTRS_KEY",
     "DONE",
+    "BOOKKEEPING",
     "DEFAULT_CHUNK_ROWS",
     "CONNECT_TIMEOUT",
     "WORKER_WAIT",
 ]
 
-#: Version of the store layout written by :class:`SweepStore`.
-STORE_FORMAT = 1
-#: Group attribute holding the sweep's description.
+#: Version of the store layout written by :class:`SweepStore` (1: flat rows, done at the root).
+STORE_FORMAT = 2
+#: Attribute of the bookkeeping group holding the sweep's description.
 ATTRS_KEY = "acrobot_sweep"
-#: Name of the per-chunk completion array.
+#: Name of the per-chunk completion array (in the bookkeeping group).
 DONE = "done"
+#: Sub-group holding the resumability bookkeeping (``done``, the configuration and its hash).
+BOOKKEEPING = "_sweep"
 #: Rows per chunk unless told otherwise (an existing store keeps its own).
 DEFAULT_CHUNK_ROWS = 64
 #: Seconds allowed to reach a Dask scheduler [s].
@@ -117,6 +125,7 @@ WORKER_WAIT = 10.0
 _COMPUTE_LOCK = threading.Lock()
 
 ComputeFn = Callable[[dict, int, int, "int | None"], Mapping[str, np.ndarray]]
+DatasetFn = Callable[["Sweep", "Mapping[str, np.ndarray] | None"], Any]
 
 
 # ------------------------------------------------------------------------- description
@@ -196,6 +205,13 @@ class Sweep:
         pickles it by reference) that gives the same bits for the same rows wherever it runs.
     label : str
         Short name for progress bars and task keys.
+    dataset : callable ``(sweep, data or None) -> xarray.Dataset``, optional
+        The sweep's result as a Dataset, from ``data`` (``{name: (n_rows, ...) array}``);
+        called with ``None`` it returns the layout only (any values, no attributes derived
+        from the data). Every output must be a variable whose leading dimensions (the grid,
+        in row order: C order, the last fastest) multiply to ``n_rows``, followed by the
+        output's own. The store is written in this layout (module docstring). Default:
+        :func:`flat_dataset` (one ``row`` dimension).
     """
 
     config: Mapping[str, Any]
@@ -203,6 +219,7 @@ class Sweep:
     outputs: tuple[Output, ...]
     compute: ComputeFn
     label: str = "sweep"
+    dataset: DatasetFn | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "config", _canonical(dict(self.config)))
@@ -227,6 +244,46 @@ class Sweep:
     def config_hash(self) -> str:
         """SHA-256 (hex) of :meth:`description`."""
         return config_hash(self.description())
+
+    def to_dataset(self, data: Mapping[str, np.ndarray] | None):
+        """The result as an :class:`xarray.Dataset` (``None``: the layout, filled)."""
+        return (self.dataset or flat_dataset)(self, data)
+
+    def grid_shape(self, ds) -> tuple[int, ...]:
+        """The grid of ``ds`` (from :meth:`to_dataset`): leading dimensions of the outputs."""
+        grids = set()
+        for o in self.outputs:
+            if o.name not in ds:
+                raise ValueError(f"the sweep's dataset has no variable {o.name!r}")
+            var = ds[o.name]
+            if var.ndim < len(o.shape) + 1 or tuple(var.shape[var.ndim - len(o.shape) :]) != (
+                o.shape
+            ):
+                raise ValueError(f"variable {o.name} has shape {var.shape}, not (grid, {o.shape})")
+            grids.add(tuple(zip(var.dims, var.shape, strict=True))[: var.ndim - len(o.shape)])
+        if len(grids) != 1:
+            raise ValueError(f"the sweep's outputs lie on different grids: {sorted(grids)}")
+        (grid,) = grids
+        shape = tuple(n for _, n in grid)
+        if math.prod(shape) != self.n_rows:
+            raise ValueError(f"grid {shape} does not hold the sweep's {self.n_rows} rows")
+        return shape
+
+
+def flat_dataset(sweep: Sweep, data: Mapping[str, np.ndarray] | None):
+    """Default layout of a sweep: every output along one ``row`` dimension (0 .. n_rows-1)."""
+    import xarray as xr
+
+    variables = {}
+    for o in sweep.outputs:
+        values = (
+            np.full((sweep.n_rows, *o.shape), o.fill, dtype=o.dtype)
+            if data is None
+            else np.asarray(data[o.name])
+        )
+        variables[o.name] = (("row", *o.dims), values)
+    return xr.Dataset(variables, coords={"row": np.arange(sweep.n_rows)},
+                      attrs={"title": sweep.label})  # fmt: skip
 
 
 def chunk_bounds(n_rows: int, chunk_rows: int, index: int) -> tuple[int, int]:
@@ -262,6 +319,9 @@ class SweepReport:
     store : str or None
     scheduler : str or None
         Dask scheduler address, or ``None`` for a local run.
+    lock_taken_over : dict or None
+        The holder (pid, host, start) of a stale lock this call took over: a writer that
+        died (SIGKILL) without releasing it.
     """
 
     n_rows: int
@@ -273,6 +333,7 @@ class SweepReport:
     elapsed: float = 0.0
     store: str | None = None
     scheduler: str | None = None
+    lock_taken_over: dict[str, Any] | None = None
 
     @property
     def chunks_done(self) -> int:
@@ -340,26 +401,232 @@ def describe_difference(
     return "; ".join(diffs[:limit]) + more
 
 
+class StoreLocked(ValueError):
+    """Another live process writes this store; ``holder`` describes it (pid, host, start)."""
+
+    def __init__(self, message: str, holder: Mapping[str, Any]) -> None:
+        super().__init__(message)
+        self.holder = dict(holder)
+
+
+def describe_holder(holder: Mapping[str, Any]) -> str:
+    """``"pid 123 on host, since 2026-01-01 12:00:00 UTC (acrobot basin ...)"``."""
+    since = holder.get("started")
+    when = (
+        time.strftime(" since %Y-%m-%d %H:%M:%S UTC", time.gmtime(float(since)))
+        if isinstance(since, (int, float))
+        else ""
+    )
+    cmd = holder.get("command")
+    what = f" ({_short(cmd, 60).strip(chr(34))})" if cmd else ""
+    return f"pid {holder.get('pid', '?')} on {holder.get('host', '?')}{when}{what}"
+
+
+class StoreLock:
+    """One writer per store: an exclusive ``flock`` on ``.<store name>.lock`` beside it.
+
+    The file holds the holder's pid, host, start time and command line (JSON) for the
+    message a second writer gets. The kernel releases a ``flock`` when its holder dies, by
+    any signal, SIGKILL included: a lock file left behind by a killed writer is therefore
+    *stale* by construction (its pid is gone), detected when the next writer locks it, and
+    taken over (``taken_over`` describes the dead holder). The holder removes the file when
+    it releases the lock; a waiter that locked a removed file sees that the path now names
+    another file (or none) and starts again.
+
+    Parameters
+    ----------
+    store : path-like
+        The store directory (need not exist yet).
+    """
+
+    def __init__(self, store: str | os.PathLike) -> None:
+        store = Path(store).absolute()
+        self.path = store.parent / f".{store.name}.lock"
+        self.store = store
+        self._fd: int | None = None
+        self.taken_over: dict[str, Any] | None = None
+
+    def holder(self) -> dict[str, Any]:
+        """What the lock file says (empty if absent or unreadable)."""
+        try:
+            text = self.path.read_text(encoding="utf-8")
+            info = json.loads(text) if text.strip() else {}
+            return info if isinstance(info, dict) else {}
+        except (OSError, ValueError):
+            return {}
+
+    def acquire(self, timeout: float | None = 0.0, on_wait: Callable | None = None) -> None:
+        """Take the lock, waiting at most ``timeout`` seconds (``None``: as long as it takes).
+
+        Raises
+        ------
+        StoreLocked
+            Still held by a live process after ``timeout`` (one line naming the holder).
+        ValueError
+            The lock file cannot be created (directory missing or not writable).
+        """
+        import fcntl
+
+        deadline = None if timeout is None else time.monotonic() + max(0.0, float(timeout))
+        waited = False
+        while True:
+            try:
+                fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            except OSError as e:
+                raise ValueError(
+                    f"cannot lock store {str(self.store)!r}: {e.strerror or e} ({self.path})"
+                ) from None
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(fd)
+                holder = self.holder()
+                if deadline is not None and time.monotonic() >= deadline:
+                    waited_for = f" after waiting {timeout:g} s" if timeout else ""
+                    raise StoreLocked(
+                        f"store {str(self.store)!r} is being written by "
+                        f"{describe_holder(holder)}{waited_for}; wait for it to finish, or "
+                        "use another store",
+                        holder,
+                    ) from None
+                if not waited and on_wait is not None:
+                    on_wait(holder)
+                waited = True
+                time.sleep(0.05)  # short: Ctrl-C while waiting is honoured at once
+                continue
+            try:
+                here = os.fstat(fd)
+                now = os.stat(self.path)
+            except FileNotFoundError:  # released and removed between our open and flock
+                os.close(fd)
+                continue
+            if (here.st_ino, here.st_dev) != (now.st_ino, now.st_dev):
+                os.close(fd)
+                continue
+            previous = self.holder()
+            if previous:  # a file nobody holds: its writer died without releasing it
+                self.taken_over = previous
+            info = {
+                "pid": os.getpid(),
+                "host": socket.gethostname(),
+                "started": time.time(),
+                "command": " ".join(sys.argv) if sys.argv and sys.argv[0] else "python",
+            }
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, json.dumps(info).encode(), 0)
+            self._fd = fd
+            return
+
+    def release(self) -> None:
+        """Remove the lock file and unlock (idempotent)."""
+        if self._fd is None:
+            return
+        try:
+            self.path.unlink()
+        except OSError:
+            pass
+        os.close(self._fd)  # closing the descriptor releases the flock
+        self._fd = None
+
+    @property
+    def held(self) -> bool:
+        """Whether this object holds the lock."""
+        return self._fd is not None
+
+
+def _grid_boxes(start: int, stop: int, shape: tuple[int, ...]) -> Iterator[tuple[tuple, int, int]]:
+    """Split flat C-order rows ``start:stop`` of a grid of ``shape`` into boxes.
+
+    Yields ``(index, a, b)``: a tuple of slices (one per grid axis) selecting a box of the
+    grid whose cells are exactly the flat rows ``a:b``; at most ``2 len(shape) - 1`` boxes.
+    """
+    if start >= stop:
+        return
+    if len(shape) == 1:
+        yield (slice(start, stop),), start, stop
+        return
+    inner = math.prod(shape[1:])
+    i0, r0 = divmod(start, inner)
+    i1, r1 = divmod(stop, inner)
+    if i0 == i1:
+        for sl, a, b in _grid_boxes(r0, r1, shape[1:]):
+            yield (slice(i0, i0 + 1), *sl), i0 * inner + a, i0 * inner + b
+        return
+    if r0:
+        for sl, a, b in _grid_boxes(r0, inner, shape[1:]):
+            yield (slice(i0, i0 + 1), *sl), i0 * inner + a, i0 * inner + b
+        i0 += 1
+    if i1 > i0:
+        full = tuple(slice(None) for _ in shape[1:])
+        yield (slice(i0, i1), *full), i0 * inner, i1 * inner
+    if r1:
+        for sl, a, b in _grid_boxes(0, r1, shape[1:]):
+            yield (slice(i1, i1 + 1), *sl), i1 * inner + a, i1 * inner + b
+
+
+def _zarr_chunks(grid: tuple[int, ...], chunk_rows: int) -> tuple[int, ...]:
+    """Zarr chunk shape over the grid axes: trailing axes whole while they fit in about
+    ``chunk_rows`` cells, then part of the next axis, ones before."""
+    out = [1] * len(grid)
+    size = 1
+    for ax in range(len(grid) - 1, -1, -1):
+        if size * grid[ax] <= chunk_rows:
+            out[ax] = grid[ax]
+            size *= grid[ax]
+        else:
+            out[ax] = max(1, chunk_rows // size)
+            break
+    return tuple(out)
+
+
+@contextmanager
+def _quiet_zarr() -> Iterator[None]:
+    """Zarr's notes that consolidated metadata and fixed-width strings are not (yet) part of
+    the v3 specification: true, and nothing a user can act on."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*Consolidated metadata.*")
+        warnings.filterwarnings("ignore", message=".*does not have a Zarr V3 specification.*")
+        yield
+
+
 class SweepStore:
     """The Zarr directory of a sweep (layout: module docstring). Use :meth:`open`."""
 
-    def __init__(self, path: Path, group: Any, sweep: Sweep, chunk_rows: int) -> None:
+    def __init__(
+        self, path: Path, group: Any, sweep: Sweep, chunk_rows: int, lock: StoreLock | None
+    ) -> None:
         self.path = path
         self.group = group
         self.sweep = sweep
         self.chunk_rows = chunk_rows
         self.n_chunks = -(-sweep.n_rows // chunk_rows)
+        self.lock = lock
         self._arrays: dict[str, Any] = {}
+        meta = group[BOOKKEEPING].attrs[ATTRS_KEY]
+        self.grid_shape = tuple(int(s) for s in meta["grid_shape"])
 
     def _array(self, name: str) -> Any:
         if name not in self._arrays:
-            self._arrays[name] = self.group[name]
+            self._arrays[name] = self.group[f"{BOOKKEEPING}/{DONE}" if name == DONE else name]
         return self._arrays[name]
 
     # -------------------------------------------------------------- open / create
     @classmethod
-    def open(cls, path: str | os.PathLike, sweep: Sweep, chunk_rows: int | None) -> SweepStore:
+    def open(
+        cls,
+        path: str | os.PathLike,
+        sweep: Sweep,
+        chunk_rows: int | None,
+        lock_timeout: float | None = 0.0,
+        on_wait: Callable | None = None,
+    ) -> SweepStore:
         """Open the store of ``sweep`` at ``path``, creating it if it does not exist.
+
+        A store that still needs writing (new, unfinished, or finished but not finalised) is
+        locked (:class:`StoreLock`) until :meth:`close`; a finished one is opened read-only
+        without a lock.
 
         Parameters
         ----------
@@ -369,9 +636,15 @@ class SweepStore:
         chunk_rows : int or None
             Rows per chunk of a new store (default :data:`DEFAULT_CHUNK_ROWS`); ``None``
             keeps an existing store's, another number than the existing store's is an error.
+        lock_timeout : float or None
+            Seconds to wait for another writer of the same store (``None``: until it ends).
+        on_wait : callable, optional
+            Called once with the holder's description when the lock is busy.
 
         Raises
         ------
+        StoreLocked
+            Another live process writes the store (after ``lock_timeout``).
         ValueError
             ``path`` is not a directory we can create or write, is not a sweep store, or holds
             a sweep of another configuration or chunking.
@@ -382,68 +655,100 @@ class SweepStore:
         if path.exists() and not path.is_dir():
             raise ValueError(f"store {str(path)!r} exists and is not a directory")
         if path.is_dir() and any(path.iterdir()):
-            return cls._open_existing(zarr, path, sweep, chunk_rows)
-        chunk_rows = _check_chunk_rows(DEFAULT_CHUNK_ROWS if chunk_rows is None else chunk_rows)
+            store = cls._open_existing(zarr, path, sweep, chunk_rows, None)
+            if store.finalised():
+                return store  # nothing to write: readers take no lock
         parent = path.absolute().parent
         if not parent.is_dir():
             raise ValueError(f"cannot create store {str(path)!r}: no directory {str(parent)!r}")
         if not os.access(parent, os.W_OK | os.X_OK):
-            raise ValueError(f"cannot create store {str(path)!r}: permission denied")
-        tmp = parent / f".{path.name}.{uuid.uuid4().hex[:12]}.tmp"
+            what = "resume" if path.is_dir() else "create"
+            raise ValueError(f"cannot {what} store {str(path)!r}: permission denied")
+        lock = StoreLock(path)
+        lock.acquire(lock_timeout, on_wait)
+        try:
+            return cls._open_locked(zarr, path, sweep, chunk_rows, lock)
+        except BaseException:
+            lock.release()
+            raise
+
+    @classmethod
+    def _open_locked(
+        cls, zarr: Any, path: Path, sweep: Sweep, chunk_rows: int | None, lock: StoreLock
+    ) -> SweepStore:
+        """Open or create ``path`` while holding its lock (it may have changed meanwhile)."""
+        if path.is_dir() and any(path.iterdir()):
+            return cls._open_existing(zarr, path, sweep, chunk_rows, lock)
+        chunk_rows = _check_chunk_rows(DEFAULT_CHUNK_ROWS if chunk_rows is None else chunk_rows)
+        tmp = path.absolute().parent / f".{path.name}.{uuid.uuid4().hex[:12]}.tmp"
         try:
             cls._initialise(zarr, tmp, sweep, chunk_rows)
-            try:
-                os.rename(tmp, path)  # atomic; replaces an empty directory
-            except OSError:
-                if path.is_dir() and any(path.iterdir()):  # created meanwhile by another run
-                    return cls._open_existing(zarr, path, sweep, chunk_rows)
-                raise
+            os.rename(tmp, path)  # atomic; replaces an empty directory
         except OSError as e:
             raise ValueError(f"cannot create store {str(path)!r}: {e.strerror or e}") from None
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
-        return cls(path, zarr.open_group(str(path), mode="r+"), sweep, chunk_rows)
+        return cls(path, zarr.open_group(str(path), mode="r+"), sweep, chunk_rows, lock)
 
     @staticmethod
     def _initialise(zarr: Any, where: Path, sweep: Sweep, chunk_rows: int) -> None:
-        group = zarr.open_group(str(where), mode="w-", zarr_format=3)
-        n = sweep.n_rows
+        """Write the empty store: the dataset's layout (coordinates, attributes, empty data
+        arrays) by xarray, then the bookkeeping group, then consolidated metadata."""
+        import dask.array as da
+
+        template = sweep.to_dataset(None)
+        grid = sweep.grid_shape(template)
+        for name, var in list(template.coords.items()):  # text as variable-length strings,
+            if var.dtype.kind == "U":  # a Zarr v3 data type other readers know
+                template = template.assign_coords({name: var.astype(object)})
+        zchunks = _zarr_chunks(grid, chunk_rows)
+        encoding = {}
         for out in sweep.outputs:
-            group.create_array(
-                out.name,
-                shape=(n, *out.shape),
-                chunks=(chunk_rows, *out.shape),
-                dtype=out.dtype,
-                fill_value=out.fill,
-                dimension_names=("row", *out.dims),
+            var = template[out.name]
+            chunks = zchunks + out.shape
+            var.data = da.full(var.shape, out.fill, dtype=out.dtype, chunks=chunks)
+            encoding[out.name] = {"chunks": chunks, "fill_value": out.fill}
+        with _quiet_zarr():
+            template.to_zarr(
+                str(where), mode="w-", compute=False, zarr_format=3, consolidated=False,
+                encoding=encoding,
+            )  # fmt: skip
+            group = zarr.open_group(str(where), mode="r+")
+            book = group.create_group(BOOKKEEPING)
+            n_chunks = -(-sweep.n_rows // chunk_rows)
+            book.create_array(
+                DONE,
+                shape=(n_chunks,),
+                chunks=(1,),
+                dtype="uint8",
+                fill_value=0,
+                compressors=None,
+                dimension_names=("chunk",),
             )
-        n_chunks = -(-n // chunk_rows)
-        group.create_array(
-            DONE,
-            shape=(n_chunks,),
-            chunks=(1,),
-            dtype="uint8",
-            fill_value=0,
-            compressors=None,
-            dimension_names=("chunk",),
-        )
-        group.attrs[ATTRS_KEY] = {  # last: a store with these attributes is complete
-            "format": STORE_FORMAT,
-            "label": sweep.label,
-            "config_sha256": sweep.config_hash,
-            "chunk_rows": chunk_rows,
-            "n_chunks": n_chunks,
-            **sweep.description(),
-        }
+            book.attrs[ATTRS_KEY] = {  # last but one: a store with these attributes is complete
+                "format": STORE_FORMAT,
+                "label": sweep.label,
+                "config_sha256": sweep.config_hash,
+                "chunk_rows": chunk_rows,
+                "n_chunks": n_chunks,
+                "grid_dims": list(template[sweep.outputs[0].name].dims[: len(grid)]),
+                "grid_shape": list(grid),
+                "finalised": False,
+                **sweep.description(),
+            }
+            zarr.consolidate_metadata(str(where))
 
     @classmethod
     def _open_existing(
-        cls, zarr: Any, path: Path, sweep: Sweep, chunk_rows: int | None
+        cls, zarr: Any, path: Path, sweep: Sweep, chunk_rows: int | None, lock: StoreLock | None
     ) -> SweepStore:
         not_ours = f"{str(path)!r} exists and is not a sweep store (choose another path)"
         try:
             group = zarr.open_group(str(path), mode="r")
-            meta = group.attrs.get(ATTRS_KEY)
+            book = group.get(BOOKKEEPING)
+            meta = None if book is None else book.attrs.get(ATTRS_KEY)
+            if meta is None and isinstance(group.attrs.get(ATTRS_KEY), dict):
+                meta = {"format": group.attrs[ATTRS_KEY].get("format"), "config_sha256": ""}
         except Exception:  # not Zarr at all: zarr raises several kinds
             raise ValueError(not_ours) from None
         if not isinstance(meta, dict) or "config_sha256" not in meta:
@@ -451,7 +756,7 @@ class SweepStore:
         if meta.get("format") != STORE_FORMAT:
             raise ValueError(
                 f"store {str(path)!r} has layout format {meta.get('format')!r}, "
-                f"this version reads {STORE_FORMAT}"
+                f"this version reads {STORE_FORMAT}: delete it to compute it again"
             )
         if meta["config_sha256"] != sweep.config_hash:
             stored = {k: meta.get(k) for k in ("config", "n_rows", "outputs")}
@@ -466,10 +771,8 @@ class SweepStore:
                 f"store {str(path)!r} is split into chunks of {stored_rows} rows, not "
                 f"{chunk_rows}: give chunk_rows {stored_rows} or none to resume it"
             )
-        store = cls(path, group, sweep, stored_rows)
-        if not store.done().all():
-            if not os.access(path, os.W_OK | os.X_OK):
-                raise ValueError(f"cannot resume store {str(path)!r}: permission denied")
+        store = cls(path, group, sweep, stored_rows, lock)
+        if lock is not None:
             store.group = zarr.open_group(str(path), mode="r+")
             store._arrays.clear()
             store._remove_partial_files()
@@ -482,6 +785,11 @@ class SweepStore:
                 f.unlink()
             except OSError:
                 pass
+
+    def close(self) -> None:
+        """Release the lock (if this store holds it)."""
+        if self.lock is not None:
+            self.lock.release()
 
     # -------------------------------------------------------------- read / write
     def done(self) -> np.ndarray:
@@ -498,16 +806,42 @@ class SweepStore:
                     flags[i] = False  # recompute that chunk
             return flags
 
+    def finalised(self) -> bool:
+        """Every chunk done and the dataset's summary attributes written."""
+        meta = self.group[BOOKKEEPING].attrs.get(ATTRS_KEY, {})
+        return bool(meta.get("finalised")) and bool(self.done().all())
+
     def write_chunk(self, index: int, data: Mapping[str, np.ndarray]) -> None:
-        """Write chunk ``index``'s rows of every output, then mark it done."""
+        """Write chunk ``index``'s rows of every output (grid boxes), then mark it done."""
         start, stop = chunk_bounds(self.sweep.n_rows, self.chunk_rows, index)
+        boxes = list(_grid_boxes(start, stop, self.grid_shape))
         for out in self.sweep.outputs:
-            self._array(out.name)[start:stop] = data[out.name]
+            arr = self._array(out.name)
+            values = data[out.name]
+            for box, a, b in boxes:
+                shape = tuple(len(range(*s.indices(n))) for s, n in zip(box, self.grid_shape,
+                                                                        strict=True))
+                arr[box] = values[a - start : b - start].reshape(shape + out.shape)
         self._array(DONE)[index] = 1  # only after every region is written
 
     def read(self) -> dict[str, np.ndarray]:
-        """Every output, shape (n_rows, ...)."""
-        return {o.name: np.asarray(self._array(o.name)[:]) for o in self.sweep.outputs}
+        """Every output as flat rows, shape (n_rows, ...)."""
+        return {
+            o.name: np.asarray(self._array(o.name)[...]).reshape(self.sweep.n_rows, *o.shape)
+            for o in self.sweep.outputs
+        }
+
+    def finalise(self, data: Mapping[str, np.ndarray]) -> None:
+        """Write the finished dataset's attributes (summaries) at the root, mark the store
+        finalised and consolidate the metadata again."""
+        import zarr
+
+        attrs = self.sweep.to_dataset(data).attrs
+        with _quiet_zarr():
+            self.group.attrs.update(_canonical(dict(attrs), "dataset attributes"))
+            book = self.group[BOOKKEEPING]
+            book.attrs[ATTRS_KEY] = {**book.attrs[ATTRS_KEY], "finalised": True}
+            zarr.consolidate_metadata(str(self.path))
 
 
 # ------------------------------------------------------------------------- running
@@ -644,6 +978,7 @@ def run_sweep(
     workers: int | None = None,
     progress: bool | None = None,
     connect_timeout: float = CONNECT_TIMEOUT,
+    lock_timeout: float | None = 0.0,
 ) -> SweepResult:
     """Run every chunk of ``sweep`` not already in ``store``; return all rows.
 
@@ -663,6 +998,10 @@ def run_sweep(
         Show a tqdm bar on stderr; default only when stderr is a terminal.
     connect_timeout : float
         Seconds allowed to reach the scheduler [s].
+    lock_timeout : float or None
+        Seconds to wait when another process writes ``store`` (default 0: refuse at once;
+        ``None``: wait until it is done). A writer that waited finds the other's chunks done
+        and computes only what is left (nothing, if the other finished).
 
     Returns
     -------
@@ -672,6 +1011,8 @@ def run_sweep(
 
     Raises
     ------
+    StoreLocked
+        (a ValueError) Another live process writes ``store``: one line naming it.
     ValueError
         Unusable or foreign store, bad ``chunk_rows``, unreachable scheduler, or an error of
         ``compute`` itself.
@@ -683,12 +1024,34 @@ def run_sweep(
     if chunk_rows is not None:
         chunk_rows = _check_chunk_rows(chunk_rows)
     if store is not None:
-        st = SweepStore.open(store, sweep, chunk_rows)
-        rows_per = st.chunk_rows
+
+        def waiting(holder: Mapping[str, Any]) -> None:
+            print(f"{sweep.label}: waiting for {store}: being written by "
+                  f"{describe_holder(holder)}", file=sys.stderr)  # fmt: skip
+
+        st = SweepStore.open(store, sweep, chunk_rows, lock_timeout, waiting)
+        try:
+            return _run_opened(sweep, st, st.chunk_rows, scheduler, workers, progress,
+                               connect_timeout)  # fmt: skip
+        finally:
+            st.close()
+    rows_per = chunk_rows if chunk_rows is not None else DEFAULT_CHUNK_ROWS
+    return _run_opened(sweep, None, rows_per, scheduler, workers, progress, connect_timeout)
+
+
+def _run_opened(
+    sweep: Sweep,
+    st: SweepStore | None,
+    rows_per: int,
+    scheduler: Any,
+    workers: int | None,
+    progress: bool | None,
+    connect_timeout: float,
+) -> SweepResult:
+    """:func:`run_sweep` once the store (if any) is open and locked."""
+    if st is not None:
         done = st.done()
     else:
-        st = None
-        rows_per = chunk_rows if chunk_rows is not None else DEFAULT_CHUNK_ROWS
         done = np.zeros(-(-sweep.n_rows // rows_per), dtype=bool)
     n_chunks = done.size
     report = SweepReport(
@@ -696,7 +1059,8 @@ def run_sweep(
         chunk_rows=rows_per,
         n_chunks=n_chunks,
         chunks_skipped=int(done.sum()),
-        store=None if store is None else str(store),
+        store=None if st is None else str(st.path),
+        lock_taken_over=None if st is None or st.lock is None else st.lock.taken_over,
     )
     pending = [int(i) for i in np.flatnonzero(~done)]
     memory = (
@@ -739,6 +1103,8 @@ def run_sweep(
         bar.close()
     report.elapsed = time.perf_counter() - t0
     data = st.read() if st is not None else memory
+    if st is not None and st.lock is not None:
+        st.finalise(data)  # the dataset's summary attributes; readers need no lock from now
     return SweepResult(data=data, report=report, sweep=sweep)
 
 
