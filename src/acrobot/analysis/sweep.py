@@ -819,8 +819,9 @@ class SweepStore:
             arr = self._array(out.name)
             values = data[out.name]
             for box, a, b in boxes:
-                shape = tuple(len(range(*s.indices(n))) for s, n in zip(box, self.grid_shape,
-                                                                        strict=True))
+                shape = tuple(
+                    len(range(*s.indices(n))) for s, n in zip(box, self.grid_shape, strict=True)
+                )
                 arr[box] = values[a - start : b - start].reshape(shape + out.shape)
         self._array(DONE)[index] = 1  # only after every region is written
 
