@@ -13,6 +13,13 @@ as :meth:`~acrobot.criteria.ConvergenceCriterion.evaluate` does), the largest ap
 whether it diverged (non-finite state or a joint rate above
 :data:`acrobot.simulate.RUNAWAY_RATE`; the row stops there, the others are unaffected), and
 whether it "helicoptered" (the unwrapped elbow angle θa swept a range wider than 2π).
+
+The compiled work is cut into blocks of about :data:`BLOCK_STEPS` trajectory-steps
+(:func:`plan_blocks`): whole runs in row blocks, or, for a few very long runs, consecutive
+stretches of time that continue from the states where the previous block stopped. Each
+compiled call thus returns within a fraction of a second, and Ctrl-C (which Python raises
+only between two calls into compiled code) stops a batch promptly. The results are the same
+bits whatever the blocks (``tests/test_blocks.py``).
 """
 
 from __future__ import annotations
@@ -34,10 +41,19 @@ from .kernels import controller_spec, empty_outputs, run_rows
 from .simd import StopCertificate
 from .simd import run_rows as run_fast
 
-__all__ = ["BatchResult", "simulate_many", "BLOCK_ROWS"]
+__all__ = ["BatchResult", "simulate_many", "plan_blocks", "BLOCK_ROWS", "BLOCK_STEPS",
+           "TIME_INVARIANT_KINDS"]  # fmt: skip
 
-#: Rows handed to the kernel per call: bounds the working memory of a huge batch.
+#: Rows handed to the kernel per call at most: bounds the working memory of a huge batch.
 BLOCK_ROWS = 16384
+#: Trajectory-steps per compiled call (about 0.1-0.4 s of work on one or two cores): Python
+#: raises KeyboardInterrupt between two calls, so Ctrl-C is honoured within that time.
+BLOCK_STEPS = 1 << 19
+#: Controller kinds (:data:`acrobot.batch.kernels.CONTROL_KINDS`) whose torque does not
+#: depend on ``t``: runs of them may be split in time (``tests/test_batch.py`` checks that
+#: every kind listed here gives the same torque at any ``t``). A new kind that reads ``t``
+#: stays out of this set and is run in whole trajectories.
+TIME_INVARIANT_KINDS = frozenset({0, 1, 2, 3, 4, 5})
 
 
 @dataclass
@@ -290,6 +306,35 @@ def simulate_many(
     return res
 
 
+def plan_blocks(rows: int, n: int, n_threads: int, rec: int, time_split: bool) -> tuple[int, int]:
+    """``(rows per block, steps per block)`` of a batch of ``rows`` runs of ``n`` steps.
+
+    Every compiled call gets about :data:`BLOCK_STEPS` trajectory-steps (whole runs of
+    ``n`` steps, at most :data:`BLOCK_ROWS` rows), so that it returns within a fraction of a
+    second and Ctrl-C (raised by Python between two calls) is honoured promptly. When fewer
+    whole runs than threads fit in that budget and ``time_split`` is allowed, runs are split
+    in time instead: ``min(rows, n_threads)`` rows for ``BLOCK_STEPS / rows`` steps (a
+    multiple of ``rec`` when recording) per call.
+    """
+    fit = BLOCK_STEPS // max(n, 1)  # whole runs within the budget (0: not even one)
+    if fit >= min(rows, n_threads) or not time_split:
+        return min(rows, BLOCK_ROWS, max(1, fit)), n
+    r = max(1, min(rows, n_threads))
+    m = max(1, BLOCK_STEPS // r)
+    if rec > 0:
+        m = max(rec, m - m % rec)
+    return r, min(m, n)
+
+
+def _time_invariant(specs, pushes, q_idx) -> bool:
+    """Whether splitting the runs in time leaves their results unchanged: every controller
+    kind ignores ``t`` and no push is ever on (the kernel's push window is in local time)."""
+    if any(int(s[0]) not in TIME_INVARIANT_KINDS for s in specs):
+        return False
+    used = pushes[np.unique(q_idx)]
+    return bool(np.all(used[:, 2] == math.inf))
+
+
 def _run_compiled(
     p_rows, p_idx, specs, c_idx, pushes, q_idx, x0s, n, dt, crit, rec, lim, n_threads, run
 ) -> dict[str, np.ndarray]:
@@ -298,32 +343,81 @@ def _run_compiled(
     numba.set_num_threads(min(n_threads, rows))  # no idle threads to wake for a few rows
     out = empty_outputs(rows, n // rec + 1 if rec > 0 else 0)
     out["k_stop"] = np.full(rows, -1, dtype=np.int64)  # written by an early-stopping run
+    # time blocks: the exact kernel only (the fast one's early stop needs whole runs)
+    split = run is run_rows and _time_invariant(specs, pushes, q_idx)
+    rb, m = plan_blocks(rows, n, min(n_threads, rows), rec, split)
+    args = (run, p_rows, specs, pushes, dt, crit, rec, lim, n_threads)
     try:
-        for b0 in range(0, rows, BLOCK_ROWS):
-            b1 = min(rows, b0 + BLOCK_ROWS)
+        for b0 in range(0, rows, rb):
+            b1 = min(rows, b0 + rb)
             block = {k: v[b0:b1] for k, v in out.items()}  # C-contiguous views
-            # dynamic scheduling in small chunks: rows that diverge early end early
-            with numba.parallel_chunksize(max(1, (b1 - b0) // (8 * n_threads))):
-                run(
-                    p_rows,
-                    p_idx[b0:b1],
-                    specs,
-                    c_idx[b0:b1],
-                    pushes,
-                    q_idx[b0:b1],
-                    x0s[b0:b1],
-                    n,
-                    dt,
-                    RUNAWAY_RATE,
-                    crit.angle_tol,
-                    crit.rate_tol,
-                    rec,
-                    lim,
-                    out=block,
-                )
+            sel = slice(b0, b1)
+            if m >= n:
+                _call(*args, p_idx[sel], c_idx[sel], q_idx[sel], x0s[sel], n, block)
+            else:
+                _time_blocks(*args, p_idx[sel], c_idx[sel], q_idx[sel], x0s[sel], n, m, block)
     finally:
         numba.set_num_threads(previous)
     return out
+
+
+def _call(run, p_rows, specs, pushes, dt, crit, rec, lim, n_threads, p_idx, c_idx, q_idx, x0s,
+          n, out) -> None:  # fmt: skip
+    """One compiled call of ``run`` on rows ``x0s`` for ``n`` steps, into ``out``."""
+    # dynamic scheduling in small chunks: rows that diverge early end early
+    with numba.parallel_chunksize(max(1, x0s.shape[0] // (8 * n_threads))):
+        run(p_rows, p_idx, specs, c_idx, pushes, q_idx, x0s, n, dt, RUNAWAY_RATE,
+            crit.angle_tol, crit.rate_tol, rec, lim, out=out)  # fmt: skip
+
+
+def _time_blocks(run, p_rows, specs, pushes, dt, crit, rec, lim, n_threads, p_idx, c_idx,
+                 q_idx, x0s, n, m, out) -> None:  # fmt: skip
+    """Rows ``x0s`` for ``n`` steps as consecutive compiled calls of ``m`` steps each.
+
+    Each call starts from the states where the previous one ended (the same float64
+    values: the same bits as one call), and its per-row summaries are merged: the last
+    sample outside the box and a divergence shifted by the call's first step, the largest
+    torque and the θa range over all calls (a call's last sample is the next one's first:
+    counted twice, the same value). Rows that diverged take no part in later calls.
+    Recording needs ``m`` to be a multiple of ``rec`` (the calls then record the same
+    samples); the caller (:func:`plan_blocks`) ensures it.
+    """
+    rows = x0s.shape[0]
+    x = np.array(x0s, dtype=np.float64)
+    out["k_fail"][:] = -1
+    out["last_out"][:] = -1
+    out["max_abs_torque"][:] = 0.0
+    out["tha_min"][:] = x[:, 1]
+    out["tha_max"][:] = x[:, 1]
+    if rec:
+        out["x"][:] = math.nan
+        out["u"][:] = math.nan
+    active = np.arange(rows)
+    for k0 in range(0, n, m):
+        if active.size == 0:
+            break
+        steps = min(m, n - k0)
+        sub = empty_outputs(active.size, steps // rec + 1 if rec else 0)
+        _call(run, p_rows, specs, pushes, dt, crit, rec, lim, n_threads, p_idx[active],
+              c_idx[active], q_idx[active], x[active], steps, sub)  # fmt: skip
+        lo = sub["last_out"]
+        seen = lo >= 0
+        out["last_out"][active[seen]] = k0 + lo[seen]
+        cur = out["max_abs_torque"][active]
+        um = sub["max_abs_torque"]
+        out["max_abs_torque"][active] = np.where(um > cur, um, cur)  # as the kernel compares
+        out["tha_min"][active] = np.minimum(out["tha_min"][active], sub["tha_min"])
+        out["tha_max"][active] = np.maximum(out["tha_max"][active], sub["tha_max"])
+        if rec:
+            j0 = k0 // rec
+            j1 = j0 + sub["x"].shape[1]
+            out["x"][active, j0:j1] = sub["x"]
+            out["u"][active, j0:j1] = sub["u"]
+        x[active] = sub["x_final"]
+        failed = sub["k_fail"] >= 0
+        out["k_fail"][active[failed]] = k0 + sub["k_fail"][failed]
+        active = active[~failed]
+    out["x_final"][:] = x
 
 
 def _run_python(
