@@ -80,3 +80,23 @@ def test_time_invariant_kinds_ignore_t(kind):
     for x in ((0.3, -0.2, 0.1, 0.5), (2.0, 1.0, -1.0, 0.0)):
         u = [_control(kind, data, t, *x) for t in (0.0, 0.123, 1e4)]
         assert u[0] == u[1] == u[2] and math.isfinite(u[0])
+
+
+# ------------------------------------------------------------------------- robustness
+def test_robustness_blocks_give_the_same_runs(monkeypatch):
+    """One row per compiled call (noise, pulses drawn per block) = everything at once."""
+    from acrobot.analysis import robustness as rb
+
+    cfg = rb.RobustnessConfig.quick(n_starts=3, t_final=2.0)
+    ctrls = {"comsip": ComSip(P), "lqr": LQR(P)}
+    monkeypatch.setattr(rb, "BLOCK_STEPS", 1 << 40)
+    whole = rb.robustness_benchmark(ctrls, P, cfg, seed=5)
+    monkeypatch.setattr(rb, "BLOCK_STEPS", 2001)  # n + 1 = 2001 samples: one row a call
+    blocked = rb.robustness_benchmark(ctrls, P, cfg, seed=5)
+    assert whole.runs.keys() == blocked.runs.keys()
+    for k in whole.runs:
+        assert whole.runs[k].dtype == blocked.runs[k].dtype, k
+        np.testing.assert_array_equal(whole.runs[k], blocked.runs[k], err_msg=k)
+    size = rb.robustness_size(cfg, P, len(ctrls))
+    assert size["runs"] == len(whole.runs["held"]) and size["steps"] == whole.info["steps"]
+    assert not whole.runs["held"].all() and whole.runs["held"].any()

@@ -142,7 +142,7 @@ def test_benchmark_pulses_reach_both_joints():
 
     cfg = RobustnessConfig(n_starts=3, t_final=4.0, categories=("pulses",), pulse=(0.0, 0.2))
     cases = [c for c in _cases(cfg, SPONG, cfg.dt) if c.category == "pulses"]
-    rows = _pulse_rows(cfg, cases[1], seed=3, n_starts=3, t_final=4.0)
+    rows = _pulse_rows(cfg, cases[1], seed=3, starts=range(3), t_final=4.0)
     assert sorted(set(rows[:, :, 3].ravel())) == [0.0, 1.0]
     peak = 0.2 * gravity_torque_scale(SPONG)
     assert np.all(np.abs(rows[:, :, 2]) <= peak) and np.all(np.abs(rows[:, :, 2]) >= peak / 2)

@@ -86,6 +86,7 @@ from typing import Any
 
 import numpy as np
 
+from ..batch.engine import BLOCK_ROWS, BLOCK_STEPS
 from ..batch.kernels import controller_spec
 from ..batch.perturbed import run_perturbed
 from ..criteria import ConvergenceCriterion
@@ -100,6 +101,7 @@ __all__ = [
     "RobustnessResult",
     "gravity_torque_scale",
     "robustness_benchmark",
+    "robustness_size",
     "robustness_starts",
 ]
 
@@ -360,23 +362,24 @@ def robustness_starts(seed: int, n_starts: int, start_deg: float) -> np.ndarray:
     return np.column_stack([ang, np.zeros((n_starts, 2))])
 
 
-def _pulse_rows(cfg, case: _Case, seed: int, n_starts: int, t_final: float) -> np.ndarray:
-    """Pulses ``(μ, σ, a, channel)`` per start, shape (n_starts, m, 4)."""
+def _pulse_rows(cfg, case: _Case, seed: int, starts, t_final: float) -> np.ndarray:
+    """Pulses ``(μ, σ, a, channel)`` of the start indices ``starts``, shape (len, m, 4)."""
     k = cfg.pulses_per_joint
     channels = [_CH_FX] * (2 * k) if cfg.pulse_mode == "tip" else [_CH_TAU_P] * k + [
         _CH_TAU_A] * k  # fmt: skip
     per_channel = len(channels) if cfg.pulse_mode == "tip" else k
     t0, t1 = 0.5, t_final - 0.5
     width = (t1 - t0) / per_channel
-    out = np.empty((n_starts, len(channels), 4))
-    for s in range(n_starts):
-        rng = _rng(seed, _STREAM["pulses"], case.index, s)
+    starts = np.asarray(starts, dtype=np.int64)
+    out = np.empty((starts.size, len(channels), 4))
+    for row, s in enumerate(starts):
+        rng = _rng(seed, _STREAM["pulses"], case.index, int(s))
         for j, ch in enumerate(channels):
             slot = j % per_channel
             mu = t0 + width * (slot + rng.uniform())
             sigma = rng.uniform(*cfg.pulse_sigma)
             amp = case.value * rng.uniform(0.5, 1.0) * (1.0 if rng.uniform() < 0.5 else -1.0)
-            out[s, j] = (mu, sigma, amp, ch)
+            out[row, j] = (mu, sigma, amp, ch)
     return out
 
 
@@ -553,6 +556,30 @@ class RobustnessResult:
 
 
 # ------------------------------------------------------------------------ the runs
+#: Bytes kept per run in a :class:`RobustnessResult` and its aggregation (the 14 ``runs``
+#: columns, 8 bytes each or 1 for the flags, and the kernel outputs they are made from).
+BYTES_PER_RUN = 160
+
+
+def robustness_size(
+    config: RobustnessConfig, params: AcrobotParams, n_controllers: int
+) -> dict[str, int]:
+    """What :func:`robustness_benchmark` would compute, before computing it.
+
+    Returns
+    -------
+    dict
+        ``cases`` (perturbation cases, the nominal one included), ``runs`` (cases x
+        controllers x starts), ``steps`` (trajectory-steps), ``bytes`` (an estimate of the
+        memory of the result: ``runs * BYTES_PER_RUN``; the working memory of the blocks is
+        bounded apart from it).
+    """
+    n = int(round(config.t_final / config.dt))
+    cases = len(_cases(config, params, config.dt))
+    runs = cases * int(n_controllers) * config.n_starts
+    return {"cases": cases, "runs": runs, "steps": runs * n, "bytes": runs * BYTES_PER_RUN}
+
+
 def robustness_benchmark(
     controllers: Mapping[str, Any],
     params: AcrobotParams,
@@ -562,6 +589,7 @@ def robustness_benchmark(
     workers: int | None = None,
     labels: Mapping[str, str] | None = None,
     criterion: ConvergenceCriterion | None = None,
+    progress: bool | None = None,
 ) -> RobustnessResult:
     """Run every controller through every category and severity of ``config``.
 
@@ -582,6 +610,12 @@ def robustness_benchmark(
         Controller descriptions.
     criterion : ConvergenceCriterion, optional
         For the reported ``converged`` (not the score); default ``ConvergenceCriterion()``.
+    progress : bool, optional
+        tqdm bar (trajectory-steps) on stderr; default only when stderr is a terminal.
+
+    Runs are computed in blocks of about :data:`acrobot.batch.engine.BLOCK_STEPS`
+    trajectory-steps, the random draws of a block only (bounded working memory, Ctrl-C
+    honoured between two blocks); the results do not depend on the blocks.
 
     Returns
     -------
@@ -616,75 +650,69 @@ def robustness_benchmark(
     t_final = n * dt
     starts = robustness_starts(seed, cfg.n_starts, cfg.start_deg)
     S, C = cfg.n_starts, len(names)
-    x0s = np.tile(starts, (C, 1))  # controller-major: row c S + s
-    c_idx = np.repeat(np.arange(C), S)
-    s_idx = np.tile(np.arange(S), C)
+    # rows of a case, controller-major: row j = c S + s (built per block, not all at once)
     nominal = params.plant_array()[None, :]
     limit = math.inf if cfg.torque_limit is None else float(cfg.torque_limit)
     g_scale = gravity_torque_scale(params)
     cases = _cases(cfg, params, dt)
     skipped = [c for c in ("Ip", "Ia") if "model" in cfg.categories and getattr(params, c) == 0]
 
-    cols: dict[str, list] = {k: [] for k in ("controller", "category", "case", "index",
-                             "level", "value", "unit", "start")}  # fmt: skip
-    outs: list[dict[str, np.ndarray]] = []
+    rows = C * S  # per case, controller-major: row c S + s
+    total = len(cases) * rows
+    k_fail = np.empty(total, dtype=np.int64)
+    last_out = np.empty(total, dtype=np.int64)
+    max_dev = np.empty(total)
+    max_abs_torque = np.empty(total)
+    effort = np.empty(total)
+    # rows per compiled call: about BLOCK_STEPS trajectory-steps (Ctrl-C between calls,
+    # noise drawn per block: the working memory stays bounded whatever n_starts)
+    block = max(1, min(BLOCK_ROWS, BLOCK_STEPS // (n + 1)))
     t0 = time.perf_counter()
-    for case in cases:
-        kw: dict[str, Any] = {}
-        p_rows = nominal
-        if case.category == "nominal":
-            pass  # no perturbation: the reference
-        elif case.category == "model":
-            p_rows = _model_plant(params, case.case, case.level, g_scale).plant_array()[None, :]
-        elif case.category == "velocity_noise":
-            kw["vnoise"] = np.stack([
-                case.level * _rng(seed, _STREAM[case.category], case.index, s).standard_normal(
-                    (n + 1, 2)) for s in range(S)])  # fmt: skip
-            kw["v_idx"] = s_idx
-        elif case.category == "torque_noise":
-            kw["tnoise"] = np.stack([
-                case.level * _rng(seed, _STREAM[case.category], case.index, s).standard_normal(
-                    n + 1) for s in range(S)])  # fmt: skip
-            kw["t_idx"] = s_idx
-        elif case.category == "lag":
-            kw["lags"] = case.level
-        elif case.category == "delay":
-            kw["delays"] = int(round(case.level / dt))
-        else:
-            kw["pulses"] = _pulse_rows(cfg, case, seed, S, t_final)
-            kw["q_idx"] = s_idx
-        out = run_perturbed(p_rows, specs, x0s, n, dt, c_idx=c_idx, runaway=RUNAWAY_RATE,
-                            ang_tol=crit.angle_tol, rate_tol=crit.rate_tol,
-                            torque_limit=limit, workers=workers, **kw)  # fmt: skip
-        outs.append(out)
-        rows = C * S
-        cols["controller"] += [names[c] for c in c_idx]
-        cols["category"] += [case.category] * rows
-        cols["case"] += [case.case] * rows
-        cols["index"] += [case.index] * rows
-        cols["level"] += [case.level] * rows
-        cols["value"] += [case.value] * rows
-        cols["unit"] += [case.unit] * rows
-        cols["start"] += list(s_idx)
+    bar = _progress_bar(progress, total * n, "robustness")
+    try:
+        for ci, case in enumerate(cases):
+            p_rows = nominal
+            if case.category == "model":
+                p_rows = _model_plant(params, case.case, case.level, g_scale).plant_array()[None]
+            for j0 in range(0, rows, block):
+                j1 = min(rows, j0 + block)
+                c_b, s_b = np.divmod(np.arange(j0, j1), S)
+                out = _run_case_block(case, p_rows, specs, starts[s_b], c_b, s_b, cfg, seed,
+                                      n, dt, t_final, crit, limit, workers)  # fmt: skip
+                at = slice(ci * rows + j0, ci * rows + j1)
+                k_fail[at] = out["k_fail"]
+                last_out[at] = out["last_out"]
+                max_dev[at] = out["max_dev"]
+                max_abs_torque[at] = out["max_abs_torque"]
+                effort[at] = out["effort"]
+                bar.update((j1 - j0) * n)
+    finally:
+        bar.close()
     elapsed = time.perf_counter() - t0
 
+    def per_case(values, dtype=None) -> np.ndarray:
+        return np.repeat(np.array(values, dtype=dtype), rows)
+
     t = np.arange(n + 1) * dt
-    k_fail = np.concatenate([o["k_fail"] for o in outs])
-    last_out = np.concatenate([o["last_out"] for o in outs])
-    max_dev = np.concatenate([o["max_dev"] for o in outs])
     diverged = k_fail >= 0
     settle = t[np.clip(last_out + 1, 0, n)]
     converged = ~diverged & (last_out != n) & (t[-1] - settle >= crit.hold - 1e-12)
-    runs = {k: np.array(v, dtype=object if k in ("controller", "category", "case", "unit")
-                        else None) for k, v in cols.items()}  # fmt: skip
-    runs.update(
-        held=~diverged & (max_dev < math.radians(cfg.hold_deg)),
-        diverged=diverged,
-        converged=converged,
-        max_dev_deg=np.degrees(max_dev),
-        max_abs_torque=np.concatenate([o["max_abs_torque"] for o in outs]),
-        effort=np.concatenate([o["effort"] for o in outs]),
-    )
+    runs = {
+        "controller": np.tile(np.repeat(np.array(names, dtype=object), S), len(cases)),
+        "category": per_case([c.category for c in cases], object),
+        "case": per_case([c.case for c in cases], object),
+        "index": per_case([c.index for c in cases]),
+        "level": per_case([c.level for c in cases]),
+        "value": per_case([c.value for c in cases]),
+        "unit": per_case([c.unit for c in cases], object),
+        "start": np.tile(np.arange(S), C * len(cases)),
+        "held": ~diverged & (max_dev < math.radians(cfg.hold_deg)),
+        "diverged": diverged,
+        "converged": converged,
+        "max_dev_deg": np.degrees(max_dev),
+        "max_abs_torque": max_abs_torque,
+        "effort": effort,
+    }
     lab = {k: (labels or {}).get(k, repr(controllers[k])) for k in names}
     return RobustnessResult(
         names=names,
@@ -701,3 +729,42 @@ def robustness_benchmark(
             "steps": len(k_fail) * n,
         },  # fmt: skip
     )
+
+
+def _run_case_block(case: _Case, p_rows, specs, x0s, c_idx, s_idx, cfg, seed, n, dt,
+                    t_final, crit, limit, workers) -> dict[str, np.ndarray]:  # fmt: skip
+    """Rows ``x0s`` (controllers ``c_idx``, starts ``s_idx``) of one case: the perturbation's
+    draws for those starts only (each start has its own random stream, so a block draws
+    exactly what the whole case would), then the perturbed kernel."""
+    kw: dict[str, Any] = {}
+    starts, local = np.unique(s_idx, return_inverse=True)
+    stream = _STREAM.get(case.category, 0)
+    if case.category == "velocity_noise":
+        kw["vnoise"] = np.stack([case.level * _rng(seed, stream, case.index, int(s))
+                                 .standard_normal((n + 1, 2)) for s in starts])  # fmt: skip
+        kw["v_idx"] = local
+    elif case.category == "torque_noise":
+        kw["tnoise"] = np.stack([case.level * _rng(seed, stream, case.index, int(s))
+                                 .standard_normal(n + 1) for s in starts])  # fmt: skip
+        kw["t_idx"] = local
+    elif case.category == "lag":
+        kw["lags"] = case.level
+    elif case.category == "delay":
+        kw["delays"] = int(round(case.level / dt))
+    elif case.category == "pulses":
+        kw["pulses"] = _pulse_rows(cfg, case, seed, starts, t_final)
+        kw["q_idx"] = local
+    return run_perturbed(p_rows, specs, x0s, n, dt, c_idx=c_idx, runaway=RUNAWAY_RATE,
+                         ang_tol=crit.angle_tol, rate_tol=crit.rate_tol, torque_limit=limit,
+                         workers=workers, **kw)  # fmt: skip
+
+
+def _progress_bar(enabled: bool | None, total: int, label: str):
+    """tqdm bar on stderr counting trajectory-steps; by default only on a terminal."""
+    import sys
+
+    from tqdm import tqdm
+
+    show = sys.stderr.isatty() if enabled is None else bool(enabled)
+    return tqdm(total=total, unit="step", unit_scale=True, desc=label, file=sys.stderr,
+                disable=not show, dynamic_ncols=True, leave=False)  # fmt: skip
