@@ -21,7 +21,9 @@ over step ``k`` of ``dt`` and ``n`` steps:
 - ``diverged``, ``helicopter`` (the unwrapped θa swept more than 2π).
 
 Per controller (:attr:`CompareResult.summary`): the converged fraction over all rows, the
-diverged and helicopter counts over all rows, and over the **converged rows only** (the
+diverged count over all rows and the helicopter count over the rows that did not diverge (a
+row is counted once: a runaway sweeps θa too, but it is a divergence), and over the
+**converged rows only** (the
 cost of getting there; a controller that converged nowhere gets NaN): the median and the
 worst (largest) settle time, the largest ``max |τa|``, and the medians of effort, energy and
 smoothness. Controllers without a compiled twin run through ``simulate_many`` with
@@ -41,6 +43,7 @@ from typing import Any
 import numpy as np
 
 from ..batch import simulate_many
+from ..batch.engine import BLOCK_ROWS, BLOCK_STEPS
 from ..batch.kernels import controller_spec
 from ..batch.metrics import run_metrics
 from ..criteria import ConvergenceCriterion
@@ -78,7 +81,7 @@ SUMMARY_COLUMNS: tuple[tuple[str, str, str, str], ...] = (
     ("energy", "energy ∫|τθ̇a|dt", "J", "median over converged rows"),
     ("smoothness", "std(Δτ)", "N m", "median over converged rows"),
     ("diverged", "diverged", "", "count over all rows"),
-    ("helicopter", "helicopter", "", "count over all rows"),
+    ("helicopter", "helicopter", "", "count over rows that did not diverge"),
 )
 
 #: Recorded samples per block of the Python fallback: bounds its memory (~40 B a sample).
@@ -251,20 +254,26 @@ def _check_controllers(controllers: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _compiled_rows(params, spec, x0s, n, dt, crit, torque_limit, workers) -> dict:
-    out = run_metrics(
-        params.plant_array()[None, :],
-        np.zeros(x0s.shape[0], dtype=np.int64),
-        [spec],
-        np.zeros(x0s.shape[0], dtype=np.int64),
-        x0s,
-        n,
-        dt,
-        RUNAWAY_RATE,
-        crit.angle_tol,
-        crit.rate_tol,
-        math.inf if torque_limit is None else float(torque_limit),
-        workers,
-    )
+    # row blocks of about BLOCK_STEPS trajectory-steps: Ctrl-C is honoured between them
+    block = max(1, min(BLOCK_ROWS, BLOCK_STEPS // (n + 1)))
+    parts = []
+    for b0 in range(0, x0s.shape[0], block):
+        rows = x0s[b0 : b0 + block]
+        parts.append(run_metrics(
+            params.plant_array()[None, :],
+            np.zeros(rows.shape[0], dtype=np.int64),
+            [spec],
+            np.zeros(rows.shape[0], dtype=np.int64),
+            rows,
+            n,
+            dt,
+            RUNAWAY_RATE,
+            crit.angle_tol,
+            crit.rate_tol,
+            math.inf if torque_limit is None else float(torque_limit),
+            workers,
+        ))  # fmt: skip
+    out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
     # convergence exactly as the batch engine decides it (BatchResult, from last_out)
     t = np.arange(n + 1) * dt
     diverged = out["k_fail"] >= 0
@@ -328,7 +337,10 @@ def _summarise(name: str, r: Mapping[str, np.ndarray]) -> dict[str, Any]:
         "energy": over_converged("energy", np.median),
         "smoothness": over_converged("smoothness", np.median),
         "diverged": int(np.sum(r["diverged"])),
-        "helicopter": int(np.sum(r["helicopter"])),
+        # a row that diverged is counted there only (its runaway θa range is no helicopter)
+        "helicopter": int(
+            np.sum(np.asarray(r["helicopter"], bool) & ~np.asarray(r["diverged"], bool))
+        ),
     }
 
 

@@ -82,6 +82,8 @@ from typing import Any
 
 import numpy as np
 
+from .._interrupt import on_hard_exit
+
 __all__ = [
     "Output",
     "Sweep",
@@ -444,6 +446,7 @@ class StoreLock:
         self.path = store.parent / f".{store.name}.lock"
         self.store = store
         self._fd: int | None = None
+        self._forget: Callable[[], None] = lambda: None
         self.taken_over: dict[str, Any] | None = None
 
     def holder(self) -> dict[str, Any]:
@@ -515,18 +518,23 @@ class StoreLock:
             os.ftruncate(fd, 0)
             os.pwrite(fd, json.dumps(info).encode(), 0)
             self._fd = fd
+            self._forget = on_hard_exit(self._remove_file)  # Ctrl-C watchdog: no stale file
             return
+
+    def _remove_file(self) -> None:
+        try:
+            self.path.unlink()
+        except OSError:
+            pass
 
     def release(self) -> None:
         """Remove the lock file and unlock (idempotent)."""
         if self._fd is None:
             return
-        try:
-            self.path.unlink()
-        except OSError:
-            pass
+        self._remove_file()
         os.close(self._fd)  # closing the descriptor releases the flock
         self._fd = None
+        self._forget()
 
     @property
     def held(self) -> bool:

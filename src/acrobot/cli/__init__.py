@@ -21,6 +21,7 @@ import sys
 from collections.abc import Sequence
 
 from .. import __version__
+from .._interrupt import prompt_interrupt
 from ..simulate import SimulationError
 from ._common import EXIT_BROKEN_PIPE, EXIT_ERROR, EXIT_INTERRUPTED, Parser, print_error
 
@@ -95,7 +96,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             args = build_parser().parse_args(argv)
         except SystemExit as e:  # --help, --version, or a usage error already printed
             return 0 if e.code is None else e.code if isinstance(e.code, int) else EXIT_ERROR
-        return int(args._run(args))
+        with prompt_interrupt(f"{PROG}: error: interrupted", EXIT_INTERRUPTED):
+            return int(args._run(args))  # Ctrl-C within ~1 s even inside compiled code
     except KeyboardInterrupt:
         print_error(PROG, "interrupted")
         return EXIT_INTERRUPTED

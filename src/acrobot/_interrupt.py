@@ -1,0 +1,125 @@
+"""Ctrl-C within about a second, also while the main thread is inside compiled code.
+
+Python runs its SIGINT handler (and so raises :class:`KeyboardInterrupt`) only between two
+bytecodes of the main thread: a call into a numba kernel is not interrupted until it
+returns. The package therefore works in blocks (:data:`acrobot.batch.engine.BLOCK_STEPS`
+trajectory-steps per compiled call), so that the interrupt normally surfaces within a
+fraction of a second and the command stops cleanly (finished chunks kept in their store,
+exit code 130). :func:`prompt_interrupt` is the safety net for a call that cannot be cut
+into blocks (one very long run in a kernel without time blocks): a watchdog thread learns
+of the signal at once (``signal.set_wakeup_fd``); if the main thread has not started
+handling it after ``grace`` seconds, the watchdog runs the registered hard-exit callbacks
+(:func:`on_hard_exit`: e.g. a store lock removes its file), prints the one-line message and
+ends the process with the exit code (``os._exit``). What an abrupt exit leaves is what a
+SIGKILL leaves, which every store of the package survives (a rerun resumes it).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import sys
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+
+__all__ = ["prompt_interrupt", "on_hard_exit", "GRACE"]
+
+#: Seconds the main thread has to start handling Ctrl-C before the watchdog ends the process.
+GRACE = 1.0
+
+_callbacks: dict[int, Callable[[], None]] = {}
+_callbacks_lock = threading.Lock()
+
+
+def on_hard_exit(callback: Callable[[], None]) -> Callable[[], None]:
+    """Register ``callback`` to run before a watchdog exit; returns a function removing it."""
+    key = id(callback)
+    with _callbacks_lock:
+        _callbacks[key] = callback
+
+    def remove() -> None:
+        with _callbacks_lock:
+            _callbacks.pop(key, None)
+
+    return remove
+
+
+def _hard_exit(message: str, code: int) -> None:
+    with _callbacks_lock:
+        callbacks = list(_callbacks.values())
+    for cb in callbacks:
+        try:
+            cb()
+        except Exception:  # nothing may keep the process from ending
+            pass
+    try:
+        sys.stdout.flush()
+    except Exception:  # stdout may be closed or broken
+        pass
+    try:
+        os.write(2, (message + "\n").encode("utf-8", "replace"))
+    finally:
+        os._exit(code)
+
+
+@contextmanager
+def prompt_interrupt(
+    message: str = "acrobot: error: interrupted", code: int = 130, grace: float = GRACE
+) -> Iterator[None]:
+    """Within the block, Ctrl-C ends the process after ``grace`` s at the latest.
+
+    Only in the main thread and with Python's default SIGINT handler in place (otherwise,
+    e.g. under a test runner that installed its own, the block runs unchanged). The handler
+    raises :class:`KeyboardInterrupt` as Python's does; the previous handler and wakeup
+    descriptor are restored on leaving.
+    """
+    if (
+        threading.current_thread() is not threading.main_thread()
+        or signal.getsignal(signal.SIGINT) is not signal.default_int_handler
+    ):
+        yield
+        return
+    reader, writer = socket.socketpair()
+    writer.setblocking(False)
+    handled = threading.Event()
+    done = threading.Event()
+
+    def handler(signum, frame):
+        handled.set()
+        raise KeyboardInterrupt
+
+    def watch() -> None:
+        while not done.is_set():
+            try:
+                data = reader.recv(64)
+            except OSError:
+                return
+            if not data or done.is_set():
+                return
+            if signal.SIGINT not in data:
+                continue
+            if not handled.wait(grace) and not done.is_set():
+                _hard_exit(message, code)
+            handled.clear()
+
+    try:
+        old_fd = signal.set_wakeup_fd(writer.fileno(), warn_on_full_buffer=False)
+    except ValueError:  # not the main thread of the main interpreter after all
+        reader.close()
+        writer.close()
+        yield
+        return
+    old_handler = signal.signal(signal.SIGINT, handler)
+    thread = threading.Thread(target=watch, name="acrobot-interrupt-watchdog", daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        done.set()
+        signal.signal(signal.SIGINT, old_handler)
+        signal.set_wakeup_fd(old_fd)
+        writer.close()  # the watchdog's recv returns b"": it ends
+        thread.join(1.0)
+        reader.close()
