@@ -24,7 +24,7 @@ import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
-__all__ = ["prompt_interrupt", "on_hard_exit", "GRACE"]
+__all__ = ["prompt_interrupt", "on_hard_exit", "exit_now", "GRACE"]
 
 #: Seconds the main thread has to start handling Ctrl-C before the watchdog ends the process.
 GRACE = 1.0
@@ -46,7 +46,15 @@ def on_hard_exit(callback: Callable[[], None]) -> Callable[[], None]:
     return remove
 
 
-def _hard_exit(message: str, code: int) -> None:
+def exit_now(code: int, message: str | None = None) -> None:
+    """End the process at once: run the :func:`on_hard_exit` callbacks, flush the standard
+    streams, write ``message`` (one line) on stderr, ``os._exit(code)``.
+
+    For an interrupted command line only: the interpreter's teardown of the numerical stack
+    (numba, llvmlite, SciPy, xarray, ...) takes about a second, more on a loaded machine,
+    which Ctrl-C should not have to wait for. Every file the package writes is closed by
+    then, and every store is consistent at any moment.
+    """
     with _callbacks_lock:
         callbacks = list(_callbacks.values())
     for cb in callbacks:
@@ -54,12 +62,14 @@ def _hard_exit(message: str, code: int) -> None:
             cb()
         except Exception:  # nothing may keep the process from ending
             pass
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except Exception:  # closed or broken
+            pass
     try:
-        sys.stdout.flush()
-    except Exception:  # stdout may be closed or broken
-        pass
-    try:
-        os.write(2, (message + "\n").encode("utf-8", "replace"))
+        if message is not None:
+            os.write(2, (message + "\n").encode("utf-8", "replace"))
     finally:
         os._exit(code)
 
@@ -101,7 +111,7 @@ def prompt_interrupt(
             if signal.SIGINT not in data:
                 continue
             if not handled.wait(grace) and not done.is_set():
-                _hard_exit(message, code)
+                exit_now(code, message)
             handled.clear()
 
     try:

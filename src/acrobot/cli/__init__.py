@@ -21,7 +21,7 @@ import sys
 from collections.abc import Sequence
 
 from .. import __version__
-from .._interrupt import prompt_interrupt
+from .._interrupt import exit_now, prompt_interrupt
 from ..simulate import SimulationError
 from ._common import EXIT_BROKEN_PIPE, EXIT_ERROR, EXIT_INTERRUPTED, Parser, print_error
 
@@ -100,6 +100,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return int(args._run(args))  # Ctrl-C within ~1 s even inside compiled code
     except KeyboardInterrupt:
         print_error(PROG, "interrupted")
+        if argv is None:  # the program itself: skip the second of interpreter teardown
+            exit_now(EXIT_INTERRUPTED)
         return EXIT_INTERRUPTED
     except BrokenPipeError:  # the reader of stdout left (``acrobot ... | head``): stop quietly
         _silence_stdout()
