@@ -121,6 +121,14 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         help="keep finished chunks in this Zarr directory; rerun to resume (default: memory)",
     )
     ex.add_argument(
+        "--wait",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="if another process writes --store, wait up to S seconds for it (default: 0, "
+        "refuse at once naming it; inf: wait until it ends), then resume what it left",
+    )
+    ex.add_argument(
         "--chunk-rows",
         type=positive_int,
         metavar="N",
@@ -160,8 +168,10 @@ def _pct(x: float) -> str:
 def run(args: argparse.Namespace) -> int:
     """Run (or resume) the basin sweep, print the summary, write the plot. Returns 0."""
     from ..analysis.basin import basin_dataset, basin_sweep, run_basin
-    from ..analysis.sweep import SweepInterrupted
+    from ..analysis.sweep import SweepInterrupted, describe_holder
 
+    if not args.wait >= 0:  # NaN too
+        raise ValueError(f"--wait must be >= 0 seconds, got {args.wait:g}")
     _check_range("--thp", args.thp)
     _check_range("--tha", args.tha)
     if args.workers is not None and args.scheduler is not None:
@@ -193,6 +203,7 @@ def run(args: argparse.Namespace) -> int:
             chunk_rows=args.chunk_rows,
             scheduler=args.scheduler,
             workers=args.workers,
+            lock_timeout=None if args.wait == float("inf") else args.wait,
         )
     except SweepInterrupted as e:
         rep = e.report
@@ -221,6 +232,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"criterion:   {crit.describe()}")
     where = "local" if rep.scheduler is None else f"dask {rep.scheduler}"
     kept = "" if args.store is None else f", {rep.chunks_skipped} found done in {args.store}"
+    if rep.lock_taken_over:
+        kept += f" (stale lock of {describe_holder(rep.lock_taken_over)} taken over)"
     print(
         f"chunks:      {rep.n_chunks} of up to {rep.chunk_rows} runs: {rep.chunks_computed} "
         f"computed ({where}){kept}"

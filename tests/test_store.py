@@ -1,0 +1,272 @@
+"""Sweep stores: readable by xarray alone, one writer at a time (issue 13, defects 11, 12).
+
+- ``xr.open_zarr(path)`` on a fresh basin store: no warning, the Dataset of ``basin_map``
+  (named coordinates θp, θa in degrees, the velocity slices with their rates, units in the
+  attributes), the bookkeeping out of sight in the ``_sweep`` group.
+- A second writer of a store is refused with one line naming the holder, or waits
+  (``--wait``) and then finds the work done: the total work is done once. A lock left by a
+  SIGKILLed writer is stale and taken over.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from acrobot import AcrobotParams, ComSip
+from acrobot.analysis.basin import basin_map, basin_rows, basin_sweep, run_basin
+from acrobot.analysis.sweep import (
+    ATTRS_KEY,
+    BOOKKEEPING,
+    DONE,
+    StoreLock,
+    StoreLocked,
+    SweepInterrupted,
+    run_sweep,
+)
+
+P = AcrobotParams.paper()
+COMSIP = ComSip(P)
+SMALL = dict(
+    thp_deg=(-180.0, 180.0, 5), tha_deg=(-90.0, 90.0, 4), velocities=((0.0, 0.0), (1.0, -3.0)),
+    t_final=3.0,
+)  # fmt: skip
+
+_SCRIPT = Path(sys.executable).with_name("acrobot")
+CLI = (
+    [str(_SCRIPT)]
+    if _SCRIPT.exists()
+    else [sys.executable, "-c", "import sys; from acrobot.cli import main; sys.exit(main())"]
+)
+#: A long basin run, one grid point a chunk, one thread: 144 chunks of a 20 s run.
+LONG = ["basin", "--thp", "-180,180,12", "--tha", "-180,180,12", "--t-final", "20",
+        "--chunk-rows", "1", "--workers", "1"]  # fmt: skip
+LONG_GRID = dict(thp_deg=(-180.0, 180.0, 12), tha_deg=(-180.0, 180.0, 12), t_final=20.0)
+
+
+@pytest.fixture(scope="module")
+def small_ref():
+    return basin_map(P, COMSIP, **SMALL)
+
+
+def _lock_file(store: Path) -> Path:
+    return store.parent / f".{store.name}.lock"
+
+
+def _done(store: Path) -> int:
+    d = store / BOOKKEEPING / DONE / "c"
+    return len([f for f in os.listdir(d) if not f.endswith(".partial")]) if d.is_dir() else 0
+
+
+def _wait_for(cond, timeout: float = 90.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not cond():
+        if time.monotonic() > deadline:
+            raise AssertionError("timed out")
+        time.sleep(0.01)
+
+
+# ------------------------------------------------------------------ stores for everyone
+def test_fresh_store_opens_with_plain_xarray_as_the_basin_dataset(tmp_path, small_ref):
+    store = tmp_path / "b.zarr"
+    basin_map(P, COMSIP, **SMALL, store=store, chunk_rows=7)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no warning at all, consolidated metadata included
+        ds = xr.open_zarr(store)
+        loaded = ds.load()
+    assert dict(ds.sizes) == {"velocity": 2, "theta_p": 5, "theta_a": 4, "state": 4}
+    assert ds.converged.dims == ("velocity", "theta_p", "theta_a")
+    assert ds.x_final.dims == ("velocity", "theta_p", "theta_a", "state")
+    # named coordinates: the angles in degrees, the rates of each velocity slice in rad/s
+    np.testing.assert_array_equal(ds.theta_p, [-180.0, -108.0, -36.0, 36.0, 108.0])
+    np.testing.assert_array_equal(ds.theta_a, [-90.0, -45.0, 0.0, 45.0])
+    assert ds.theta_p.attrs["units"] == ds.theta_a.attrs["units"] == "deg"
+    np.testing.assert_array_equal(ds.dthp, [0.0, 1.0])
+    np.testing.assert_array_equal(ds.dtha, [0.0, -3.0])
+    assert ds.dthp.attrs["units"] == "rad/s" and "dthp" in ds.coords
+    assert ds.settle_time.attrs["units"] == "s" and ds.max_abs_torque.attrs["units"] == "N m"
+    # the bookkeeping stays out of the data
+    assert not {DONE, BOOKKEEPING, ATTRS_KEY} & (set(ds.variables) | set(ds.attrs))
+    # values (and attributes) equal basin_map's Dataset
+    xr.testing.assert_identical(loaded, small_ref)
+    assert small_ref.converged.any() or small_ref.helicopter.any()
+    # selection by coordinate value, as a user without the package would do it
+    point = ds.sel(theta_p=36.0, theta_a=-45.0, velocity=1)
+    assert bool(point.converged) == bool(small_ref.converged.values[1, 3, 1])
+
+
+def test_readme_example_reads_a_store_without_the_package(tmp_path):
+    """The README's three lines, in a fresh interpreter that never imports acrobot."""
+    store = tmp_path / "run.zarr"
+    basin_map(P, COMSIP, **SMALL, store=store)
+    readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
+    start = readme.index("<!-- store-example -->")
+    block = readme[start:].split("```python\n", 1)[1].split("```", 1)[0]
+    assert len(block.strip().splitlines()) == 3 and "acrobot" not in block
+    code = block + "\nimport sys\nassert not any(m.startswith('acrobot') for m in sys.modules)\n"
+    r = subprocess.run([sys.executable, "-W", "error", "-c", code], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() and r.stderr == ""
+
+
+def _stop_at_chunk_3(config, start, stop, workers):
+    if start >= 21:
+        raise KeyboardInterrupt
+    return basin_rows(config, start, stop, workers)
+
+
+def test_an_interrupted_store_reads_as_fill_values_then_resumes(tmp_path, small_ref):
+    """Rows not computed yet read as NaN / False (a run under way, or interrupted)."""
+    sweep = basin_sweep(P, COMSIP, **SMALL)
+    store = tmp_path / "b.zarr"
+    with pytest.raises(SweepInterrupted):
+        run_basin(dataclasses.replace(sweep, compute=_stop_at_chunk_3), store=store, chunk_rows=7)
+    part = xr.open_zarr(store).load()
+    flat = {k: part[k].values.reshape(40, -1) for k in ("converged", "settle_time", "x_final")}
+    ref = {k: small_ref[k].values.reshape(40, -1) for k in flat}
+    for k in flat:
+        np.testing.assert_array_equal(flat[k][:21], ref[k][:21])
+    assert not flat["converged"][21:].any() and np.isnan(flat["x_final"][21:]).all()
+    assert "converged_fraction" not in part.attrs  # summaries once finished only
+    assert not _lock_file(store).exists()
+    assert run_basin(sweep, store=store).report.chunks_computed == 3
+    xr.testing.assert_identical(xr.open_zarr(store).load(), small_ref)
+
+
+def test_a_store_of_the_old_flat_layout_is_refused(tmp_path):
+    import zarr
+
+    store = tmp_path / "old.zarr"
+    zarr.open_group(str(store), mode="w").attrs[ATTRS_KEY] = {"format": 1, "config_sha256": "x"}
+    with pytest.raises(ValueError, match="layout format 1, this version reads 2: delete it"):
+        basin_map(P, COMSIP, **SMALL, store=store)
+
+
+# --------------------------------------------------------------------- one writer
+_HOLDER = textwrap.dedent("""
+    import sys, time
+    from acrobot.analysis.sweep import StoreLock
+    lock = StoreLock(sys.argv[1])
+    lock.acquire(0)
+    print("locked", flush=True)
+    time.sleep(float(sys.argv[2]))
+    lock.release()
+""")
+
+
+def _holder(store: Path, seconds: float) -> subprocess.Popen:
+    proc = subprocess.Popen([sys.executable, "-c", _HOLDER, str(store), str(seconds)],
+                            stdout=subprocess.PIPE, text=True)  # fmt: skip
+    assert proc.stdout.readline().strip() == "locked"
+    return proc
+
+
+def test_second_writer_is_refused_naming_the_holder_then_takes_over_a_stale_lock(tmp_path):
+    store = tmp_path / "b.zarr"
+    sweep = basin_sweep(P, COMSIP, **SMALL)
+    holder = _holder(store, 60)
+    try:
+        with pytest.raises(StoreLocked) as info:
+            run_sweep(sweep, store=store)
+        msg = str(info.value)
+        assert f"pid {holder.pid} on " in msg and "being written by" in msg
+        assert "\n" not in msg and info.value.holder["pid"] == holder.pid
+        t0 = time.monotonic()
+        with pytest.raises(StoreLocked, match=r"after waiting 0\.3 s"):
+            run_sweep(sweep, store=store, lock_timeout=0.3)
+        assert time.monotonic() - t0 >= 0.3
+        assert not store.exists()  # nothing was written by the refused runs
+    finally:
+        holder.send_signal(signal.SIGKILL)
+        holder.wait(timeout=30)
+        holder.stdout.close()
+    assert _lock_file(store).exists()  # left behind by the killed holder: stale
+    res = run_sweep(sweep, store=store)
+    assert res.report.lock_taken_over["pid"] == holder.pid
+    assert res.report.chunks_computed == res.report.n_chunks
+    assert not _lock_file(store).exists()  # released and removed
+
+
+def test_a_waiting_writer_gets_the_lock_when_the_holder_releases_it(tmp_path):
+    store = tmp_path / "b.zarr"
+    holder = _holder(store, 1.0)
+    t0 = time.monotonic()
+    lock = StoreLock(store)
+    lock.acquire(timeout=60)
+    try:
+        assert time.monotonic() - t0 > 0.5 and lock.held and lock.taken_over is None
+        assert lock.holder()["pid"] == os.getpid()
+    finally:
+        lock.release()
+    holder.wait(timeout=30)
+    holder.stdout.close()
+    assert holder.returncode == 0 and not _lock_file(store).exists()
+
+
+def test_two_concurrent_cli_basins_do_the_work_once(tmp_path):
+    """The second is refused naming the first; a third with --wait waits and computes
+    nothing; the store is that of a single run."""
+    store = tmp_path / "b.zarr"
+    first = subprocess.Popen([*CLI, *LONG, "--store", str(store)], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)  # fmt: skip
+    try:
+        _wait_for(lambda: _done(store) >= 1 or first.poll() is not None)
+        assert first.poll() is None, first.stderr.read()
+        second = subprocess.run([*CLI, *LONG, "--store", str(store)], capture_output=True,
+                                text=True, timeout=120)  # fmt: skip
+        third = None
+        if first.poll() is None:  # still running: a third one waits for it
+            third = subprocess.Popen([*CLI, *LONG, "--store", str(store), "--wait", "inf"],
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                     text=True)  # fmt: skip
+        out1, err1 = first.communicate(timeout=300)
+    finally:
+        if first.poll() is None:
+            first.kill()
+    assert first.returncode == 0, err1
+    assert "144 computed (local), 0 found done" in out1
+    assert second.returncode == 2 and second.stdout == ""
+    lines = second.stderr.strip().splitlines()
+    assert len(lines) == 1 and f"being written by pid {first.pid} on " in lines[0], lines
+    if third is not None:
+        out3, err3 = third.communicate(timeout=300)
+        assert third.returncode == 0, err3
+        assert "0 computed (local), 144 found done" in out3
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        stored = xr.open_zarr(store).load()
+    single = basin_map(P, COMSIP, **LONG_GRID, chunk_rows=50)
+    xr.testing.assert_identical(stored, single)
+    assert not _lock_file(store).exists()
+
+
+def test_a_sigkilled_cli_writer_leaves_a_stale_lock_that_is_taken_over(tmp_path):
+    store = tmp_path / "b.zarr"
+    cmd = [*CLI, *LONG, "--store", str(store)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _wait_for(lambda: _done(store) >= 2 or proc.poll() is not None)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    assert proc.returncode == -signal.SIGKILL
+    assert _lock_file(store).exists() and StoreLock(store).holder()["pid"] == proc.pid
+    kept = _done(store)
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert f"stale lock of pid {proc.pid} on " in r.stdout and "taken over" in r.stdout
+    assert f"{144 - kept} computed (local), {kept} found done" in r.stdout
+    assert not _lock_file(store).exists()
+    xr.testing.assert_identical(
+        xr.open_zarr(store).load(), basin_map(P, COMSIP, **LONG_GRID, chunk_rows=50)
+    )
