@@ -1,0 +1,157 @@
+"""Ctrl-C during a long run of every command: the program ends within 2 s with exit code 130
+and one line ``acrobot: error: interrupted`` (issue 13, defect 1 and "prompt interruption").
+
+Each command is started as the program (``acrobot.cli.main()`` with ``sys.argv``, exactly
+what the console script does) on a size that would run for minutes; SIGINT is sent once it
+is at work (a few seconds after ``main`` starts: the imports are done, the compiled blocks
+running) and the time to the process's end is measured. The watchdog that covers one long
+compiled call that cannot be cut into blocks is tested on such a call directly.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+#: Starts ``main()`` as the program would, after saying so on stderr.
+_PROGRAM = textwrap.dedent("""
+    import sys
+    from acrobot.cli import main
+    sys.argv = ["acrobot", *sys.argv[1:]]
+    sys.stderr.write("READY\\n")
+    sys.stderr.flush()
+    sys.exit(main())
+""")
+
+#: Seconds between ``main`` starting and SIGINT: past the command's own imports.
+AT_WORK = 3.0
+#: The bound of the issue [s].
+BOUND = 2.0
+
+
+def interrupt(
+    args: list[str], cwd: Path, delay: float = AT_WORK, until: Callable[[], bool] | None = None
+) -> tuple[float, int, str, int]:
+    """Run ``acrobot <args>``, SIGINT it ``delay`` s after it started (and once ``until()``
+    holds); returns (seconds from SIGINT to the end, exit code, stderr, peak resident
+    memory [bytes])."""
+    proc = subprocess.Popen([sys.executable, "-c", _PROGRAM, *args], cwd=cwd,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            text=True)  # fmt: skip
+    try:
+        assert proc.stderr.readline().strip() == "READY"
+        time.sleep(delay)
+        deadline = time.monotonic() + 120.0
+        while until is not None and not until() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert proc.poll() is None, f"ended before the signal: {proc.stderr.read()}"
+        t0 = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        _, status, usage = os.wait4(proc.pid, 0)
+        elapsed = time.monotonic() - t0
+    finally:
+        if proc.returncode is None and proc.poll() is None:
+            proc.kill()
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    err = proc.stderr.read()
+    proc.stderr.close()
+    return elapsed, proc.returncode, err, usage.ru_maxrss * 1024
+
+
+#: A run of minutes for every command (a few seconds of it are used).
+LONG_RUNS = {
+    "simulate": ["simulate", "--t-final", "5000"],
+    "basin": ["basin", "--thp", "-180,180,60", "--tha", "-180,180,60", "--t-final", "30"],
+    "tune": ["tune", "--n", "30", "--budget", "1000"],
+    "kapitza": ["kapitza", "--t-final", "3000"],
+    "compare": ["compare", "--set", "random", "--n", "20000"],
+    "robustness": ["robustness", "--n-starts", "1000000"],
+    "reproduce": ["reproduce", "--out", "repro", "--quiet"],
+}
+
+
+@pytest.mark.parametrize("command", list(LONG_RUNS))
+def test_sigint_during_a_long_run_ends_it_within_2_s_with_exit_130(command, tmp_path):
+    elapsed, code, err, _ = interrupt(LONG_RUNS[command], tmp_path)
+    assert code == 130, err
+    assert err.strip().splitlines()[-1] == "acrobot: error: interrupted", err
+    assert "Traceback" not in err
+    assert elapsed < BOUND, f"{command}: {elapsed:.2f} s after SIGINT"
+
+
+def test_robustness_of_a_million_starts_stops_promptly_in_bounded_memory(tmp_path):
+    """Defect 1: ``--n-starts 1000000`` ignored Ctrl-C for minutes; now it works in blocks."""
+    elapsed, code, err, peak = interrupt(LONG_RUNS["robustness"], tmp_path, delay=6.0)
+    assert code == 130 and elapsed < BOUND, err
+    assert peak < 1.5e9, f"{peak / 1e9:.2f} GB resident"
+
+
+def test_interrupted_basin_keeps_its_store_and_releases_the_lock(tmp_path):
+    from acrobot.analysis.sweep import BOOKKEEPING, DONE
+
+    store = tmp_path / "b.zarr"
+    args = ["basin", "--thp", "-180,180,40", "--tha", "-180,180,40", "--t-final", "30",
+            "--chunk-rows", "16", "--store", str(store)]  # fmt: skip
+    done = store / BOOKKEEPING / DONE / "c"
+    elapsed, code, err, _ = interrupt(args, tmp_path, until=lambda: _count(done) >= 2)
+    assert code == 130 and elapsed < BOUND, err
+    lines = err.strip().splitlines()
+    assert "chunks are kept in" in lines[-2] and "rerun the same command" in lines[-2], err
+    assert lines[-1] == "acrobot: error: interrupted"
+    assert not (tmp_path / ".b.zarr.lock").exists()
+    assert _count(done) >= 2  # finished chunks are kept
+    assert f"{_count(done)} of 100 chunks are kept" in lines[-2]
+
+
+def _count(done: Path) -> int:
+    return len([f for f in os.listdir(done) if "partial" not in f]) if done.is_dir() else 0
+
+
+_LONG_CALL = textwrap.dedent("""
+    import sys, math
+    import numpy as np
+    from acrobot import AcrobotParams, LQR
+    from acrobot._interrupt import prompt_interrupt
+    from acrobot.batch.kernels import controller_spec, simulate_row
+    p = AcrobotParams.paper()
+    spec = controller_spec(LQR(p))
+    x0 = np.zeros(4)
+    simulate_row(p.as_array(), spec, x0, 10, 1e-3, None, math.inf, 1e5)  # compiled, cached
+    with prompt_interrupt("interrupted by the watchdog", 130):
+        sys.stderr.write("READY\\n")
+        sys.stderr.flush()
+        try:
+            # one compiled call of many seconds: nothing returns to Python meanwhile
+            simulate_row(p.as_array(), spec, x0, 3 * 10**7, 1e-3, None, math.inf, 1e5)
+        except KeyboardInterrupt:
+            sys.exit(3)  # too late: the watchdog must have ended the process already
+    sys.exit(4)
+""")
+
+
+def test_watchdog_ends_one_long_compiled_call_within_2_s():
+    proc = subprocess.Popen([sys.executable, "-c", _LONG_CALL], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    try:
+        assert proc.stderr.readline().strip() == "READY"
+        time.sleep(1.0)
+        assert proc.poll() is None
+        t0 = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=30)
+        elapsed = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    err = proc.stderr.read()
+    proc.stderr.close()
+    assert proc.returncode == 130 and err.strip() == "interrupted by the watchdog", err
+    assert elapsed < BOUND
