@@ -13,7 +13,10 @@ configuration as JSON values and the converged fraction.
 The grid is a :class:`~acrobot.analysis.sweep.Sweep` (:func:`basin_sweep`): rows ordered
 ``(velocity, theta_p, theta_a)`` (θa fastest), computed in chunks, optionally kept in a
 resumable Zarr store and run on a Dask cluster (see :mod:`acrobot.analysis.sweep`; every way
-gives the same bits). The chunk computation :func:`basin_rows` rebuilds the plant and the
+gives the same bits). The store is written in the layout of :func:`basin_dataset`: opened
+with ``xarray.open_zarr(path)`` alone it is the Dataset ``basin_map`` returns (angles
+``theta_p``, ``theta_a`` in degrees, the slices' rates ``dthp``, ``dtha`` in rad/s).
+The chunk computation :func:`basin_rows` rebuilds the plant and the
 controller's compiled description (``kernel_spec``) from the configuration alone, so any
 controller the batch engine compiles works: :class:`~acrobot.controllers.ComSip` (both
 variants), :class:`~acrobot.controllers.LQR`, a :class:`~acrobot.controllers.Saturated` of
