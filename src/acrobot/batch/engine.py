@@ -53,7 +53,7 @@ BLOCK_STEPS = 1 << 19
 #: depend on ``t``: runs of them may be split in time (``tests/test_batch.py`` checks that
 #: every kind listed here gives the same torque at any ``t``). A new kind that reads ``t``
 #: stays out of this set and is run in whole trajectories.
-TIME_INVARIANT_KINDS = frozenset({0, 1, 2, 3, 4, 5})
+TIME_INVARIANT_KINDS = frozenset({0, 1, 2, 3, 4, 5, 6})
 
 
 @dataclass
