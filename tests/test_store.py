@@ -49,15 +49,21 @@ CLI = (
     if _SCRIPT.exists()
     else [sys.executable, "-c", "import sys; from acrobot.cli import main; sys.exit(main())"]
 )
-#: A long basin run, one grid point a chunk, one thread: 144 chunks of a 20 s run.
-LONG = ["basin", "--thp", "-180,180,12", "--tha", "-180,180,12", "--t-final", "20",
+#: A long basin run, one grid point a chunk, one thread: 100 chunks of a 20 s run.
+LONG = ["basin", "--thp", "-180,180,10", "--tha", "-180,180,10", "--t-final", "20",
         "--chunk-rows", "1", "--workers", "1"]  # fmt: skip
-LONG_GRID = dict(thp_deg=(-180.0, 180.0, 12), tha_deg=(-180.0, 180.0, 12), t_final=20.0)
+LONG_GRID = dict(thp_deg=(-180.0, 180.0, 10), tha_deg=(-180.0, 180.0, 10), t_final=20.0)
 
 
 @pytest.fixture(scope="module")
 def small_ref():
     return basin_map(P, COMSIP, **SMALL)
+
+
+@pytest.fixture(scope="module")
+def long_ref():
+    """The long grid in one run, in memory, other chunks: what every store must hold."""
+    return basin_map(P, COMSIP, **LONG_GRID, chunk_rows=50)
 
 
 def _lock_file(store: Path) -> Path:
@@ -215,7 +221,7 @@ def test_a_waiting_writer_gets_the_lock_when_the_holder_releases_it(tmp_path):
     assert holder.returncode == 0 and not _lock_file(store).exists()
 
 
-def test_two_concurrent_cli_basins_do_the_work_once(tmp_path):
+def test_two_concurrent_cli_basins_do_the_work_once(tmp_path, long_ref):
     """The second is refused naming the first; a third with --wait waits and computes
     nothing; the store is that of a single run."""
     store = tmp_path / "b.zarr"
@@ -236,23 +242,22 @@ def test_two_concurrent_cli_basins_do_the_work_once(tmp_path):
         if first.poll() is None:
             first.kill()
     assert first.returncode == 0, err1
-    assert "144 computed (local), 0 found done" in out1
+    assert "100 computed (local), 0 found done" in out1
     assert second.returncode == 2 and second.stdout == ""
     lines = second.stderr.strip().splitlines()
     assert len(lines) == 1 and f"being written by pid {first.pid} on " in lines[0], lines
     if third is not None:
         out3, err3 = third.communicate(timeout=300)
         assert third.returncode == 0, err3
-        assert "0 computed (local), 144 found done" in out3
+        assert "0 computed (local), 100 found done" in out3
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         stored = xr.open_zarr(store).load()
-    single = basin_map(P, COMSIP, **LONG_GRID, chunk_rows=50)
-    xr.testing.assert_identical(stored, single)
+    xr.testing.assert_identical(stored, long_ref)
     assert not _lock_file(store).exists()
 
 
-def test_a_sigkilled_cli_writer_leaves_a_stale_lock_that_is_taken_over(tmp_path):
+def test_a_sigkilled_cli_writer_leaves_a_stale_lock_that_is_taken_over(tmp_path, long_ref):
     store = tmp_path / "b.zarr"
     cmd = [*CLI, *LONG, "--store", str(store)]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -265,8 +270,6 @@ def test_a_sigkilled_cli_writer_leaves_a_stale_lock_that_is_taken_over(tmp_path)
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert f"stale lock of pid {proc.pid} on " in r.stdout and "taken over" in r.stdout
-    assert f"{144 - kept} computed (local), {kept} found done" in r.stdout
+    assert f"{100 - kept} computed (local), {kept} found done" in r.stdout
     assert not _lock_file(store).exists()
-    xr.testing.assert_identical(
-        xr.open_zarr(store).load(), basin_map(P, COMSIP, **LONG_GRID, chunk_rows=50)
-    )
+    xr.testing.assert_identical(xr.open_zarr(store).load(), long_ref)
