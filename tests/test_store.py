@@ -230,13 +230,13 @@ def test_two_concurrent_cli_basins_do_the_work_once(tmp_path, long_ref):
     try:
         _wait_for(lambda: _done(store) >= 1 or first.poll() is not None)
         assert first.poll() is None, first.stderr.read()
+        # a third one, started with the second, waits for the first (or, should the first
+        # be done by the time it looks, finds the store finished): it computes nothing
+        third = subprocess.Popen([*CLI, *LONG, "--store", str(store), "--wait", "inf"],
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                 text=True)  # fmt: skip
         second = subprocess.run([*CLI, *LONG, "--store", str(store)], capture_output=True,
                                 text=True, timeout=120)  # fmt: skip
-        third = None
-        if first.poll() is None:  # still running: a third one waits for it
-            third = subprocess.Popen([*CLI, *LONG, "--store", str(store), "--wait", "inf"],
-                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                     text=True)  # fmt: skip
         out1, err1 = first.communicate(timeout=300)
     finally:
         if first.poll() is None:
@@ -246,10 +246,10 @@ def test_two_concurrent_cli_basins_do_the_work_once(tmp_path, long_ref):
     assert second.returncode == 2 and second.stdout == ""
     lines = second.stderr.strip().splitlines()
     assert len(lines) == 1 and f"being written by pid {first.pid} on " in lines[0], lines
-    if third is not None:
-        out3, err3 = third.communicate(timeout=300)
-        assert third.returncode == 0, err3
-        assert "0 computed (local), 100 found done" in out3
+    out3, err3 = third.communicate(timeout=300)
+    assert third.returncode == 0, err3
+    assert "0 computed (local), 100 found done" in out3
+    assert err3 == "" or f"being written by pid {first.pid}" in err3  # "waiting for ..."
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         stored = xr.open_zarr(store).load()
