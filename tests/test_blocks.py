@@ -11,8 +11,8 @@ import pytest
 
 from acrobot import LQR, AcrobotParams, ComSip
 from acrobot.batch import engine, simulate_many
-from acrobot.batch.kernels import CONTROL_KINDS, _control
 from acrobot.controllers import make_controller
+from acrobot.kernels import CONTROL_KINDS, _control
 from acrobot.simulate import Push
 
 P = AcrobotParams.paper()

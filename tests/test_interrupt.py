@@ -120,7 +120,7 @@ _LONG_CALL = textwrap.dedent("""
     import numpy as np
     from acrobot import AcrobotParams, LQR
     from acrobot._interrupt import prompt_interrupt
-    from acrobot.batch.kernels import controller_spec, simulate_row
+    from acrobot.kernels import controller_spec, simulate_row
     p = AcrobotParams.paper()
     spec = controller_spec(LQR(p))
     x0 = np.zeros(4)

@@ -35,9 +35,9 @@ import numba
 import numpy as np
 
 from ..criteria import ConvergenceCriterion
+from ..kernels import controller_spec, empty_outputs, run_rows
 from ..params import AcrobotParams
 from ..simulate import RUNAWAY_RATE, Push, SimulationError, simulate
-from .kernels import controller_spec, empty_outputs, run_rows
 from .simd import StopCertificate
 from .simd import run_rows as run_fast
 
