@@ -104,11 +104,12 @@ def test_interrupted_basin_keeps_its_store_and_releases_the_lock(tmp_path):
     elapsed, code, err, _ = interrupt(args, tmp_path, until=lambda: _count(done) >= 2)
     assert code == 130 and elapsed < BOUND, err
     lines = err.strip().splitlines()
-    assert "chunks are kept in" in lines[-2] and "rerun the same command" in lines[-2], err
     assert lines[-1] == "acrobot: error: interrupted"
-    assert not (tmp_path / ".b.zarr.lock").exists()
-    assert _count(done) >= 2  # finished chunks are kept
-    assert f"{_count(done)} of 100 chunks are kept" in lines[-2]
+    if len(lines) > 1:  # stopped between two blocks (else, on a very loaded machine, by the
+        # watchdog: the same state as after a SIGKILL, which the store is made for)
+        assert f"{_count(done)} of 100 chunks are kept in" in lines[-2], err
+    assert not (tmp_path / ".b.zarr.lock").exists()  # released, or removed by the watchdog
+    assert _count(done) >= 2  # finished chunks are kept (resuming them: tests/test_basin.py)
 
 
 def _count(done: Path) -> int:

@@ -26,8 +26,9 @@ from contextlib import contextmanager
 
 __all__ = ["prompt_interrupt", "on_hard_exit", "exit_now", "GRACE"]
 
-#: Seconds the main thread has to start handling Ctrl-C before the watchdog ends the process.
-GRACE = 1.0
+#: Seconds the main thread has to start handling Ctrl-C before the watchdog ends the process
+#: (a block of compiled work takes 0.1-0.4 s, more on a heavily loaded machine).
+GRACE = 1.25
 
 _callbacks: dict[int, Callable[[], None]] = {}
 _callbacks_lock = threading.Lock()
