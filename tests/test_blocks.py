@@ -53,6 +53,14 @@ def test_blocks_in_rows_and_time_give_the_same_bits(monkeypatch, ctrl, record_ev
         assert f.any() and not f.all()
 
 
+def test_fast_precision_in_row_blocks_gives_the_same_bits(monkeypatch):
+    """The SIMD kernel (precision="fast") is blocked in rows only, with the same results."""
+    monkeypatch.setattr(engine, "BLOCK_STEPS", 1 << 40)
+    whole = simulate_many(P, ComSip(P), X0S, 3.0, precision="fast")
+    monkeypatch.setattr(engine, "BLOCK_STEPS", 5000)  # one row a call
+    _same(simulate_many(P, ComSip(P), X0S, 3.0, precision="fast"), whole)
+
+
 def test_plan_splits_long_runs_in_time_and_keeps_whole_runs_otherwise():
     b = engine.BLOCK_STEPS
     assert engine.plan_blocks(1000, 30_000, 2, 0, True) == (b // 30_000, 30_000)
