@@ -107,7 +107,9 @@ def test_interrupted_basin_keeps_its_store_and_releases_the_lock(tmp_path):
     assert lines[-1] == "acrobot: error: interrupted"
     if len(lines) > 1:  # stopped between two blocks (else, on a very loaded machine, by the
         # watchdog: the same state as after a SIGKILL, which the store is made for)
-        assert f"{_count(done)} of 100 chunks are kept in" in lines[-2], err
+        kept = int(lines[-2].split(": interrupted: ")[1].split(" of 100 chunks are kept in")[0])
+        assert kept in (_count(done), _count(done) - 1), err  # -1: its marker was written
+        # as the interrupt came, before it was counted
     assert not (tmp_path / ".b.zarr.lock").exists()  # released, or removed by the watchdog
     assert _count(done) >= 2  # finished chunks are kept (resuming them: tests/test_basin.py)
 
