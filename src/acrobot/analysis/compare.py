@@ -37,7 +37,6 @@ import io
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -196,18 +195,6 @@ class CompareResult:
         for s in self.summary:
             w.writerow([s["name"], *(_csv_value(s[k]) for k, *_ in SUMMARY_COLUMNS)])
         return buf.getvalue()
-
-    def write_markdown(self, path: str | Path) -> Path:
-        """Write :meth:`to_markdown` to ``path``; returns it."""
-        path = Path(path)
-        path.write_text(self.to_markdown(), encoding="utf-8")
-        return path
-
-    def write_csv(self, path: str | Path) -> Path:
-        """Write :meth:`to_csv` to ``path``; returns it."""
-        path = Path(path)
-        path.write_text(self.to_csv(), encoding="utf-8")
-        return path
 
 
 def _plant_line(p: AcrobotParams) -> str:

@@ -81,7 +81,6 @@ import math
 import time
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -532,27 +531,6 @@ class RobustnessResult:
         for d in self.levels():
             w.writerow([repr(d[c]) if isinstance(d[c], float) else d[c] for c in cols])
         return buf.getvalue()
-
-    def write(self, out_dir: str | Path, figures: bool = True) -> list[Path]:
-        """Write ``scores.csv``, ``scores.md``, ``levels.csv`` and, with ``figures``, one
-        ``robustness_<category>.png`` per category into ``out_dir`` (created if needed).
-        Returns the paths written."""
-        d = Path(out_dir)
-        d.mkdir(parents=True, exist_ok=True)
-        paths = []
-        for name, text in (("scores.csv", self.scores_csv()), ("scores.md", self.to_markdown()),
-                           ("levels.csv", self.levels_csv())):  # fmt: skip
-            (d / name).write_text(text, encoding="utf-8")
-            paths.append(d / name)
-        if figures:
-            from ..viz.robustness import plot_category
-
-            for cat in self.config.categories:
-                fig = plot_category(self, cat)
-                path = d / f"robustness_{cat}.png"
-                fig.savefig(path, dpi=120)
-                paths.append(path)
-        return paths
 
 
 # ------------------------------------------------------------------------ the runs

@@ -6,8 +6,10 @@ Each subcommand is a module of this package with two functions::
     def run(args: argparse.Namespace) -> int: ...              # do the work, return exit code
 
 and is listed by module name in :data:`COMMANDS` (adding one is a one-line change).
-:func:`main` turns the expected failures of ``run`` into ONE line ``acrobot: error: ...`` on
-stderr with exit code 2 (``ValueError``: bad input; ``SimulationError``: a run that blew up;
+:func:`main` checks the command line with :func:`.validate.check_args` before the command
+starts, and turns the expected failures of ``run`` into ONE line
+``acrobot COMMAND: error: ...`` on stderr (the same prefix as argparse's usage errors) with
+exit code 2 (``ValueError``: bad input; ``SimulationError``: a run that blew up;
 ``OSError``: a file that cannot be read or written), Ctrl-C into exit code 130, and a
 closed stdout pipe (``acrobot ... | head``) into a quiet exit with code 141.
 Usage errors found by argparse are one line too, exit code 2 (:class:`._common.Parser`).
@@ -23,7 +25,8 @@ from collections.abc import Sequence
 from .. import __version__
 from .._interrupt import exit_now, prompt_interrupt
 from ..simulate import SimulationError
-from ._common import EXIT_BROKEN_PIPE, EXIT_ERROR, EXIT_INTERRUPTED, Parser, print_error
+from ._common import EXIT_BROKEN_PIPE, EXIT_ERROR, EXIT_INTERRUPTED, GRID_RULE, Parser, print_error
+from .validate import check_args
 
 __all__ = ["COMMANDS", "build_parser", "main"]
 
@@ -47,7 +50,7 @@ def build_parser() -> Parser:
     parser = Parser(
         prog=PROG,
         description="Balance control of the Acrobot (CoM-SIP controller of the paper, "
-        "baselines, analysis). Angles on the command line are in degrees.",
+        f"baselines, analysis). {GRID_RULE}",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -91,15 +94,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         can be called in-process.
     """
     _tolerant_streams()
+    prog = PROG
     try:
         try:
             args = build_parser().parse_args(argv)
         except SystemExit as e:  # --help, --version, or a usage error already printed
             return 0 if e.code is None else e.code if isinstance(e.code, int) else EXIT_ERROR
-        with prompt_interrupt(f"{PROG}: error: interrupted", EXIT_INTERRUPTED):
+        prog = f"{PROG} {args.command}"
+        check_args(args)
+        with prompt_interrupt(f"{prog}: error: interrupted", EXIT_INTERRUPTED):
             return int(args._run(args))  # Ctrl-C within ~1 s even inside compiled code
     except KeyboardInterrupt:
-        print_error(PROG, "interrupted")
+        print_error(prog, "interrupted")
         if argv is None:  # the program itself: skip the second of interpreter teardown
             exit_now(EXIT_INTERRUPTED)
         return EXIT_INTERRUPTED
@@ -108,5 +114,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BROKEN_PIPE
     except (ValueError, SimulationError, OSError, ImportError) as e:
         # ImportError: an optional extra is missing; its message names the extra to install
-        print_error(PROG, e)
+        print_error(prog, e)
+        return EXIT_ERROR
+    except MemoryError:  # an estimate that was too low: still one line, never a traceback
+        print_error(prog, "out of memory: ask for less (see --max-memory)")
         return EXIT_ERROR

@@ -2,7 +2,7 @@
 
 :func:`add_html_arguments` adds ``--html OUT.html`` (and, for maps, how many cells carry an
 embedded run and how finely it is sampled); :func:`write_html` writes the page an
-:mod:`acrobot.viz.html` builder returned and prints its size.
+:mod:`acrobot.viz.html` builder returned, atomically with the command's other outputs.
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ import argparse
 from pathlib import Path
 
 from ._common import output_path, positive_float, positive_int
+from .validate import Outputs
 
 __all__ = ["add_html_arguments", "write_html"]
 
@@ -34,9 +35,8 @@ def add_html_arguments(parser: argparse.ArgumentParser, *, maps: bool = False) -
                        f"(default: {DEFAULT_FRAME_DT:g})")  # fmt: skip
 
 
-def write_html(path: str | Path, page: str) -> Path:
-    """Write ``page`` to ``path`` (UTF-8) and print ``wrote PATH (SIZE)``."""
-    path = Path(path)
-    path.write_text(page, encoding="utf-8")
-    print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
-    return path
+def write_html(out: Outputs, path: str | Path, page: str) -> Path:
+    """Write ``page`` (UTF-8) for ``path`` through the command's atomic outputs ``out``
+    (:class:`.validate.Outputs`; renamed into place with the others at commit)."""
+    out.write_text(path, page)
+    return Path(path)

@@ -12,43 +12,41 @@ an uninterrupted run. ``--scheduler tcp://HOST:8786`` runs the chunks on a Dask 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from typing import Any
 
 from ..controllers import Saturated
-from ._common import (
-    add_controller_arguments,
-    add_criterion_arguments,
-    add_plant_arguments,
+from ._common import number_list, parse_numbers, positive_int
+from ._html import add_html_arguments, write_html
+from .options import (
+    add_controller,
+    add_criterion,
+    add_grid_axis,
+    add_output,
+    add_plant,
+    add_run,
     controller_from_args,
     criterion_from_args,
-    number_list,
-    output_path,
+    grid_epilog,
     plant_from_args,
     plant_label,
-    positive_float,
-    positive_int,
+    torque_limit_from_args,
 )
-from ._html import add_html_arguments, write_html
+from .validate import Outputs, check_request
 
-__all__ = ["register", "run", "parse_range", "parse_velocities"]
+__all__ = ["register", "run", "parse_velocities", "library_axis"]
 
-PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 #: Refuse sweeps of more trajectory-steps than this (about an hour at 3e6 steps/s per core).
 MAX_TOTAL_STEPS = 2e10
-
-
-def parse_range(text: str) -> tuple[float, float, int]:
-    """Argument type ``START,STOP,N`` [deg]: two numbers and an integer count."""
-    start, stop, n = number_list(3, "START,STOP,N")(text)
-    if not float(n).is_integer():
-        raise argparse.ArgumentTypeError(f"N must be an integer, got {n:g} in {text!r}")
-    return start, stop, int(n)
+#: Working memory per grid point [bytes]: the initial state, the outputs of the sweep and
+#: their Dataset (measured: tests/test_validation.py).
+BYTES_PER_RUN = 200
 
 
 def parse_velocities(text: str) -> list[tuple[float, float]]:
-    """Argument type ``DTHP:DTHA,DTHP:DTHA,...`` [rad/s]: one or more velocity slices."""
+    """Argument type ``DTHP:DTHA,DTHP:DTHA,...`` [deg/s]: one or more velocity slices."""
     out = []
     for item in text.split(","):
         parts = item.split(":")
@@ -56,8 +54,17 @@ def parse_velocities(text: str) -> list[tuple[float, float]]:
             raise argparse.ArgumentTypeError(
                 f"expected DTHP:DTHA pairs separated by commas, got {item.strip()!r} in {text!r}"
             )
-        out.append(number_list(2, "DTHP:DTHA")(",".join(parts)))
+        out.append(parse_numbers(",".join(parts), 2, "DTHP:DTHA"))
     return out
+
+
+def library_axis(axis: tuple[float, float, int]) -> tuple[float, float, int]:
+    """The command line's ``LO,HI,N`` (ends included) as the ``(start, stop, n)`` over
+    ``[start, stop)`` of :func:`~acrobot.analysis.basin.basin_sweep`: the same N points."""
+    lo, hi, n = axis
+    if n == 1:
+        return lo, lo + 1.0, 1
+    return lo, lo + (hi - lo) * n / (n - 1), n
 
 
 def register(subparsers: Any) -> argparse.ArgumentParser:
@@ -66,54 +73,35 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         "basin",
         help="basin of attraction on a grid of initial angles (resumable, Dask-ready)",
         description="Map which initial states (θp, θa) [deg], at given initial rates "
-        "(θ̇p, θ̇a) [rad/s], the controller brings to upright. Defaults: paper parameters, "
-        "comsip with gains 900,900,350,-900 (literal), 37 x 37 points over [-180, 180)°, at "
-        "rest, 30 s, dt = 1e-3 s.",
-        epilog="Example: acrobot basin --thp -90,90,19 --tha -90,90,19 --velocities 0:0,1:3 "
-        "--store run.zarr --plot basin.png  (run it again after Ctrl-C to resume)",
+        "(θ̇p, θ̇a) [deg/s], the controller brings to upright. Defaults: paper parameters, "
+        "comsip with gains 900,900,350,-900 (literal), 36 x 36 points over -180..170° "
+        "(a full turn in 10° steps), at rest, 30 s, dt = 1e-3 s.",
+        epilog=grid_epilog(
+            "acrobot basin --thp -90,90,19 --tha -90,90,19 --velocities 0:0,57.3:171.9 "
+            "--store run.zarr --plot basin.png  (run it again after Ctrl-C to resume)"
+        ),
     )
-    add_plant_arguments(p)
-    ctl = add_controller_arguments(p)
-    ctl.add_argument(
-        "--torque-limit", type=positive_float, metavar="NM", help="clip |τa| to NM [N m]"
-    )
+    add_plant(p)
+    add_controller(p)
     grid = p.add_argument_group("grid")
-    grid.add_argument(
-        "--thp",
-        type=parse_range,
-        default=(-180.0, 180.0, 37),
-        metavar="START,STOP,N",
-        help="initial θp: N points over [START, STOP) [deg] (default: -180,180,37)",
-    )
-    grid.add_argument(
-        "--tha",
-        type=parse_range,
-        default=(-180.0, 180.0, 37),
-        metavar="START,STOP,N",
-        help="initial θa: N points over [START, STOP) [deg] (default: -180,180,37)",
-    )
+    add_grid_axis(grid, "--thp", (-180.0, 170.0, 36), "initial θp")
+    add_grid_axis(grid, "--tha", (-180.0, 170.0, 36), "initial θa")
     vel = grid.add_mutually_exclusive_group()
     vel.add_argument(
         "--velocities",
         type=parse_velocities,
         metavar="DTHP:DTHA,...",
-        help="initial-rate slices (θ̇p, θ̇a) [rad/s] (default: 0:0)",
+        help="initial-rate slices (θ̇p, θ̇a) [deg/s] (default: 0:0)",
     )
     vel.add_argument(
         "--velocity",
         type=number_list(2, "DTHP,DTHA"),
         action="append",
         metavar="DTHP,DTHA",
-        help="one initial-rate slice [rad/s]; repeat for more",
+        help="one initial-rate slice [deg/s]; repeat for more",
     )
-    run_ = p.add_argument_group("run")
-    run_.add_argument(
-        "--t-final", type=positive_float, default=30.0, metavar="S", help="duration [s] (30)"
-    )
-    run_.add_argument(
-        "--dt", type=positive_float, default=1e-3, metavar="S", help="RK4 step [s] (1e-3)"
-    )
-    add_criterion_arguments(p)
+    add_run(p, t_final=30.0)
+    add_criterion(p)
     ex = p.add_argument_group("execution")
     ex.add_argument(
         "--store",
@@ -139,26 +127,10 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         metavar="ADDRESS",
         help="run the chunks on a Dask cluster, e.g. tcp://127.0.0.1:8786",
     )
-    ex.add_argument(
-        "--workers", type=positive_int, metavar="N", help="numba threads of a local run (all)"
-    )
     out = p.add_argument_group("output")
-    out.add_argument(
-        "--plot",
-        type=output_path(PLOT_SUFFIXES),
-        metavar="OUT.png",
-        help="map per velocity slice (.png, .pdf or .svg)",
-    )
+    add_output(out, "--plot", "plot", "map per velocity slice")
     add_html_arguments(p, maps=True)
     return p
-
-
-def _check_range(option: str, value: tuple[float, float, int]) -> None:
-    start, stop, n = value
-    if n < 1:
-        raise ValueError(f"{option}: the grid needs N >= 1 points, got {n}")
-    if not start < stop:
-        raise ValueError(f"{option}: START must be below STOP, got {start:g},{stop:g}")
 
 
 def _pct(x: float) -> str:
@@ -172,29 +144,31 @@ def run(args: argparse.Namespace) -> int:
 
     if not args.wait >= 0:  # NaN too
         raise ValueError(f"--wait must be >= 0 seconds, got {args.wait:g}")
-    _check_range("--thp", args.thp)
-    _check_range("--tha", args.tha)
     if args.workers is not None and args.scheduler is not None:
         raise ValueError("--workers applies to local runs; Dask workers use their own threads")
+    if args.store is not None and not args.store.strip():
+        raise ValueError("--store must not be empty")
+    if args.velocity is not None:
+        velocities_deg = [tuple(v) for v in args.velocity]
+    elif args.velocities is not None:
+        velocities_deg = args.velocities
+    else:
+        velocities_deg = [(0.0, 0.0)]
+    n_rows = len(velocities_deg) * args.thp[2] * args.tha[2]
+    check_request(args, states=n_rows, bytes_per_state=BYTES_PER_RUN,
+                  steps_per_state=round(args.t_final / args.dt), max_steps=MAX_TOTAL_STEPS,
+                  what="grid points")  # fmt: skip
     params = plant_from_args(args)
     source = plant_label(args)
     ctrl = controller_from_args(args, params)
-    if args.torque_limit is not None:
-        ctrl = Saturated(ctrl, args.torque_limit)
-    if args.velocity is not None:
-        velocities = [tuple(v) for v in args.velocity]
-    elif args.velocities is not None:
-        velocities = args.velocities
-    else:
-        velocities = [(0.0, 0.0)]
+    limit = torque_limit_from_args(args)
+    if limit is not None:
+        ctrl = Saturated(ctrl, limit)
+    velocities = [tuple(math.radians(v) for v in vel) for vel in velocities_deg]
     crit = criterion_from_args(args)
-    sweep = basin_sweep(params, ctrl, args.thp, args.tha, velocities, args.t_final, args.dt, crit)
+    sweep = basin_sweep(params, ctrl, library_axis(args.thp), library_axis(args.tha),
+                        velocities, args.t_final, args.dt, crit)  # fmt: skip
     n_steps = sweep.config["n_steps"]
-    if sweep.n_rows * n_steps > MAX_TOTAL_STEPS:
-        raise ValueError(
-            f"{sweep.n_rows} runs x {n_steps} steps = {sweep.n_rows * n_steps:.3g} steps is "
-            f"more than {MAX_TOTAL_STEPS:.0e}"
-        )
     t0 = time.perf_counter()
     try:
         result = run_basin(
@@ -221,12 +195,11 @@ def run(args: argparse.Namespace) -> int:
 
     cfg = sweep.config
     n_v = len(velocities)
-    axes = [cfg["grid"][k] for k in ("theta_p_deg", "theta_a_deg")]
+    (p0, p1, pn), (a0, a1, an) = args.thp, args.tha
     print(f"acrobot basin: params {source}, {cfg['controller']['description']}")
     print(
-        f"grid:        θp {axes[0]['n']} points in [{axes[0]['start']:g}, {axes[0]['stop']:g})°,"
-        f" θa {axes[1]['n']} points in [{axes[1]['start']:g}, {axes[1]['stop']:g})°, "
-        f"{n_v} velocity slice{'s' if n_v > 1 else ''}: {sweep.n_rows} runs"
+        f"grid:        θp {pn} points in [{p0:g}, {p1:g}]°, θa {an} points in [{a0:g}, {a1:g}]°,"
+        f" {n_v} velocity slice{'s' if n_v > 1 else ''}: {sweep.n_rows} runs"
     )
     print(f"run:         rk4, dt = {args.dt:g} s, t_final = {args.t_final:g} s")
     print(f"criterion:   {crit.describe()}")
@@ -243,9 +216,9 @@ def run(args: argparse.Namespace) -> int:
     if n_v > 1:
         for k in range(n_v):
             c = conv[k]
-            dthp, dtha = velocities[k]
+            dthp, dtha = velocities_deg[k]
             print(
-                f"  (θ̇p, θ̇a) = ({dthp:g}, {dtha:g}) rad/s: {_pct(c.mean())} "
+                f"  (θ̇p, θ̇a) = ({dthp:g}, {dtha:g}) °/s: {_pct(c.mean())} "
                 f"({int(c.sum())} of {c.size})"
             )
     heli = ds.helicopter.values
@@ -257,14 +230,18 @@ def run(args: argparse.Namespace) -> int:
     if args.plot is not None:
         from ..viz.basin import plot_basin  # matplotlib only when asked for
 
-        fig = plot_basin(ds)
-        fig.savefig(args.plot, dpi=120)
-        print(f"wrote {args.plot}")
+        with Outputs() as out:
+            plot_basin(ds).savefig(out.path(args.plot), dpi=120)
+            print(f"wrote {out.commit()[0]}")
     if args.html is not None:
         from ..analysis.replay import basin_replays
         from ..viz.html import basin_page
 
         replays = basin_replays(ds, ctrl, frame_dt=args.html_frame_dt,
                                 max_cells=args.html_cells, workers=args.workers)  # fmt: skip
-        write_html(args.html, basin_page(ds, replays, title=f"Basin of attraction, {source}"))
+        with Outputs() as out:
+            write_html(
+                out, args.html, basin_page(ds, replays, title=f"Basin of attraction, {source}")
+            )
+            print(f"wrote {out.commit()[0]}")
     return 0

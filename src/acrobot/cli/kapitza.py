@@ -28,17 +28,17 @@ from ..analysis.kapitza import (
 from ..controllers import ComSip
 from ..criteria import ConvergenceCriterion
 from ..simulate import Trajectory
-from ._common import (
-    add_controller_arguments,
-    add_plant_arguments,
+from ._common import number_list, positive_float, positive_int
+from .options import (
+    add_controller,
+    add_output,
+    add_plant,
+    add_run,
     controller_from_args,
-    number_list,
-    output_path,
     plant_from_args,
     plant_label,
-    positive_float,
-    positive_int,
 )
+from .validate import Outputs, check_request
 
 __all__ = ["register", "run", "report"]
 
@@ -48,8 +48,8 @@ DEFAULT_DT = 1e-4
 DEFAULT_RECORD_EVERY = 10
 #: Refuse runs with more RK4 steps than this.
 MAX_STEPS = 50_000_000
-PLOT_SUFFIXES = (".png", ".pdf", ".svg")
-TRAJ_SUFFIXES = (".npz", ".csv")
+#: Working memory per recorded sample [bytes]: the trajectory and the analysis' arrays.
+BYTES_PER_SAMPLE = 400
 
 
 def register(subparsers: Any) -> argparse.ArgumentParser:
@@ -73,20 +73,19 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         help="analyse a saved trajectory (.npz or .csv of acrobot simulate --save) instead of "
         "simulating",
     )
-    add_plant_arguments(p, title="plant (simulation)")
-    sim = p.add_argument_group("simulation")
+    add_plant(p, title="plant (simulation)")
+    sim = add_run(p, t_final=None, dt=None, torque_limit=False, workers=None,
+                  title="simulation (default: 30 s, dt = 1e-4 s)")  # fmt: skip
     sim.add_argument(
         "--x0",
         type=number_list(4, "THP,THA,DTHP,DTHA"),
         metavar="THP,THA,DTHP,DTHA",
         help="initial state [deg, deg/s] (default: 28,0,0,0)",
     )
-    sim.add_argument("--t-final", type=positive_float, metavar="S", help="duration [s] (30)")
-    sim.add_argument("--dt", type=positive_float, metavar="S", help="RK4 step [s] (1e-4)")
     sim.add_argument(
         "--record-every", type=positive_int, metavar="K", help="keep every K-th step (10)"
     )
-    add_controller_arguments(p, choices=("comsip",), default_gains=FIG2_GAINS)
+    add_controller(p, choices=("comsip",), default_gains=FIG2_GAINS, design=False)
     ana = p.add_argument_group("analysis")
     ana.add_argument(
         "--kind",
@@ -105,11 +104,11 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     )
     ana.add_argument("--bins", type=positive_int, default=16, help="bins of the slow coordinate")
     out = p.add_argument_group("output")
-    out.add_argument(
+    add_output(
+        out,
         "--plot",
-        type=output_path(PLOT_SUFFIXES),
-        metavar="OUT.png",
-        help="figure: θs and its spectrum (Fig. 2), tangential and radial potentials",
+        "plot",
+        "figure: θs and its spectrum (Fig. 2), tangential and radial potentials",
     )
     return p
 
@@ -124,20 +123,22 @@ def _trajectory(args: argparse.Namespace) -> tuple[Trajectory, ComSip | None, st
             raise ValueError(f"{opts}: simulation options do not apply with --from")
         traj = Trajectory.load(args.source)
         ctrl = None
-        if args.gains is not None or args.variant is not None:
+        if args.gains is not None or args.variant is not None or args.param is not None:
             ctrl = controller_from_args(args, traj.params)
         if args.kind == "commanded" and ctrl is None:
             raise ValueError("--kind commanded with --from needs the run's --gains (and --variant)")
         return traj, ctrl, f"trajectory {args.source} ({traj.t.size} samples)"
     params = plant_from_args(args)
     source = plant_label(args)
-    ctrl = controller_from_args(args, params)
     x0_deg = FIG2_X0_DEG if args.x0 is None else args.x0
     t_final = DEFAULT_T_FINAL if args.t_final is None else args.t_final
     dt = DEFAULT_DT if args.dt is None else args.dt
     every = DEFAULT_RECORD_EVERY if args.record_every is None else args.record_every
-    if t_final / dt > MAX_STEPS:
-        raise ValueError(f"t_final / dt = {t_final / dt:.3g} steps is more than {MAX_STEPS:.0e}")
+    if dt > t_final:
+        raise ValueError(f"--dt ({dt:g} s) is longer than --t-final ({t_final:g} s)")
+    check_request(args, states=1, bytes_per_state=BYTES_PER_SAMPLE * t_final / dt / every,
+                  steps_per_state=t_final / dt, max_steps=MAX_STEPS, what="run")  # fmt: skip
+    ctrl = controller_from_args(args, params)
     traj = simulate_recorded(params, ctrl, np.radians(np.asarray(x0_deg, float)), t_final, dt,
                              every)  # fmt: skip
     g = ",".join(f"{v:g}" for v in ctrl.gains)
@@ -226,6 +227,7 @@ def run(args: argparse.Namespace) -> int:
         plot_fig2(data, axes=(axes[0, 0], axes[0, 1]))
         plot_effective_potential(data.analysis, ax=(axes[1, 0], axes[1, 1]))
         fig.suptitle(desc, fontsize=8)
-        fig.savefig(args.plot, dpi=110)
-        print(f"wrote {args.plot}")
+        with Outputs() as out:
+            fig.savefig(out.path(args.plot), dpi=110)
+            print(f"wrote {out.commit()[0]}")
     return 0

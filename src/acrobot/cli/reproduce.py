@@ -14,6 +14,7 @@ import sys
 from typing import Any
 
 from ..paper import REPORT_NAME, reproduce
+from ._common import output_dir
 
 __all__ = ["register", "run", "DEFAULT_OUT"]
 
@@ -34,6 +35,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--out",
+        type=output_dir,
         metavar="DIR",
         default=DEFAULT_OUT,
         help=f"output directory (default: ./{DEFAULT_OUT})",

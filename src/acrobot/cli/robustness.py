@@ -15,29 +15,33 @@ small smoke-test configuration (4 starts, 3 s, two severities per category). Sev
 from __future__ import annotations
 
 import argparse
+import math
+import os
 from pathlib import Path
 from typing import Any
 
-from ..controllers import CONTROLLER_NAMES
-from ._common import (
-    add_plant_arguments,
+from ._common import float_list, output_dir, positive_float, positive_int
+from .options import (
+    CONTROLLER_NAMES,
+    add_controller,
+    add_plant,
+    add_run,
     controller_label,
-    number_list,
+    controllers_from_args,
     plant_from_args,
     plant_label,
-    positive_float,
-    positive_int,
+    torque_limit_from_args,
 )
-from .compare import add_comsip_arguments, build_controllers, controller_list
+from .validate import Outputs, check_request, fmt_bytes
 
-__all__ = ["register", "run", "float_list", "category_list"]
+__all__ = ["register", "run", "category_list", "write_result"]
 
-
-def float_list(text: str) -> tuple[float, ...]:
-    """Argument type: one or more finite comma-separated numbers (the ranges are checked by
-    :class:`~acrobot.analysis.robustness.RobustnessConfig`)."""
-    n = len(text.split(","))
-    return number_list(n, "comma-separated numbers")(text)
+#: Refuse benchmarks of more trajectory-steps than this (tens of minutes on 2 cores).
+MAX_TOTAL_STEPS = 5e9
+#: Working memory per run [bytes]: start, perturbation rows, results and tables.
+BYTES_PER_RUN = 600
+#: Bytes per step of measurement delay in each running kernel thread (a ring buffer of states).
+BYTES_PER_DELAY_STEP = 32
 
 
 def category_list(text: str) -> tuple[str, ...]:
@@ -60,7 +64,7 @@ _SEVERITIES = (
     ("--model-factors", "model_factors", "F,...", "model: parameter scale factors (> 0)"),
     ("--damping", "damping", "X,...", "model: added joint damping, fractions of G (>= 0)"),
     ("--coulomb", "coulomb", "X,...", "model: added Coulomb friction, fractions of G (>= 0)"),
-    ("--velocity-noise", "velocity_noise", "SIGMA,...", "rate noise std [rad/s] (>= 0)"),
+    ("--velocity-noise", "velocity_noise", "SIGMA,...", "rate noise std [deg/s] (>= 0)"),
     ("--torque-noise", "torque_noise", "SIGMA,...", "torque noise std [N m] (>= 0)"),
     ("--lag", "lag", "K,...", "torque response κ per step (> 0; 1 ideal, > 1 overshoots)"),
     ("--delay-ms", "delay", "MS,...", "measurement delays [ms] (>= 0)"),
@@ -81,30 +85,17 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         "10 s. G is the plant's gravity torque scale g (mp lcp + ma (lp + lca)).",
         epilog="Example: acrobot robustness --preset spong --seed 3 --out rob/",
     )
-    p.add_argument(
-        "--controllers",
-        type=controller_list,
-        default=CONTROLLER_NAMES,
-        metavar="NAME,...",
-        help=f"controllers to test (default: {','.join(CONTROLLER_NAMES)})",
-    )
-    add_plant_arguments(p)
-    add_comsip_arguments(p)
-    r = p.add_argument_group("benchmark")
+    add_plant(p)
+    add_controller(p, CONTROLLER_NAMES, many=True, title="controllers")
+    r = add_run(p, t_final=None, dt=None, workers="numba threads (default: all)",
+                seed="seed of every random draw (default: 0)", title="benchmark")  # fmt: skip
     r.add_argument("--quick", action="store_true", help="small smoke-test configuration")
-    r.add_argument("--seed", type=int, default=0, help="seed of every random draw (0)")
     r.add_argument("--n-starts", type=positive_int, metavar="N", help="starts (20; quick 4)")
     r.add_argument(
         "--start-deg", type=float, metavar="DEG", help="starts within ±DEG of upright (2)"
     )
-    r.add_argument("--t-final", type=positive_float, metavar="S", help="duration [s] (10; 3)")
-    r.add_argument("--dt", type=positive_float, metavar="S", help="RK4 / control step (1e-3)")
     r.add_argument("--hold-deg", type=positive_float, metavar="DEG", help="held bound (30)")
     r.add_argument("--categories", type=category_list, metavar="NAME,...", help="categories (all)")
-    r.add_argument(
-        "--torque-limit", type=positive_float, metavar="NM", help="clip |τa| to NM [N m]"
-    )
-    r.add_argument("--workers", type=positive_int, help="numba threads (default: all)")
     s = p.add_argument_group("severities (replace the defaults)")
     for opt, _field, metavar, text in _SEVERITIES:
         s.add_argument(opt, type=float_list, metavar=metavar, help=text)
@@ -115,7 +106,8 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         help="joints: generalised torques on both joints; tip: horizontal tip forces",
     )
     o = p.add_argument_group("outputs")
-    o.add_argument("--out", metavar="DIR", help="write scores, levels and figures into DIR")
+    o.add_argument("--out", type=output_dir, metavar="DIR",
+                   help="write scores, levels and figures into DIR")  # fmt: skip
     o.add_argument("--no-plots", action="store_true", help="with --out: tables only")
     return p
 
@@ -127,12 +119,19 @@ def _config(args: argparse.Namespace):
     for opt, field, _m, _t in _SEVERITIES:
         v = getattr(args, opt[2:].replace("-", "_"))
         if v is not None:
-            changes[field] = tuple(x / 1e3 for x in v) if field == "delay" else v
+            if field == "delay":
+                v = tuple(x / 1e3 for x in v)  # ms -> s
+            elif field == "velocity_noise":
+                v = tuple(math.radians(x) for x in v)  # deg/s -> rad/s
+            changes[field] = v
     for name in ("n_starts", "start_deg", "t_final", "dt", "hold_deg", "categories",
-                 "torque_limit", "pulses_per_joint", "pulse_mode"):  # fmt: skip
+                 "pulses_per_joint", "pulse_mode"):  # fmt: skip
         v = getattr(args, name)
         if v is not None:
             changes[name] = v
+    limit = torque_limit_from_args(args)
+    if limit is not None:
+        changes["torque_limit"] = limit
     return RobustnessConfig.quick(**changes) if args.quick else RobustnessConfig(**changes)
 
 
@@ -140,15 +139,13 @@ def run(args: argparse.Namespace) -> int:
     """Build the controllers, run the benchmark, print the scores, write the outputs."""
     from ..analysis.robustness import CATEGORY_TITLES, robustness_benchmark
 
-    if args.seed < 0:
-        raise ValueError(f"--seed must be >= 0, got {args.seed}")
     if args.no_plots and args.out is None:
         raise ValueError("--no-plots applies with --out only")
     cfg = _config(args)
-    if args.out is not None:  # fail on an unusable directory before the work, not after
-        Path(args.out).mkdir(parents=True, exist_ok=True)
     params = plant_from_args(args)
-    ctrls = build_controllers(args.controllers, params, args.gains, args.variant)
+    n_ctrl = len(args.controllers) + (args.design is not None)
+    _check_size(args, cfg, params, n_ctrl)
+    ctrls = controllers_from_args(args, params)
     labels = {k: controller_label(c) for k, c in ctrls.items()}
     res = robustness_benchmark(ctrls, params, cfg, args.seed, workers=args.workers,
                                labels=labels)  # fmt: skip
@@ -169,6 +166,52 @@ def run(args: argparse.Namespace) -> int:
         print(f"model cases skipped (zero nominal value): {', '.join(res.info['skipped'])}")
     print(f"wall time: {res.info['elapsed']:.2f} s ({steps:.3g} steps)")
     if args.out is not None:
-        for path in res.write(args.out, figures=not args.no_plots):
+        for path in write_result(res, args.out, figures=not args.no_plots):
             print(f"wrote {path}")
     return 0
+
+
+def _check_size(args: argparse.Namespace, cfg: Any, params: Any, n_ctrl: int) -> None:
+    """The size bound of the benchmark, before any work (:func:`.validate.check_request`)."""
+    from ..analysis.robustness import _cases
+
+    delay_steps = max((round(d / cfg.dt) for d in cfg.delay), default=0)
+    if "delay" in cfg.categories and delay_steps * cfg.dt >= cfg.t_final:
+        raise ValueError(
+            f"--delay-ms: a delay of {max(cfg.delay):g} s is not shorter than the run "
+            f"({cfg.t_final:g} s): the controller would see only the initial state"
+        )
+    threads = args.workers or os.cpu_count() or 1
+    buffers = (delay_steps + 1) * BYTES_PER_DELAY_STEP * threads
+    if args.max_memory is not None and buffers > args.max_memory:
+        raise ValueError(
+            f"--delay-ms: a delay of {delay_steps} steps needs {fmt_bytes(buffers)} of "
+            f"buffers, more than --max-memory {fmt_bytes(args.max_memory)}"
+        )
+    runs = len(_cases(cfg, params, cfg.dt)) * cfg.n_starts * n_ctrl
+    check_request(
+        args,
+        states=runs,
+        bytes_per_state=BYTES_PER_RUN,
+        fixed_bytes=buffers,
+        steps_per_state=round(cfg.t_final / cfg.dt),
+        max_steps=MAX_TOTAL_STEPS,
+    )
+
+
+def write_result(res: Any, out_dir: str | Path, figures: bool = True) -> list[Path]:
+    """Write ``scores.csv``, ``scores.md``, ``levels.csv`` and, with ``figures``, one
+    ``robustness_<category>.png`` per category of the
+    :class:`~acrobot.analysis.robustness.RobustnessResult` ``res`` into ``out_dir``
+    (created if needed), all or none (:class:`.validate.Outputs`). Returns the paths."""
+    with Outputs() as out:
+        d = out.directory(out_dir)
+        out.write_text(d / "scores.csv", res.scores_csv())
+        out.write_text(d / "scores.md", res.to_markdown())
+        out.write_text(d / "levels.csv", res.levels_csv())
+        if figures:
+            from ..viz.robustness import plot_category  # matplotlib only when asked for
+
+            for cat in res.config.categories:
+                plot_category(res, cat).savefig(out.path(d / f"robustness_{cat}.png"), dpi=120)
+        return out.commit()

@@ -16,32 +16,32 @@ from ..controllers import PAPER_GAINS  # noqa: F401  (acrobot.cli.simulate.PAPER
 from ..criteria import ConvergenceCriterion
 from ..simulate import METHODS, Push, Trajectory, simulate
 from ..viz.animate import MAX_FPS
-from ._common import (
-    add_controller_arguments,
-    add_plant_arguments,
+from ._common import number_list, positive_int
+from ._html import add_html_arguments, write_html
+from .options import (
+    add_controller,
+    add_output,
+    add_plant,
+    add_run,
     controller_from_args,
     controller_label,
-    number_list,
-    output_path,
     plant_from_args,
     plant_label,
-    positive_float,
-    positive_int,
+    torque_limit_from_args,
 )
-from ._html import add_html_arguments, write_html
+from .validate import Outputs, check_request
 
 __all__ = ["register", "run", "summary"]
 
 #: The paper's Fig. 3 initial state (θp, θa, θ̇p, θ̇a) [deg, deg/s].
 FIG3_X0_DEG = (10.0, -35.0, 0.0, 0.0)
-#: Refuse runs with more steps than this (the state array alone would be ~640 MB).
+#: Refuse runs with more steps than this (minutes of the Python integrator).
 MAX_STEPS = 20_000_000
+#: Working memory per recorded step [bytes]: t, x, u and what the summary, the saved file
+#: and the plot derive from them (measured: tests/test_validation.py).
+BYTES_PER_STEP = 160
 #: Window at the end of the run over which the θs and rs ranges are reported [s].
 TAIL = 2.0
-
-PLOT_SUFFIXES = (".png", ".pdf", ".svg")
-ANIMATION_SUFFIXES = (".gif",)
-DATA_SUFFIXES = (".npz", ".csv")
 
 
 def register(subparsers: Any) -> argparse.ArgumentParser:
@@ -55,8 +55,8 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         epilog="Angles in degrees, rates in deg/s. Example: "
         "acrobot simulate --x0 -10,20,0,0 --t-final 5 --plot run.png",
     )
-    add_plant_arguments(p)
-    run_ = p.add_argument_group("run")
+    add_plant(p)
+    run_ = add_run(p, t_final=10.0, workers=None)
     run_.add_argument(
         "--x0",
         type=number_list(4, "THP,THA,DTHP,DTHA"),
@@ -65,24 +65,11 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         help="initial state [deg, deg/s] (default: 10,-35,0,0)",
     )
     run_.add_argument(
-        "--t-final",
-        type=positive_float,
-        default=10.0,
-        metavar="S",
-        help="duration [s] (default: 10)",
-    )
-    run_.add_argument(
-        "--dt",
-        type=positive_float,
-        default=1e-3,
-        metavar="S",
-        help="RK4 step, output sampling of adaptive [s] (default: 1e-3)",
-    )
-    run_.add_argument(
         "--method",
         choices=METHODS,
         default="rk4",
-        help="integrator (default: rk4, torque held over each step)",
+        help="integrator (default: rk4, torque held over each step; adaptive: --dt is the "
+        "output sampling)",
     )
     run_.add_argument(
         "--physics",
@@ -97,38 +84,18 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         metavar="FX,FY,T0,T1",
         help="force at the tip [N] over T0 <= t < T1 [s]",
     )
-    ctl = add_controller_arguments(p)
-    ctl.add_argument(
-        "--torque-limit",
-        type=positive_float,
-        metavar="NM",
-        help="clip the elbow torque to ±NM [N m]",
-    )
+    add_controller(p)
     out = p.add_argument_group("output")
-    out.add_argument(
-        "--plot",
-        type=output_path(PLOT_SUFFIXES),
-        metavar="OUT.png",
-        help="time-history figure (.png, .pdf or .svg)",
-    )
-    out.add_argument(
-        "--animate",
-        type=output_path(ANIMATION_SUFFIXES),
-        metavar="OUT.gif",
-        help="animation of the links, CoM and equivalent pendulum",
-    )
+    add_output(out, "--plot", "plot", "time-history figure")
+    add_output(out, "--animate", "animation", "animation of the links, CoM and equivalent "
+               "pendulum")  # fmt: skip
     out.add_argument(
         "--fps",
         type=positive_int,
         default=20,
         help="frames per second of the animation, at most 50 (default: 20)",
     )
-    out.add_argument(
-        "--save",
-        type=output_path(DATA_SUFFIXES),
-        metavar="OUT.npz",
-        help="trajectory data, .npz or .csv (read back with Trajectory.load)",
-    )
+    add_output(out, "--save", "trajectory", "trajectory data (read back with Trajectory.load)")
     add_html_arguments(p)
     return p
 
@@ -177,45 +144,36 @@ def summary(traj: Trajectory, criterion: ConvergenceCriterion | None = None) -> 
 
 def run(args: argparse.Namespace) -> int:
     """Simulate, print the summary, write the requested outputs. Returns 0."""
-    params = plant_from_args(args)
-    source = plant_label(args)
-    ctrl = controller_from_args(args, params)
-    label = controller_label(ctrl)
     x0 = np.radians(np.asarray(args.x0, dtype=float))
     push = None if args.push is None else Push(*args.push)
     if args.animate is not None and args.fps > MAX_FPS:
         raise ValueError(f"--fps must be at most {MAX_FPS} (GIF delays are whole 1/100 s)")
-    if args.t_final / args.dt > MAX_STEPS:
-        raise ValueError(
-            f"t_final / dt = {args.t_final / args.dt:.3g} steps is more than {MAX_STEPS:.0e}"
-        )
+    if args.physics == "mujoco" and args.method != "rk4":
+        raise ValueError("--physics mujoco integrates with MuJoCo's RK4: drop --method")
+    n_steps = args.t_final / args.dt
+    check_request(args, states=1, bytes_per_state=BYTES_PER_STEP * n_steps,
+                  steps_per_state=n_steps, max_steps=MAX_STEPS, what="run")  # fmt: skip
+    params = plant_from_args(args)
+    source = plant_label(args)
+    ctrl = controller_from_args(args, params)
+    limit = torque_limit_from_args(args)
+    label = controller_label(ctrl)
     if args.physics == "mujoco":
-        if args.method != "rk4":
-            raise ValueError("--physics mujoco integrates with MuJoCo's RK4: drop --method")
         from .. import mujoco as mj  # raises a one-line ImportError naming the extra
 
-        traj = mj.simulate(
-            params, ctrl, x0, args.t_final, dt=args.dt, push=push, torque_limit=args.torque_limit
-        )
+        traj = mj.simulate(params, ctrl, x0, args.t_final, dt=args.dt, push=push,
+                           torque_limit=limit)  # fmt: skip
     else:
-        traj = simulate(
-            params,
-            ctrl,
-            x0,
-            args.t_final,
-            dt=args.dt,
-            method=args.method,
-            push=push,
-            torque_limit=args.torque_limit,
-        )
+        traj = simulate(params, ctrl, x0, args.t_final, dt=args.dt, method=args.method,
+                        push=push, torque_limit=limit)  # fmt: skip
     extras = []
     if push is not None:
         extras.append(
             f"push ({push.fx:g}, {push.fy:g}) N at the tip for "
             f"{push.t_start:g} <= t < {push.t_end:g} s"
         )
-    if args.torque_limit is not None:
-        extras.append(f"|τa| <= {args.torque_limit:g} N m")
+    if limit is not None:
+        extras.append(f"|τa| <= {limit:g} N m")
     engine_label = "mujoco mj_step" if args.physics == "mujoco" else args.method
     print(f"acrobot simulate: params {source}, {label}")
     print(
@@ -225,22 +183,22 @@ def run(args: argparse.Namespace) -> int:
     print(f"x0:          {_fmt_state(x0)}")
     for line in summary(traj):
         print(line)
-    if args.save is not None:
-        traj.save(args.save)
-        print(f"wrote {args.save}")
-    if args.plot is not None:
-        from ..viz import plot_trajectory  # matplotlib only when asked for
+    with Outputs() as out:
+        if args.save is not None:
+            traj.save(out.path(args.save))
+        if args.plot is not None:
+            from ..viz import plot_trajectory  # matplotlib only when asked for
 
-        fig = plot_trajectory(traj, title=f"{source}, {label}")
-        fig.savefig(args.plot, dpi=120)
-        print(f"wrote {args.plot}")
-    if args.animate is not None:
-        from ..viz import animate_trajectory
+            fig = plot_trajectory(traj, title=f"{source}, {label}")
+            fig.savefig(out.path(args.plot), dpi=120)
+        if args.animate is not None:
+            from ..viz import animate_trajectory
 
-        animate_trajectory(traj, args.animate, fps=args.fps)
-        print(f"wrote {args.animate}")
-    if args.html is not None:
-        from ..viz.html import run_page
+            animate_trajectory(traj, out.path(args.animate), fps=args.fps)
+        if args.html is not None:
+            from ..viz.html import run_page
 
-        write_html(args.html, run_page(traj, title=f"{source}, {label}"))
+            write_html(out, args.html, run_page(traj, title=f"{source}, {label}"))
+        for path in out.commit():
+            print(f"wrote {path}")
     return 0

@@ -18,28 +18,32 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ._common import (
-    add_criterion_arguments,
-    add_plant_arguments,
-    add_variant_argument,
+from ._common import number_list, positive_int
+from .options import (
+    add_criterion,
+    add_grid_axis,
+    add_output,
+    add_plant,
+    add_run,
+    add_variant,
     criterion_from_args,
-    number_list,
-    output_path,
+    grid_epilog,
     plant_from_args,
     plant_label,
-    positive_float,
-    positive_int,
 )
+from .validate import Outputs, check_request
 
 __all__ = ["register", "run", "table"]
 
-PLOT_SUFFIXES = (".png", ".pdf", ".svg")
-STUDY_SUFFIXES = (".db", ".sqlite", ".sqlite3")
 #: Refuse searches with more RK4 steps per trial than this (about a minute per trial).
 MAX_TRIAL_STEPS = 200_000_000
+#: Working memory per design state [bytes]: the state, the batch outputs of a trial and the
+#: design set's temporaries (measured: tests/test_validation.py).
+BYTES_PER_STATE = 300
 #: Options giving the range of one gain, in the order of the gains.
 _GAIN_OPTIONS = ("kpt_range", "kdt_range", "kpr_range", "kdr_range")
 _GAIN_LABELS = ("Kpθ", "Kdθ", "Kpr", "Kdr")
+_AXES = ("thp", "tha", "dthp", "dtha")
 
 
 def _pair(what: str):
@@ -58,41 +62,40 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         "time, then lower peak torque). The paper's gains 900,900,350,-900 are trial 0. "
         "Defaults: paper parameters, literal variant, a 7x7 grid of θp, θa in [-30, 30]° at "
         "rest, 20 s runs, RK4 at dt = 1e-3 s, 50 trials, seed 0.",
-        epilog="Angles in degrees, rates in deg/s. Example: acrobot tune --budget 80 "
-        "--study design.db --plot history.png (run it again to continue; a larger --budget "
-        "extends the study). One process with a seed is reproducible bit for bit, also "
-        "across a resume; --workers > 1 is not.",
+        epilog=grid_epilog(
+            "acrobot tune --budget 80 --study design.db --plot history.png (run it again to "
+            "continue; a larger --budget extends the study). An axis LO,HI takes N from --n; "
+            "LO = HI fixes it. One process with a seed is reproducible bit for bit, also "
+            "across a resume; --workers > 1 is not."
+        ),
     )
-    add_plant_arguments(p)
-    add_variant_argument(p, default="literal")
+    add_plant(p)
+    add_variant(p.add_argument_group("controller"), default="literal")
     ds = p.add_argument_group("design set")
     ds.add_argument(
         "--set",
         dest="kind",
         choices=("grid", "random"),
         default="grid",
-        help="grid: N points per varying axis; random: N uniform states (default: grid)",
+        help="grid: N points per varying axis; random: --n uniform states (default: grid)",
     )
     for opt, default, unit in (
-        ("--thp", (-30.0, 30.0), "deg"),
-        ("--tha", (-30.0, 30.0), "deg"),
-        ("--dthp", (0.0, 0.0), "deg/s"),
-        ("--dtha", (0.0, 0.0), "deg/s"),
+        ("--thp", (-30.0, 30.0, None), "deg"),
+        ("--tha", (-30.0, 30.0, None), "deg"),
+        ("--dthp", (0.0, 0.0, None), "deg/s"),
+        ("--dtha", (0.0, 0.0, None), "deg/s"),
     ):
-        ds.add_argument(
-            opt,
-            type=_pair("LO,HI"),
-            metavar="LO,HI",
-            default=default,
-            help=f"range [{unit}], LO = HI fixes it (default: {default[0]:g},{default[1]:g})",
-        )
+        add_grid_axis(ds, opt, default, f"initial {opt[2:]}", unit, count_optional=True)
     ds.add_argument(
         "--n", type=positive_int, default=7, help="points per axis or states (default: 7)"
     )
     ds.add_argument(
         "--set-seed", type=int, default=0, metavar="SEED", help="seed of --set random (default: 0)"
     )
-    se = p.add_argument_group("search")
+    se = add_run(p, t_final=20.0, torque_limit=False, seed="seed of the search (default: 0)",
+                 workers="processes running trials at once, sharing --study (default: 1, "
+                 "reproducible)", title="search and runs")  # fmt: skip
+    p.set_defaults(workers=1)
     se.add_argument(
         "--budget",
         type=positive_int,
@@ -100,7 +103,6 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         metavar="N",
         help="complete trials the study should hold (default: 50)",
     )
-    se.add_argument("--seed", type=int, default=0, help="seed of the search (default: 0)")
     se.add_argument(
         "--gain-range",
         type=_pair("LO,HI"),
@@ -128,44 +130,39 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         help="do not make the paper's gains trial 0 (needed if the ranges exclude them)",
     )
     se.add_argument(
-        "--study",
-        type=output_path(STUDY_SUFFIXES),
-        metavar="PATH.db",
-        help="SQLite file of the study: created, or continued if it exists (default: in memory)",
-    )
-    se.add_argument(
         "--study-name",
         metavar="NAME",
         default="acrobot-tune",
         help="study name inside the file (default: acrobot-tune)",
     )
-    se.add_argument(
-        "--workers",
-        type=positive_int,
-        default=1,
-        metavar="N",
-        help="processes running trials at once, sharing --study (default: 1, reproducible)",
-    )
-    run_ = p.add_argument_group("runs and criterion")
-    run_.add_argument(
-        "--t-final",
-        type=positive_float,
-        default=20.0,
-        metavar="S",
-        help="duration [s] (default: 20)",
-    )
-    run_.add_argument(
-        "--dt", type=positive_float, default=1e-3, metavar="S", help="RK4 step [s] (default: 1e-3)"
-    )
-    add_criterion_arguments(run_)
+    add_criterion(p)
     out = p.add_argument_group("output")
-    out.add_argument(
+    add_output(out, "--study", "study", "SQLite file of the study: created, or continued if "
+               "it exists (default: in memory)", metavar="PATH.db")  # fmt: skip
+    add_output(
+        out,
         "--plot",
-        type=output_path(PLOT_SUFFIXES),
-        metavar="OUT.png",
-        help="search history: fraction per trial, best so far, the paper's gains marked",
+        "plot",
+        "search history: fraction per trial, best so far, the paper's gains marked",
     )
     return p
+
+
+def _design_size(args: argparse.Namespace) -> tuple[int, int, dict[str, tuple[float, float]]]:
+    """The number of design states, the ``n`` of :func:`~acrobot.analysis.tune.design_set`
+    and the ``(lo, hi)`` of each axis; refuses per-axis counts that differ (the design grid
+    has one N for every varying axis)."""
+    counts = {a: getattr(args, a)[2] for a in _AXES if getattr(args, a)[2] is not None}
+    varying = [a for a in _AXES if getattr(args, a)[0] < getattr(args, a)[1]]
+    ns = {counts[a] for a in varying if a in counts}
+    if len(ns) > 1:
+        raise ValueError("tune's design grid has one N for every varying axis: give the same "
+                         "N on each (or LO,HI and --n)")  # fmt: skip
+    n = ns.pop() if ns else args.n
+    ranges = {a: tuple(getattr(args, a)[:2]) for a in _AXES}
+    if args.kind == "random":
+        return args.n, args.n, ranges
+    return n ** len(varying), n, ranges
 
 
 def _fmt_gain(v: float) -> str:
@@ -224,27 +221,18 @@ def run(args: argparse.Namespace) -> int:
     """Build the design set, run (or continue) the search, print the results. Returns 0."""
     from ..analysis.tune import PAPER_GAINS, design_set, tune_gains
 
-    params = plant_from_args(args)
-    source = plant_label(args)
-    for opt in ("thp", "tha", "dthp", "dtha"):
-        lo, hi = getattr(args, opt)
-        if lo > hi:
-            raise ValueError(f"--{opt}: LO must not exceed HI, got {lo:g},{hi:g}")
     ranges = _ranges(args)
-    crit = criterion_from_args(args)
-    if args.t_final <= args.hold:
-        raise ValueError(f"--t-final ({args.t_final:g} s) must exceed --hold ({args.hold:g} s)")
-    x0s = design_set(
-        args.kind, args.thp, args.tha, args.dthp, args.dtha, n=args.n, seed=args.set_seed
-    )
-    if x0s.shape[0] * args.t_final / args.dt > MAX_TRIAL_STEPS:
-        raise ValueError(
-            f"{x0s.shape[0]} states x {args.t_final / args.dt:.3g} steps per trial is more "
-            f"than {MAX_TRIAL_STEPS:.0e} steps: use fewer states, a shorter --t-final or a "
-            "larger --dt"
-        )
     if args.workers > 1 and args.study is None:
         raise ValueError("--workers > 1 needs --study (the processes share it)")
+    n_states, n, axes = _design_size(args)
+    check_request(args, states=n_states, bytes_per_state=BYTES_PER_STATE,
+                  steps_per_state=args.t_final / args.dt, max_steps=MAX_TRIAL_STEPS,
+                  what="design states")  # fmt: skip
+    params = plant_from_args(args)
+    source = plant_label(args)
+    crit = criterion_from_args(args)
+    x0s = design_set(args.kind, axes["thp"], axes["tha"], axes["dthp"], axes["dtha"], n=n,
+                     seed=args.set_seed)  # fmt: skip
     storage = None if args.study is None else f"sqlite:///{Path(args.study).resolve()}"
     try:
         import optuna  # noqa: F401
@@ -252,9 +240,9 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("acrobot tune needs optuna: pip install 'acrobot[tune]'") from None
 
     set_desc = (
-        f"{args.kind} of {x0s.shape[0]} states: θp {_fmt_range(args.thp, '°')}, "
-        f"θa {_fmt_range(args.tha, '°')}, θ̇p {_fmt_range(args.dthp, '°/s')}, "
-        f"θ̇a {_fmt_range(args.dtha, '°/s')}"
+        f"{args.kind} of {x0s.shape[0]} states: θp {_fmt_range(axes['thp'], '°')}, "
+        f"θa {_fmt_range(axes['tha'], '°')}, θ̇p {_fmt_range(axes['dthp'], '°/s')}, "
+        f"θ̇a {_fmt_range(axes['dtha'], '°/s')}"
         + (f", seed {args.set_seed}" if args.kind == "random" else "")
     )
     print(f"acrobot tune: params {source}, comsip {args.variant}")
@@ -268,23 +256,31 @@ def run(args: argparse.Namespace) -> int:
         )
     )
     existed = args.study is not None and Path(args.study).exists()
-    res = tune_gains(
-        params,
-        x0s,
-        args.budget,
-        seed=args.seed,
-        variant=args.variant,
-        ranges=ranges,
-        t_final=args.t_final,
-        dt=args.dt,
-        criterion=crit,
-        storage=storage,
-        study_name=args.study_name,
-        processes=args.workers,
-        progress=sys.stderr.isatty(),
-        reference=None if args.no_reference else PAPER_GAINS,
-        n_startup=args.startup,
-    )
+    try:
+        res = tune_gains(
+            params,
+            x0s,
+            args.budget,
+            seed=args.seed,
+            variant=args.variant,
+            ranges=ranges,
+            t_final=args.t_final,
+            dt=args.dt,
+            criterion=crit,
+            storage=storage,
+            study_name=args.study_name,
+            processes=args.workers,
+            progress=sys.stderr.isatty(),
+            reference=None if args.no_reference else PAPER_GAINS,
+            n_startup=args.startup,
+        )
+    except (ValueError, OSError, KeyboardInterrupt):
+        raise
+    except Exception as e:  # optuna / SQLAlchemy: name the file, never the database URL
+        if args.study is None or not type(e).__module__.startswith(("optuna", "sqlalchemy")):
+            raise
+        text = str(e).replace(storage, str(args.study)).split("(Background on")[0]
+        raise ValueError(f"study {args.study}: {type(e).__name__}: {text}") from None
     if args.study is None:
         where = "in memory"
     elif existed:
@@ -305,7 +301,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot is not None:
         from ..viz.tune import plot_history
 
-        fig = plot_history(res)
-        fig.savefig(args.plot, dpi=120)
-        print(f"wrote {args.plot}")
+        with Outputs() as out:
+            plot_history(res).savefig(out.path(args.plot), dpi=120)
+            print(f"wrote {out.commit()[0]}")
     return 0

@@ -12,6 +12,7 @@ from .registry import (
     FAMILIES,
     Family,
     Parameter,
+    describe_controller,
     family,
     family_of,
     make_controller,
@@ -46,5 +47,6 @@ __all__ = [
     "Parameter",
     "family",
     "family_of",
+    "describe_controller",
     "register",
 ]

@@ -47,6 +47,7 @@ __all__ = [
     "family",
     "make_controller",
     "family_of",
+    "describe_controller",
 ]
 
 #: Search scales of a :class:`Parameter` (module docstring).
@@ -145,6 +146,9 @@ class Family:
         Discrete options and their choices, first = default (e.g. ``variant``).
     cls : type, optional
         Class of the controllers it builds (:func:`family_of`).
+    describe : callable, optional
+        ``describe(controller) -> str``: the family name and the controller's settings on one
+        line, for printed headers and tables (:func:`describe_controller`).
     """
 
     name: str
@@ -154,6 +158,7 @@ class Family:
     builder: Callable[..., Controller]
     options: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     cls: type | None = None
+    describe: Callable[[Any], str] | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -324,6 +329,45 @@ def _kd_min(params: AcrobotParams) -> float:
 
 _THRESHOLD = "LQR takes over when x̃ᵀSx̃ < threshold"
 
+
+def _fmt_gains(c: ComSip) -> str:
+    return ", ".join(f"{v:g}" for v in c.gains)
+
+
+def _describe_comsip(c: ComSip) -> str:
+    return f"comsip ({c.variant}, gains Kpθ,Kdθ,Kpr,Kdr = {_fmt_gains(c)})"
+
+
+def _describe_lqr(c: LQR) -> str:
+    return f"lqr (K = {', '.join(f'{v:.4g}' for v in c.K)})"
+
+
+def _describe_spong(c: SpongSwingUp) -> str:
+    return (
+        f"spong (k_e = {c.k_e:g}, k_p = {c.k_p:g}, k_d = {c.k_d:g}; LQR when "
+        f"x̃ᵀ S x̃ < {c.threshold:g}; |τa| <= {c.limit:g} N m)"
+    )
+
+
+def _describe_ncpfl(c: NonCollocatedPFL) -> str:
+    return f"ncpfl (k_p = {c.k_p:g}, k_d = {c.k_d:g})"
+
+
+def _describe_comsip_then_lqr(c: ComSipThenLQR) -> str:
+    s = c.comsip
+    return (
+        f"comsip_then_lqr ({s.variant}, gains Kpθ,Kdθ,Kpr,Kdr = {_fmt_gains(s)}; "
+        f"LQR when x̃ᵀ S x̃ < {c.threshold:g})"
+    )
+
+
+def _describe_energy_lqr(c: EnergyLQR) -> str:
+    return (
+        f"energy_lqr (k_p = {c.k_p:.4g}, k_d = {c.k_d:.4g}, k_v = {c.k_v:.4g}, "
+        f"kick = {c.kick:g} N m; LQR when x̃ᵀ S x̃ < {c.threshold:g})"
+    )
+
+
 register(
     Family(
         "comsip",
@@ -333,6 +377,7 @@ register(
         _build_comsip,
         {"variant": tuple(VARIANTS)},
         ComSip,
+        _describe_comsip,
     )
 )
 register(
@@ -343,6 +388,7 @@ register(
         _LQR_WEIGHTS,
         _build_lqr,
         cls=LQR,
+        describe=_describe_lqr,
     )
 )
 register(
@@ -360,6 +406,7 @@ register(
         ),
         _build_spong,
         cls=SpongSwingUp,
+        describe=_describe_spong,
     )
 )
 register(
@@ -373,6 +420,7 @@ register(
         ),
         _build_ncpfl,
         cls=NonCollocatedPFL,
+        describe=_describe_ncpfl,
     )
 )
 register(
@@ -388,6 +436,7 @@ register(
         _build_comsip_then_lqr,
         {"variant": tuple(VARIANTS)},
         ComSipThenLQR,
+        _describe_comsip_then_lqr,
     )
 )
 register(
@@ -431,6 +480,7 @@ register(
         ),
         _build_energy_lqr,
         cls=EnergyLQR,
+        describe=_describe_energy_lqr,
     )
 )
 
@@ -522,3 +572,16 @@ def family_of(controller: Any) -> Family | None:
         if fam.cls is not None and type(controller) is fam.cls:
             return fam
     return None
+
+
+def describe_controller(controller: Any) -> str:
+    """One line naming a controller and its settings: its family's ``describe``, a
+    :class:`~acrobot.controllers.Saturated` clip appended; ``repr`` for a foreign one."""
+    from .base import Saturated
+
+    if isinstance(controller, Saturated):
+        return f"{describe_controller(controller.inner)}, |τa| <= {controller.limit:g} N m"
+    fam = family_of(controller)
+    if fam is not None and fam.describe is not None:
+        return fam.describe(controller)
+    return repr(controller)
