@@ -163,8 +163,10 @@ class AcrobotParams:
     def from_toml(cls, path: str | Path) -> AcrobotParams:
         """Load from a TOML file.
 
-        The file holds the nine fields at top level or under an ``[acrobot]`` table, or
-        ``preset = "paper"`` plus any fields to override. Unknown keys are an error.
+        The file holds the fields at top level or under an ``[acrobot]`` table (or both: a
+        top-level ``preset = "paper"`` with overrides under ``[acrobot]``), optionally with
+        ``preset = NAME`` and any fields to override. Unknown keys, any other table and a key
+        given twice (at top level and under ``[acrobot]``) are errors naming the key.
         """
         path = Path(path)
         try:
@@ -175,9 +177,7 @@ class AcrobotParams:
             raise ValueError(f"cannot read parameter file {path}: {e}") from None
         except tomllib.TOMLDecodeError as e:
             raise ValueError(f"malformed TOML in {path}: {e}") from None
-        if "acrobot" in data and isinstance(data["acrobot"], dict):
-            data = data["acrobot"]
-        return cls.from_dict(data, source=str(path))
+        return cls.from_dict(_flatten_toml(data, path), source=str(path))
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "mapping") -> AcrobotParams:
@@ -185,7 +185,10 @@ class AcrobotParams:
         data = dict(data)
         base = {}
         if "preset" in data:
-            base = asdict(cls.preset(str(data.pop("preset"))))
+            try:
+                base = asdict(cls.preset(str(data.pop("preset"))))
+            except ValueError as e:
+                raise ValueError(f"{source}: {e}") from None
         unknown = sorted(set(data) - set(ALL_FIELDS))
         if unknown:
             raise ValueError(f"unknown parameter(s) in {source}: {', '.join(unknown)}")
@@ -193,7 +196,10 @@ class AcrobotParams:
         missing = [k for k in PARAM_ORDER if k not in base and k != "g"]
         if missing:
             raise ValueError(f"missing parameter(s) in {source}: {', '.join(missing)}")
-        return cls(**base)
+        try:
+            return cls(**base)
+        except ValueError as e:
+            raise ValueError(f"{source}: {e}") from None
 
     # ---------------------------------------------------------------- derived
     @property
@@ -231,6 +237,34 @@ class AcrobotParams:
     def to_dict(self) -> dict[str, float]:
         """The fields as a plain dict."""
         return asdict(self)
+
+
+def _flatten_toml(data: dict, path: Path) -> dict:
+    """The top-level keys and those of the ``[acrobot]`` table as one mapping; refuses
+    other tables and keys given in both places."""
+    out = {k: v for k, v in data.items() if not isinstance(v, dict)}
+    tables = {k: v for k, v in data.items() if isinstance(v, dict)}
+    unknown = sorted(set(tables) - {"acrobot"})
+    if unknown:
+        raise ValueError(
+            f"unknown section(s) in {path}: {', '.join(f'[{t}]' for t in unknown)} "
+            "(only [acrobot] is read)"
+        )
+    inner = tables.get("acrobot", {})
+    nested = sorted(k for k, v in inner.items() if isinstance(v, dict))
+    if nested:
+        raise ValueError(f"unknown section(s) in {path}: [acrobot.{nested[0]}]")
+    twice = sorted(set(out) & set(inner))
+    if twice:
+        raise ValueError(f"{path}: {', '.join(twice)} given both at top level and in [acrobot]")
+    out.update(inner)
+    for k, v in out.items():
+        if k == "preset":
+            if not isinstance(v, str):
+                raise ValueError(f"{path}: preset must be a name (a string), got {v!r}")
+        elif isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ValueError(f"{path}: {k} must be a number, got {v!r}")
+    return out
 
 
 PRESETS = {

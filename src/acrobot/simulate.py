@@ -161,27 +161,82 @@ class Trajectory:
 
     @classmethod
     def load(cls, path: str | Path) -> Trajectory:
-        """Read a trajectory written by :meth:`save`."""
+        """Read a trajectory written by :meth:`save`.
+
+        Raises
+        ------
+        ValueError
+            A missing, empty or malformed file, with a message naming the file and the
+            line (CSV) or the entry (NPZ) at fault.
+        """
         path = Path(path)
-        if not path.exists():
+        if not path.is_file():
             raise ValueError(f"trajectory file not found: {path}")
+        if path.suffix not in (".npz", ".csv"):
+            raise ValueError(f"unknown trajectory format {path.suffix!r} (use .npz or .csv)")
+        if path.stat().st_size == 0:
+            raise ValueError(f"{path}: empty file, not a trajectory")
+        t, x, u, meta = _read_npz(path) if path.suffix == ".npz" else _read_csv(path)
         try:
-            if path.suffix == ".npz":
-                with np.load(path) as z:
-                    t, x, u, meta = z["t"], z["x"], z["u"], json.loads(str(z["meta"]))
-            elif path.suffix == ".csv":
-                with path.open() as f:
-                    first = f.readline()
-                meta = json.loads(first.split("meta=", 1)[1])
-                d = np.loadtxt(path, delimiter=",", comments="#", ndmin=2)
-                t, x, u = d[:, 0], d[:, 1:5], d[:, 5]
-            else:
-                raise ValueError(f"unknown trajectory format {path.suffix!r} (use .npz or .csv)")
-        except (KeyError, IndexError, ValueError, OSError) as e:
-            if isinstance(e, ValueError) and "trajectory format" in str(e):
-                raise
+            t, x, u = (np.asarray(a, dtype=float) for a in (t, x, u))
+            if x.ndim != 2 or x.shape[1] != 4 or t.shape != (x.shape[0],) or u.shape != t.shape:
+                raise ValueError(f"shapes t {t.shape}, x {x.shape}, u {u.shape} do not match")
+            params = AcrobotParams(**meta["params"])
+            return cls(t=t, x=x, u=u, params=params, info=meta["info"])
+        except (KeyError, TypeError, ValueError) as e:
             raise ValueError(f"malformed trajectory file {path}: {e}") from None
-        return cls(t=t, x=x, u=u, params=AcrobotParams(**meta["params"]), info=meta["info"])
+
+
+_NOT_SAVED = "not a trajectory written by Trajectory.save / acrobot simulate --save"
+
+
+def _read_npz(path: Path) -> tuple:
+    import zipfile
+
+    if not zipfile.is_zipfile(path):
+        raise ValueError(f"{path}: not an .npz archive ({_NOT_SAVED})")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            missing = [k for k in ("t", "x", "u", "meta") if k not in z.files]
+            if missing:
+                raise ValueError(f"{path}: no entry {', '.join(missing)} ({_NOT_SAVED})")
+            t, x, u, meta_text = z["t"], z["x"], z["u"], str(z["meta"])
+    except (OSError, EOFError, zipfile.BadZipFile) as e:
+        raise ValueError(f"{path}: unreadable .npz archive: {e}") from None
+    except ValueError as e:
+        if str(e).startswith(str(path)):
+            raise
+        raise ValueError(f"{path}: unreadable .npz entry ({_NOT_SAVED})") from None
+    try:
+        meta = json.loads(meta_text)
+    except ValueError:
+        raise ValueError(f"{path}: entry meta is not JSON ({_NOT_SAVED})") from None
+    return t, x, u, meta
+
+
+def _read_csv(path: Path) -> tuple:
+    try:
+        with path.open(encoding="utf-8") as f:
+            first = f.readline()
+    except (OSError, UnicodeDecodeError) as e:
+        raise ValueError(f"{path}: unreadable text file: {e}") from None
+    head, sep, meta_text = first.partition("meta=")
+    if not sep or head.strip() != "#":
+        raise ValueError(f"{path}, line 1: no '# meta=' header ({_NOT_SAVED})")
+    try:
+        meta = json.loads(meta_text)
+    except ValueError as e:
+        raise ValueError(f"{path}, line 1: the meta header is not JSON: {e}") from None
+    try:
+        d = np.loadtxt(path, delimiter=",", comments="#", ndmin=2, encoding="utf-8")
+    except (ValueError, UnicodeDecodeError) as e:
+        raise ValueError(f"{path}: malformed data: {e}") from None
+    if d.shape[0] == 0 or d.shape[1] != 6:
+        raise ValueError(
+            f"{path}: expected rows of 6 columns t,theta_p,theta_a,dtheta_p,dtheta_a,tau_a, "
+            f"got shape {d.shape}"
+        )
+    return d[:, 0], d[:, 1:5], d[:, 5], meta
 
 
 # ------------------------------------------------------------------------- simulation

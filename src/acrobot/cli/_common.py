@@ -23,6 +23,7 @@ import math
 import os
 import re
 import sys
+import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NoReturn
@@ -43,6 +44,8 @@ __all__ = [
     "grid_axis",
     "byte_size",
     "output_path",
+    "output_dir",
+    "check_writable_dir",
     "one_line",
     "print_error",
 ]
@@ -285,8 +288,13 @@ def check_writable_dir(directory: Path, text: str) -> None:
     ``text``) is an existing, writable directory."""
     if not directory.is_dir():
         raise argparse.ArgumentTypeError(f"cannot write {text!r}: no directory {str(directory)!r}")
-    if not os.access(directory, os.W_OK | os.X_OK):
-        raise argparse.ArgumentTypeError(f"cannot write {text!r}: permission denied")
+    try:  # the only sure test (permissions, read-only mounts, /proc): create a file there
+        with tempfile.TemporaryFile(dir=directory):
+            pass
+    except OSError as e:
+        raise argparse.ArgumentTypeError(
+            f"cannot write {text!r}: {e.strerror or 'permission denied'}"
+        ) from None
 
 
 def output_dir(text: str) -> Path:
@@ -307,6 +315,5 @@ def output_dir(text: str) -> Path:
         probe = probe.parent
     if not probe.is_dir():
         raise argparse.ArgumentTypeError(f"cannot create {text!r}: {str(probe)!r} is a file")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise argparse.ArgumentTypeError(f"cannot write {text!r}: permission denied")
+    check_writable_dir(probe, text)
     return path

@@ -106,8 +106,8 @@ def check_request(
     bound = getattr(args, "max_memory", None)
     if bound is not None and memory > bound:
         raise ValueError(
-            f"the request ({states:.4g} {what}) needs about {fmt_bytes(memory)} of memory, more than "
-            f"--max-memory {fmt_bytes(bound)}: ask for fewer (or raise --max-memory)"
+            f"the request ({states:.4g} {what}) needs about {fmt_bytes(memory)} of memory, "
+            f"more than --max-memory {fmt_bytes(bound)}: ask for less (or raise --max-memory)"
         )
     steps = states * steps_per_state
     if steps > max_steps:
