@@ -10,6 +10,7 @@ own deterministic computation, so where and how it ran must not change a single 
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -54,6 +55,9 @@ SMALL = dict(
     thp_deg=(-180.0, 180.0, 5), tha_deg=(-90.0, 90.0, 5), velocities=((0.0, 0.0), (1.0, -3.0)),
     t_final=3.0,
 )  # fmt: skip
+
+#: SMALL's second velocity slice (1, -3) rad/s as the command line gives it [deg/s].
+VEL_DEG = f"{math.degrees(1.0)!r},{math.degrees(-3.0)!r}"
 
 _SCRIPT = Path(sys.executable).with_name("acrobot")
 CLI = (
@@ -223,8 +227,8 @@ def test_store_of_another_configuration_is_refused(tmp_path, capsys):
         basin_map(P, COMSIP, **SMALL, store=store, chunk_rows=7)
     assert sorted(p.name for p in store.rglob("*")) == before  # nothing was touched
     # the CLI: one line, exit code 2, nothing on stdout
-    code, out, err = cli(capsys, "basin", "--thp", "-180,180,5", "--tha", "-90,90,5",
-                         "--velocity", "0,0", "--velocity", "1,-3", "--t-final", "4",
+    code, out, err = cli(capsys, "basin", "--thp", "-180,108,5", "--tha", "-90,54,5",
+                         "--velocity", "0,0", "--velocity", VEL_DEG, "--t-final", "4",
                          "--store", str(store))  # fmt: skip
     assert code == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and "t_final" in err
@@ -329,7 +333,8 @@ def test_cli_killed_then_rerun_equals_an_uninterrupted_run(tmp_path):
     """SIGKILL part way (after >= 2 chunks), rerun the same command, compare with a clean run."""
     grid = dict(thp_deg=(-180.0, 180.0, 8), tha_deg=(-180.0, 180.0, 8), t_final=20.0)
     store = tmp_path / "killed.zarr"
-    cmd = [*CLI, "basin", "--thp", "-180,180,8", "--tha", "-180,180,8", "--t-final", "20",
+    # LO,HI,N on the command line includes HI: -180,135,8 is the library's [-180, 180) in 8
+    cmd = [*CLI, "basin", "--thp", "-180,135,8", "--tha", "-180,135,8", "--t-final", "20",
            "--chunk-rows", "1", "--workers", "1", "--store", str(store)]  # fmt: skip
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 60.0
@@ -357,15 +362,18 @@ def test_cli_killed_then_rerun_equals_an_uninterrupted_run(tmp_path):
 
 def test_cli_summary_and_plot(tmp_path, capsys, small_ref):
     png = tmp_path / "basin.png"
-    code, out, err = cli(capsys, "basin", "--thp", "-180,180,5", "--tha", "-90,90,5",
-                         "--velocities", "0:0,1:-3", "--t-final", "3", "--chunk-rows", "7",
+    # SMALL's grid as the command line spells it (ends included, rates in deg/s)
+    code, out, err = cli(capsys, "basin", "--thp", "-180,108,5", "--tha", "-90,54,5",
+                         "--velocities", "0:0," + VEL_DEG.replace(",", ":"), "--t-final", "3",
+                         "--chunk-rows", "7",
                          "--plot", str(png))  # fmt: skip
     assert code == 0 and err == ""
     conv = small_ref.converged.values
     assert f"converged:   {100 * conv.mean():.1f}% ({conv.sum()} of 50)" in out
     for k, (dthp, dtha) in enumerate(SMALL["velocities"]):
         frac = 100 * conv[k].mean()
-        assert f"(θ̇p, θ̇a) = ({dthp:g}, {dtha:g}) rad/s: {frac:.1f}% ({conv[k].sum()} of 25)" in out
+        d = f"({math.degrees(dthp):g}, {math.degrees(dtha):g}) °/s"
+        assert f"(θ̇p, θ̇a) = {d}: {frac:.1f}% ({conv[k].sum()} of 25)" in out
     heli = small_ref.helicopter.values
     assert f"helicopter:  {100 * heli.mean():.1f}% ({heli.sum()} of 50)" in out
     assert f"diverged:    {int(small_ref.diverged.sum())}" in out
@@ -376,11 +384,11 @@ def test_cli_summary_and_plot(tmp_path, capsys, small_ref):
 @pytest.mark.parametrize(
     "args, match",
     [
-        (["--thp", "0,10,0"], "N >= 1"),
-        (["--tha", "10,0,3"], "START must be below STOP"),
+        (["--thp", "0,10,0"], "N must be a positive integer"),
+        (["--tha", "10,0,3"], "LO must not exceed HI"),
         (["--thp", "0,10,2.5"], "integer"),
         (["--controller", "pid"], "invalid choice"),
-        (["--controller", "lqr", "--gains", "1,2,3,4"], "comsip only"),
+        (["--controller", "lqr", "--gains", "1,2,3,4"], "lqr has no parameter"),
         (["--velocities", "1:2,3"], "DTHP:DTHA"),
         (["--store", "/nonexistent-dir/b.zarr"], "no directory"),
         (["--store", os.devnull], "not a directory"),

@@ -1,19 +1,20 @@
-"""The option sets shared by the ``acrobot`` subcommands (:mod:`acrobot.cli._common`) and the
+"""The option sets shared by the ``acrobot`` subcommands (:mod:`acrobot.cli.options`) and the
 controller factory they call (:func:`acrobot.controllers.make_controller`)."""
 
 from __future__ import annotations
 
 import argparse
+import math
 
 import pytest
 
 from acrobot import AcrobotParams
-from acrobot.cli._common import (
+from acrobot.cli._common import Parser
+from acrobot.cli.options import (
     CONTROLLER_NAMES,
-    Parser,
-    add_controller_arguments,
-    add_criterion_arguments,
-    add_plant_arguments,
+    add_controller,
+    add_criterion,
+    add_plant,
     controller_from_args,
     controller_label,
     criterion_from_args,
@@ -47,9 +48,9 @@ TYPES = {
 
 def _parser(**controller_kwargs) -> Parser:
     p = Parser(prog="acrobot test")
-    add_plant_arguments(p)
-    add_controller_arguments(p, **controller_kwargs)
-    add_criterion_arguments(p)
+    add_plant(p)
+    add_controller(p, **controller_kwargs)
+    add_criterion(p)
     return p
 
 
@@ -100,13 +101,14 @@ def test_options_reach_the_objects(tmp_path):
     toml.write_text('preset = "paper"\nma = 6.0\n')
     argv = ["--params", str(toml), "--controller", "comsip_then_lqr", "--gains", "1,2,3,-4",
             "--variant", "consistent", "--lqr-threshold", "9", "--angle-tol-deg", "3",
-            "--rate-tol", "0.1", "--hold", "1.5"]  # fmt: skip
+            "--rate-tol", str(math.degrees(0.1)), "--hold", "1.5"]  # fmt: skip
     args = _parser().parse_args(argv)
     params = plant_from_args(args)
     assert params.ma == 6.0 and plant_label(args) == str(toml)
     ctrl = controller_from_args(args, params)
     assert ctrl == ComSipThenLQR.from_params(params, (1.0, 2.0, 3.0, -4.0), "consistent", 9.0)
-    assert criterion_from_args(args) == ConvergenceCriterion(3.0, 0.1, 1.5)
+    crit = criterion_from_args(args)  # --rate-tol in deg/s on the command line
+    assert (crit.angle_tol_deg, crit.rate_tol, crit.hold) == (3.0, pytest.approx(0.1), 1.5)
     # the old spelling of tune's option is an alias
     old = _parser().parse_args(["--angle-tol", "3"])
     assert criterion_from_args(old) == ConvergenceCriterion(3.0)
@@ -115,9 +117,10 @@ def test_options_reach_the_objects(tmp_path):
 @pytest.mark.parametrize(
     "argv, match",
     [
-        (["--controller", "lqr", "--gains", "1,2,3,4"], "comsip only"),
-        (["--controller", "ncpfl", "--variant", "literal"], "comsip only"),
-        (["--controller", "comsip", "--lqr-threshold", "5"], "comsip_then_lqr only"),
+        (["--controller", "lqr", "--gains", "1,2,3,4"], "lqr has no parameter Kpt"),
+        (["--controller", "ncpfl", "--variant", "literal"], "--variant applies to"),
+        (["--controller", "comsip", "--lqr-threshold", "5"], "comsip has no parameter threshold"),
+        (["--controller", "ncpfl", "--param", "k_e=3"], "ncpfl has no parameter k_e"),
     ],
 )
 def test_options_for_another_controller_are_refused(argv, match):
@@ -144,18 +147,18 @@ def test_single_choice_has_no_controller_option_and_its_own_default_gains():
                                                        "consistent")  # fmt: skip
     assert not any("--lqr-threshold" in a.option_strings for a in p._actions)
     with pytest.raises(ValueError, match="unknown controller"):
-        add_controller_arguments(argparse.ArgumentParser(), choices=("pid",), default="pid")
+        add_controller(argparse.ArgumentParser(), choices=("pid",), default="pid")
 
 
 def test_plant_options_parse_to_none_when_not_given():
     p = Parser(prog="acrobot test")
-    add_plant_arguments(p, default="spong")
+    add_plant(p, default="spong")
     args = p.parse_args([])
     assert args.preset is None and args.params is None  # a command can tell
     assert plant_from_args(args) == AcrobotParams.spong() and plant_label(args) == "spong"
     assert plant_from_args(p.parse_args(["--preset", "paper"])) == PAPER
     with pytest.raises(ValueError, match="preset"):
-        add_plant_arguments(Parser(prog="x"), default="moon")
+        add_plant(Parser(prog="x"), default="moon")
 
 
 @pytest.mark.parametrize("name", CONTROLLER_NAMES)
@@ -163,3 +166,53 @@ def test_labels_name_the_controller(name):
     ctrl = make_controller(name, PAPER)
     assert controller_label(ctrl).startswith(name + " (")
     assert controller_label(Saturated(ctrl, 5.0)).endswith("|τa| <= 5 N m")
+
+
+def test_param_reaches_any_family_parameter_and_overrides_the_shorthands():
+    p = _parser()
+    args = p.parse_args(["--controller", "ncpfl", "--param", "k_p=30, k_d=8"])
+    assert controller_from_args(args, PAPER) == NonCollocatedPFL(PAPER, 30.0, 8.0)
+    args = p.parse_args(["--controller", "spong", "--param", "k_e=3", "--param", "threshold=99"])
+    ctrl = controller_from_args(args, PAPER)
+    assert (ctrl.k_e, ctrl.threshold) == (3.0, 99.0)
+    args = p.parse_args(["--gains", "1,2,3,4", "--param", "Kdr=-7"])
+    assert controller_from_args(args, PAPER).gains == (1.0, 2.0, 3.0, 4.0)  # --gains is last
+    for bad in (["--param", "k_p"], ["--param", "=3"], ["--param", "k_p=x"]):
+        with pytest.raises(SystemExit):
+            p.parse_args(bad)
+
+
+def test_design_file_gives_controller_plant_and_torque_limit(tmp_path, monkeypatch):
+    """``--design FILE`` through ``acrobot.design.load`` (a stub here: the object it
+    returns has ``.controller``, ``.params`` and ``.torque_limit``)."""
+    import sys
+    import types
+
+    from acrobot.cli.options import torque_limit_from_args
+
+    spong = AcrobotParams.spong()
+    designed = NonCollocatedPFL(spong, 40.0, 9.0)
+    seen = []
+
+    def load(path):
+        seen.append(path)
+        return types.SimpleNamespace(controller=designed, params=spong, torque_limit=12.0)
+
+    monkeypatch.setitem(sys.modules, "acrobot.design", types.SimpleNamespace(load=load))
+    monkeypatch.setattr("acrobot.design", sys.modules["acrobot.design"], raising=False)
+    p = _parser()
+    p.add_argument("--torque-limit", type=float)
+    args = p.parse_args(["--design", "d.toml"])
+    assert plant_from_args(args) == spong and "d.toml" in plant_label(args)
+    assert controller_from_args(args, spong) is designed
+    assert torque_limit_from_args(args) == 12.0 and seen == ["d.toml"]  # loaded once
+    args = p.parse_args(["--design", "d.toml", "--preset", "paper", "--torque-limit", "3"])
+    assert plant_from_args(args) == PAPER and torque_limit_from_args(args) == 3.0
+    with pytest.raises(ValueError, match="comes from --design"):
+        controller_from_args(p.parse_args(["--design", "d.toml", "--gains", "1,2,3,4"]), PAPER)
+
+
+def test_every_registered_family_has_a_label_hook():
+    from acrobot.controllers import FAMILIES
+
+    assert all(f.describe is not None for f in FAMILIES.values())

@@ -104,7 +104,7 @@ def test_ctrl_c_exits_130_with_one_line():
             proc.kill()
             proc.wait()
     assert proc.returncode == 130, err
-    assert err.splitlines() == ["acrobot: error: interrupted"]
+    assert err.splitlines() == ["acrobot simulate: error: interrupted"]  # one prefix everywhere
 
 
 def test_closed_stdout_pipe_exits_quietly():

@@ -171,9 +171,9 @@ def test_tables_and_writers(tmp_path):
     text = cmp.table()
     for _key, title, _unit, _how in SUMMARY_COLUMNS:
         assert title in text
-    md = cmp.write_markdown(tmp_path / "t.md").read_text(encoding="utf-8")
+    md = cmp.to_markdown()  # results return text; only the CLI writes files
     assert "max \\|τa\\| [N m]" in md and "median over converged rows" in md
-    rows = [line.split(",") for line in cmp.write_csv(tmp_path / "t.csv").read_text().split()]
+    rows = [line.split(",") for line in cmp.to_csv().split()]
     assert rows[0] == ["controller", *(k for k, *_ in SUMMARY_COLUMNS)]
     by_name = {r[0]: r[1:] for r in rows[1:]}
     for s in cmp.summary:
@@ -222,13 +222,14 @@ def test_cli_writes_table_markdown_csv_and_plot(capsys, tmp_path):
         (["--controllers", "lqr,lqr"], "named twice"),
         (["--preset", "nosuch"], "invalid choice"),
         (["--set", "random", "--plot", "x.png"], "needs --set grid"),
-        (["--thp", "10,-10,3"], "lo must be below hi"),
-        (["--controllers", "lqr", "--gains", "1,2,3,4"], "apply to comsip"),
+        (["--thp", "10,-10,3"], "LO must not exceed HI"),
+        (["--controllers", "lqr", "--gains", "1,2,3,4"], "none of lqr has parameter Kpt"),
     ],
 )
 def test_cli_bad_input_one_line_exit_2(capsys, tmp_path, monkeypatch, args, match):
     monkeypatch.chdir(tmp_path)
-    code, out, err = cli(capsys, "compare", "--t-final", "0.1", *args)
+    # --t-final above the default --hold (2 s): a shorter run is refused by that rule first
+    code, out, err = cli(capsys, "compare", "--t-final", "2.5", *args)
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and match in err, err
     assert "Traceback" not in err
