@@ -373,7 +373,7 @@ def controllers_from_args(args: argparse.Namespace, params: AcrobotParams) -> di
     values, source = _values_given(args)
     names = args.controllers
     have = {k for n in names for k in family(n).names}
-    foreign = sorted(set(values) - have)
+    foreign = [k for k in values if k not in have]
     if foreign:
         opts = sorted({source[k] for k in foreign})
         raise ValueError(
