@@ -35,11 +35,12 @@ __all__ = ["register", "run", "summary"]
 
 #: The paper's Fig. 3 initial state (θp, θa, θ̇p, θ̇a) [deg, deg/s].
 FIG3_X0_DEG = (10.0, -35.0, 0.0, 0.0)
-#: Refuse runs with more steps than this (minutes of the Python integrator).
+#: Refuse runs with more steps than this (minutes of the Python integrator; the memory
+#: bound, about 4e6 steps by default, comes first).
 MAX_STEPS = 20_000_000
 #: Working memory per recorded step [bytes]: t, x, u and what the summary, the saved file
 #: and the plot derive from them (measured: tests/test_validation.py).
-BYTES_PER_STEP = 160
+BYTES_PER_STEP = 400
 #: Window at the end of the run over which the θs and rs ranges are reported [s].
 TAIL = 2.0
 
