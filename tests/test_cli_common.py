@@ -216,3 +216,19 @@ def test_every_registered_family_has_a_label_hook():
     from acrobot.controllers import FAMILIES
 
     assert all(f.describe is not None for f in FAMILIES.values())
+
+
+def test_design_file_on_the_command_line(tmp_path, capsys):
+    """A real design file (acrobot.design.save): its controller, plant and torque limit."""
+    from acrobot import design
+    from acrobot.cli import main
+
+    path = design.save(design.Design("ncpfl", {"k_p": 40.0, "k_d": 9.0}, AcrobotParams.spong(),
+                                     torque_limit=12.0), tmp_path / "d.json")  # fmt: skip
+    assert main(["simulate", "--design", str(path), "--t-final", "0.1"]) == 0
+    head = capsys.readouterr().out.splitlines()[:2]
+    assert head[0] == (f"acrobot simulate: params {path} (design), ncpfl (k_p = 40, k_d = 9), "
+                       "|τa| <= 12 N m")  # fmt: skip
+    assert head[1].endswith("|τa| <= 12 N m")
+    assert main(["simulate", "--design", str(path), "--gains", "1,2,3,4"]) == 2
+    assert "comes from --design" in capsys.readouterr().err
