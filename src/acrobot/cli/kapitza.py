@@ -28,7 +28,7 @@ from ..analysis.kapitza import (
 from ..controllers import ComSip
 from ..criteria import ConvergenceCriterion
 from ..simulate import Trajectory
-from ._common import number_list, positive_float, positive_int
+from ._common import nonnegative_float, number_list, positive_float, positive_int
 from .options import (
     add_controller,
     add_output,
@@ -97,7 +97,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     ana.add_argument("--omega", type=positive_float, metavar="RAD_S", help="fast ω [rad/s]")
     ana.add_argument(
         "--transient",
-        type=float,
+        type=nonnegative_float,
         default=0.0,
         metavar="S",
         help="seconds skipped at the start (0)",
@@ -203,8 +203,6 @@ def report(data: Fig2Data, criterion: ConvergenceCriterion | None = None) -> lis
 
 def run(args: argparse.Namespace) -> int:
     """Load or simulate, analyse, print the report, draw the figure. Returns 0."""
-    if not (math.isfinite(args.transient) and args.transient >= 0):
-        raise ValueError(f"--transient must be >= 0, got {args.transient:g}")
     traj, ctrl, desc = _trajectory(args)
     data = spectrum_data(
         traj,
