@@ -199,6 +199,7 @@ def test_memory_estimate_bounds_the_growth(tmp_path, argv):
     rss, r = _rss_mb(*args, "--max-memory", str(bound), cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert rss - idle < bound / 2**20 + 60, (rss, idle)  # 60 MB: matplotlib, optuna imports
+    print(f"{argv[0]} under --max-memory 48M: {rss - idle:.0f} MB above idle ({idle:.0f} MB)")
     r2 = run_cli(*[a.format(t=f"{4 * t:.6g}", k=2 * k, n=4 * n) for a in argv],
                  "--max-memory", str(bound), cwd=tmp_path)  # fmt: skip
     _refused(r2, "--max-memory")
