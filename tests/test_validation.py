@@ -56,7 +56,11 @@ DEFECTS = [
     # 2: tracebacks instead of one line
     ("tune_n_100000", ["tune", "--n", "100000"], "--max-memory"),
     ("robustness_delay_1e9", ["robustness", "--quick", "--delay-ms", "1e9"], "--delay-ms"),
-    ("kapitza_empty_npz", ["kapitza", "--from", "empty.npz"], "empty.npz: empty file"),
+    (
+        "kapitza_empty_npz",
+        ["kapitza", "--from", "empty.npz"],
+        "malformed trajectory file empty.npz: empty file",
+    ),
     # 3: size checks before the allocation
     ("tune_random_1e8", ["tune", "--set", "random", "--n", "100000000"], "--max-memory"),
     ("compare_random_1e8", ["compare", "--set", "random", "--n", "100000000"], "--max-memory"),
@@ -190,7 +194,7 @@ def test_memory_estimate_bounds_the_growth(tmp_path, argv):
     estimates per step/state are upper bounds (the growth is linear in the request)."""
     from acrobot.cli import basin, simulate, tune
 
-    bound = 48 * 2**20
+    bound = 24 * 2**20
     t = 0.9 * bound / simulate.BYTES_PER_STEP * 1e-3
     k = int(math.sqrt(0.9 * bound / basin.BYTES_PER_RUN))
     n = int(0.9 * bound / tune.BYTES_PER_STATE)
@@ -199,7 +203,7 @@ def test_memory_estimate_bounds_the_growth(tmp_path, argv):
     rss, r = _rss_mb(*args, "--max-memory", str(bound), cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert rss - idle < bound / 2**20 + 60, (rss, idle)  # 60 MB: matplotlib, optuna imports
-    print(f"{argv[0]} under --max-memory 48M: {rss - idle:.0f} MB above idle ({idle:.0f} MB)")
+    print(f"{argv[0]} under --max-memory 24M: {rss - idle:.0f} MB above idle ({idle:.0f} MB)")
     r2 = run_cli(*[a.format(t=f"{4 * t:.6g}", k=2 * k, n=4 * n) for a in argv],
                  "--max-memory", str(bound), cwd=tmp_path)  # fmt: skip
     _refused(r2, "--max-memory")

@@ -175,7 +175,7 @@ class Trajectory:
         if path.suffix not in (".npz", ".csv"):
             raise ValueError(f"unknown trajectory format {path.suffix!r} (use .npz or .csv)")
         if path.stat().st_size == 0:
-            raise ValueError(f"{path}: empty file, not a trajectory")
+            raise ValueError(f"malformed trajectory file {path}: empty file")
         t, x, u, meta = _read_npz(path) if path.suffix == ".npz" else _read_csv(path)
         try:
             t, x, u = (np.asarray(a, dtype=float) for a in (t, x, u))
@@ -194,23 +194,32 @@ def _read_npz(path: Path) -> tuple:
     import zipfile
 
     if not zipfile.is_zipfile(path):
-        raise ValueError(f"{path}: not an .npz archive ({_NOT_SAVED})")
+        raise ValueError(f"malformed trajectory file {path}: not an .npz archive ({_NOT_SAVED})")
     try:
         with np.load(path, allow_pickle=False) as z:
             missing = [k for k in ("t", "x", "u", "meta") if k not in z.files]
             if missing:
-                raise ValueError(f"{path}: no entry {', '.join(missing)} ({_NOT_SAVED})")
+                raise ValueError(
+                    f"malformed trajectory file {path}: no entry {', '.join(missing)} "
+                    f"({_NOT_SAVED})"
+                )
             t, x, u, meta_text = z["t"], z["x"], z["u"], str(z["meta"])
     except (OSError, EOFError, zipfile.BadZipFile) as e:
-        raise ValueError(f"{path}: unreadable .npz archive: {e}") from None
+        raise ValueError(
+            f"malformed trajectory file {path}: unreadable .npz archive: {e}"
+        ) from None
     except ValueError as e:
-        if str(e).startswith(str(path)):
+        if str(e).startswith("malformed"):
             raise
-        raise ValueError(f"{path}: unreadable .npz entry ({_NOT_SAVED})") from None
+        raise ValueError(
+            f"malformed trajectory file {path}: unreadable .npz entry ({_NOT_SAVED})"
+        ) from None
     try:
         meta = json.loads(meta_text)
     except ValueError:
-        raise ValueError(f"{path}: entry meta is not JSON ({_NOT_SAVED})") from None
+        raise ValueError(
+            f"malformed trajectory file {path}: entry meta is not JSON ({_NOT_SAVED})"
+        ) from None
     return t, x, u, meta
 
 
@@ -219,22 +228,26 @@ def _read_csv(path: Path) -> tuple:
         with path.open(encoding="utf-8") as f:
             first = f.readline()
     except (OSError, UnicodeDecodeError) as e:
-        raise ValueError(f"{path}: unreadable text file: {e}") from None
+        raise ValueError(f"malformed trajectory file {path}: unreadable text: {e}") from None
     head, sep, meta_text = first.partition("meta=")
     if not sep or head.strip() != "#":
-        raise ValueError(f"{path}, line 1: no '# meta=' header ({_NOT_SAVED})")
+        raise ValueError(
+            f"malformed trajectory file {path}, line 1: no '# meta=' header ({_NOT_SAVED})"
+        )
     try:
         meta = json.loads(meta_text)
     except ValueError as e:
-        raise ValueError(f"{path}, line 1: the meta header is not JSON: {e}") from None
+        raise ValueError(
+            f"malformed trajectory file {path}, line 1: the meta header is not JSON: {e}"
+        ) from None
     try:
         d = np.loadtxt(path, delimiter=",", comments="#", ndmin=2, encoding="utf-8")
     except (ValueError, UnicodeDecodeError) as e:
-        raise ValueError(f"{path}: malformed data: {e}") from None
+        raise ValueError(f"malformed trajectory file {path}: {e}") from None
     if d.shape[0] == 0 or d.shape[1] != 6:
         raise ValueError(
-            f"{path}: expected rows of 6 columns t,theta_p,theta_a,dtheta_p,dtheta_a,tau_a, "
-            f"got shape {d.shape}"
+            f"malformed trajectory file {path}: expected rows of 6 columns "
+            f"t,theta_p,theta_a,dtheta_p,dtheta_a,tau_a, got shape {d.shape}"
         )
     return d[:, 0], d[:, 1:5], d[:, 5], meta
 

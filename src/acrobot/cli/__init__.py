@@ -94,13 +94,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         can be called in-process.
     """
     _tolerant_streams()
-    prog = PROG
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # the prefix of every error line, also for Ctrl-C before the parser has finished
+    prog = f"{PROG} {argv[0]}" if argv and argv[0] in COMMANDS else PROG
     try:
         try:
             args = build_parser().parse_args(argv)
         except SystemExit as e:  # --help, --version, or a usage error already printed
             return 0 if e.code is None else e.code if isinstance(e.code, int) else EXIT_ERROR
-        prog = f"{PROG} {args.command}"
         check_args(args)
         with prompt_interrupt(f"{prog}: error: interrupted", EXIT_INTERRUPTED):
             return int(args._run(args))  # Ctrl-C within ~1 s even inside compiled code
