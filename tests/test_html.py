@@ -137,8 +137,9 @@ def test_cli_html_outputs(tmp_path, capsys):
     assert f"wrote {out}" in capsys.readouterr().out
     assert_self_contained(out.read_text(encoding="utf-8"))
     out = tmp_path / "map.html"
-    args = ["basin", "--thp", "-20,20,2", "--tha", "-20,20,2", "--t-final", "1", "--html",
-            str(out), "--html-cells", "3"]  # fmt: skip
+    # --hold below the 1 s run (a --hold not shorter than the run is refused before work)
+    args = ["basin", "--thp", "-20,20,2", "--tha", "-20,20,2", "--t-final", "1", "--hold",
+            "0.5", "--html", str(out), "--html-cells", "3"]  # fmt: skip
     assert main(args) == 0
     d = page_data(out.read_text(encoding="utf-8"))
     assert len(d["panels"][0]["replay"]["rows"]) <= 3
