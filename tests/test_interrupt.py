@@ -1,5 +1,5 @@
 """Ctrl-C during a long run of every command: the program ends within 2 s with exit code 130
-and one line ``acrobot: error: interrupted`` (issue 13, defect 1 and "prompt interruption").
+and one line ``acrobot COMMAND: error: interrupted`` (issue 13, defect 1 and "prompt interruption").
 
 Each command is started as the program (``acrobot.cli.main()`` with ``sys.argv``, exactly
 what the console script does) on a size that would run for minutes; SIGINT is sent once it
@@ -68,12 +68,14 @@ def interrupt(
 
 #: A run of minutes for every command (a few seconds of it are used).
 LONG_RUNS = {
-    "simulate": ["simulate", "--t-final", "5000"],
+    "simulate": ["simulate", "--t-final", "3000"],  # 5000 s is above the memory bound
     "basin": ["basin", "--thp", "-180,180,60", "--tha", "-180,180,60", "--t-final", "30"],
     "tune": ["tune", "--n", "30", "--budget", "1000"],
     "kapitza": ["kapitza", "--t-final", "3000"],
     "compare": ["compare", "--set", "random", "--n", "20000"],
-    "robustness": ["robustness", "--n-starts", "1000000"],
+    # a million starts (defect 1) is now refused before work by the size bound (3e12 steps);
+    # 1500 starts (4.7e9 trajectory-steps) is the largest default-accepted order of size
+    "robustness": ["robustness", "--n-starts", "1500"],
     "reproduce": ["reproduce", "--out", "repro", "--quiet"],
 }
 
@@ -82,7 +84,7 @@ LONG_RUNS = {
 def test_sigint_during_a_long_run_ends_it_within_2_s_with_exit_130(command, tmp_path):
     elapsed, code, err, _ = interrupt(LONG_RUNS[command], tmp_path)
     assert code == 130, err
-    assert err.strip().splitlines()[-1] == "acrobot: error: interrupted", err
+    assert err.strip().splitlines()[-1] == f"acrobot {command}: error: interrupted", err
     assert "Traceback" not in err
     assert elapsed < BOUND, f"{command}: {elapsed:.2f} s after SIGINT"
 
@@ -104,7 +106,7 @@ def test_interrupted_basin_keeps_its_store_and_releases_the_lock(tmp_path):
     elapsed, code, err, _ = interrupt(args, tmp_path, until=lambda: _count(done) >= 2)
     assert code == 130 and elapsed < BOUND, err
     lines = err.strip().splitlines()
-    assert lines[-1] == "acrobot: error: interrupted"
+    assert lines[-1] == "acrobot basin: error: interrupted"
     if len(lines) > 1:  # stopped between two blocks (else, on a very loaded machine, by the
         # watchdog: the same state as after a SIGKILL, which the store is made for)
         kept = int(lines[-2].split(": interrupted: ")[1].split(" of 100 chunks are kept in")[0])
