@@ -50,7 +50,8 @@ CLI = (
     else [sys.executable, "-c", "import sys; from acrobot.cli import main; sys.exit(main())"]
 )
 #: A long basin run, one grid point a chunk, one thread: 100 chunks of a 20 s run.
-LONG = ["basin", "--thp", "-180,180,10", "--tha", "-180,180,10", "--t-final", "20",
+# the library's [-180, 180) in 10 points, as the command line spells it (LO,HI,N ends included)
+LONG = ["basin", "--thp", "-180,144,10", "--tha", "-180,144,10", "--t-final", "20",
         "--chunk-rows", "1", "--workers", "1"]  # fmt: skip
 LONG_GRID = dict(thp_deg=(-180.0, 180.0, 10), tha_deg=(-180.0, 180.0, 10), t_final=20.0)
 
