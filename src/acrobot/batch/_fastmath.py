@@ -28,10 +28,13 @@ true value to ~2⁻¹¹ ulp):
   rational (4, 5) approximation, the low part of π/2 and π/4 added back), the quadrant
   by selects. ``atan2(0, 0)`` is NaN here (libm gives 0); the CoM of the Acrobot is never at
   the base for the plants of this project (``mp lcp + ma lp > ma lca``).
-- :func:`wrap`: the angle wrapped to [-π, π] by Cody-Waite with 2π in four parts: within
+- :func:`wrap`: the angle wrapped to (-π, π] by Cody-Waite with 2π in four parts: within
   1 ulp of the exact remainder (the scalar kernels' ``π - (π - a) mod 2π`` rounds ``π - a``
   first, so it is the less accurate of the two; they differ only at ``|a|`` within ulps of
-  an odd multiple of π, where the two choices ±π are the same angle).
+  an odd multiple of π, where the two choices ±π are the same angle). A result at ``-π``
+  is turned into ``π`` as the scalar kernels do: the torus grids start at ``θ = -π``
+  exactly, and the laws that use the wrapped angle linearly (LQR, the PD terms of the
+  swing-ups) would otherwise start those rows with the opposite torque.
 
 Rounding to an integer is done in float by the ``1.5 · 2⁵²`` trick (``(x + RND) - RND``),
 which needs IEEE addition (no ``reassoc`` fast-math flag; the kernel uses only
@@ -139,6 +142,7 @@ def atan2(y, x):
 
 @vjit
 def wrap(a):
-    """Angle ``a`` [rad] wrapped to [-π, π] (module docstring)."""
-    k = (a * INV_TWO_PI + RND) - RND  # nearest integer to a / 2π
-    return (((a - k * (4.0 * DP1)) - k * (4.0 * DP2)) - k * (4.0 * DP3)) - k * (4.0 * DP4)
+    """Angle ``a`` [rad] wrapped to (-π, π] (module docstring)."""
+    k = (a * INV_TWO_PI + RND) - RND  # nearest integer to a / 2π (ties to even: -π stays)
+    r = (((a - k * (4.0 * DP1)) - k * (4.0 * DP2)) - k * (4.0 * DP3)) - k * (4.0 * DP4)
+    return -r if r <= -PI else r  # the scalar kernels' half-open (-π, π]: -π is π

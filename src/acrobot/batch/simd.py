@@ -26,10 +26,11 @@ aliasing checks are needed); every step is a few innermost loops of fixed trip c
 ``LANES`` over the lanes whose bodies are fully inlined straight-line float code (selects,
 no calls, no integer logic); each row's fate (alive, diverged at step k) is a float mask.
 
-Controller kinds: 0 (passive), 1 (ComSip), 2 (LQR) and 5 (ComSip then LQR) run here. The
-other kinds (3 Spong swing-up, 4 non-collocated PFL, 6 energy swing-up then LQR, and any
-added later) run on the exact kernel until they get a lane form; :func:`run_rows` splits
-the rows between the two kernels.
+Controller kinds: every kind of :data:`acrobot.kernels.CONTROL_KINDS` has a lane form here
+(:data:`SIMD_KINDS`: 0 passive, 1 ComSip, 2 LQR, 3 Spong swing-up, 4 non-collocated PFL,
+5 ComSip then LQR, 6 Xin-Kaneda energy swing-up then LQR). A kind added later runs on the
+exact kernel until it gets one; :func:`run_rows` splits the rows between the two kernels.
+A switching controller computes both its laws in every lane and selects (no branches).
 
 Rows are grouped by (plant, controller, push) and cut into chunks (one task of the parallel
 loop each); a chunk runs through :data:`LANES` lanes, and a lane whose row has finished
@@ -57,7 +58,7 @@ LANES = 8
 #: Most rows one task of the parallel loop runs through its lanes.
 CHUNK_ROWS = 256
 #: Controller kinds with a lane form (others fall back to the exact kernel).
-SIMD_KINDS = (0, 1, 2, 5)
+SIMD_KINDS = (0, 1, 2, 3, 4, 5, 6)
 
 # slots of the scratch vector s, each LANES doubles
 (_THP, _THA, _DTHP, _DTHA, _U, _S1, _C1, _SA, _CA, _ALIVE, _LAST, _KFAIL, _UMAX, _AMIN, _AMAX,
@@ -178,6 +179,60 @@ def _comsip(cp, kpt, kdt, kpr, kdr, literal, th_des, r_des, s1, c1, sa, ca, dthp
 
 
 @vjit
+def _energy(cp, c1, c12, mpp, mpa, maa, dthp, dtha):
+    """``dynamics._energy`` from ``cos θp``, ``cos(θp + θa)`` and the mass matrix: ``T + V``
+    [J], ``V = 0`` at the base height."""
+    lp, lcp, lca, mp, ma, g = cp[0], cp[2], cp[3], cp[4], cp[5], cp[8]
+    kin = 0.5 * (mpp * dthp * dthp + 2.0 * mpa * dthp * dtha + maa * dtha * dtha)
+    pot = g * ((mp * lcp + ma * lp) * c1 + ma * lca * c12)
+    return kin + pot
+
+
+@vjit
+def _spong(cp, ke, kp, kd, s1, c1, sa, ca, tha, dthp, dtha):
+    """``controllers.spong._spong`` away from its LQR region, from the trigonometry:
+    collocated PFL of the elbow plus energy shaping, τa [N m] (not yet clipped)."""
+    s12 = s1 * ca + c1 * sa
+    c12 = c1 * ca - s1 * sa
+    mpp, mpa, maa, bp, ba = _mass_bias(cp, s1, ca, sa, s12, dthp, dtha)  # (1)
+    det = mpp * maa - mpa * mpa
+    a2 = -mpa / det
+    a3 = mpp / det
+    lp, lcp, lca, mp, ma, g = cp[0], cp[2], cp[3], cp[4], cp[5], cp[8]
+    e_up = (mp * lcp + ma * (lp + lca)) * g
+    u_e = -ke * (_energy(cp, c1, c12, mpp, mpa, maa, dthp, dtha) - e_up) * dtha
+    y = -kp * wrap(tha) - kd * dtha
+    return (a2 * bp + y) / a3 + ba + u_e
+
+
+@vjit
+def _ncpfl(cp, kp, kd, s1, c1, sa, ca, thp, dthp, dtha):
+    """``controllers.pfl._ncpfl`` from the trigonometry: τa [N m] that imposes
+    ``θ̈p = -k_p θ̃p - k_d θ̇p`` through eq. (2)-(3)."""
+    s12 = s1 * ca + c1 * sa
+    mpp, mpa, maa, bp, ba = _mass_bias(cp, s1, ca, sa, s12, dthp, dtha)  # (1)
+    v = -kp * wrap(thp) - kd * dthp
+    dda = -(mpp * v + bp) / mpa  # (3) solved for θ̈a
+    return mpa * v + maa * dda + ba  # (2)
+
+
+@vjit
+def _xk(cp, kp, kd, kv, kick, kick_energy, s1, c1, sa, ca, tha, dthp, dtha):
+    """``controllers.energy._xk`` from the trigonometry: Xin and Kaneda's energy swing-up
+    law with the hanging-rest kick, τa [N m]."""
+    s12 = s1 * ca + c1 * sa
+    c12 = c1 * ca - s1 * sa
+    mpp, mpa, maa, bp, ba = _mass_bias(cp, s1, ca, sa, s12, dthp, dtha)  # (1)
+    lp, lcp, lca, mp, ma, g = cp[0], cp[2], cp[3], cp[4], cp[5], cp[8]
+    e_r = (mp * lcp + ma * (lp + lca)) * g
+    de = _energy(cp, c1, c12, mpp, mpa, maa, dthp, dtha) - e_r
+    delta = mpp * maa - mpa * mpa
+    num = -(kv * dtha + kp * wrap(tha)) * delta - kd * (mpa * bp - mpp * ba)
+    u = num / (de * delta + kd * mpp)
+    return kick if de < -2.0 * e_r + kick_energy else u
+
+
+@vjit
 def _lqr(k, thp, tha, dthp, dtha):
     """``controllers.lqr._lqr``: τa = -K x̃ [N m], angles wrapped."""
     return -(k[0] * wrap(thp) + k[1] * wrap(tha) + k[2] * dthp + k[3] * dtha)
@@ -229,9 +284,11 @@ def _clip_peak(s, j, u, lim):
 
 
 @vjit
-def _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, lim):
+def _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, q, lim):
     """Torque of every lane into the scratch (``kernels._control``), clipped, and the peak.
-    The kind is tested outside the lane loops, so each loop is straight-line code."""
+    The kind is tested outside the lane loops, so each loop is straight-line code; a
+    switching controller computes both of its laws in every lane and selects one.
+    ``q``: the further gains of kinds 3, 4 and 6 (:func:`block_kernel`)."""
     if kind == 1:
         for j in range(LANES):
             u = _comsip(cp, g4[0], g4[1], g4[2], g4[3], literal, th_des, r_des, s[_S1 + j],
@@ -251,6 +308,35 @@ def _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, lim):
                          s[_C1 + j], s[_SA + j], s[_CA + j], dthp, dtha)  # fmt: skip
             ul = _lqr(k4, thp, tha, dthp, dtha)
             u = ul if _cost(sm, thp, tha, dthp, dtha) < thr else uc
+            _clip_peak(s, j, u, lim)
+    elif kind == 3:  # controllers.spong._spong: LQR inside x̃ᵀ S x̃ < threshold, own clip
+        ke, kp, kd, own = q[0], q[1], q[2], q[3]
+        for j in range(LANES):
+            thp = s[_THP + j]
+            tha = s[_THA + j]
+            dthp = s[_DTHP + j]
+            dtha = s[_DTHA + j]
+            us = _spong(cp, ke, kp, kd, s[_S1 + j], s[_C1 + j], s[_SA + j], s[_CA + j],
+                        tha, dthp, dtha)  # fmt: skip
+            ul = _lqr(k4, thp, tha, dthp, dtha)
+            u = ul if _cost(sm, thp, tha, dthp, dtha) < thr else us
+            u = own if u > own else (-own if u < -own else u)
+            _clip_peak(s, j, u, lim)
+    elif kind == 4:  # controllers.pfl._ncpfl
+        for j in range(LANES):
+            u = _ncpfl(cp, q[0], q[1], s[_S1 + j], s[_C1 + j], s[_SA + j], s[_CA + j],
+                       s[_THP + j], s[_DTHP + j], s[_DTHA + j])  # fmt: skip
+            _clip_peak(s, j, u, lim)
+    elif kind == 6:  # controllers.energy._kernel: LQR inside x̃ᵀ S x̃ < threshold
+        for j in range(LANES):
+            thp = s[_THP + j]
+            tha = s[_THA + j]
+            dthp = s[_DTHP + j]
+            dtha = s[_DTHA + j]
+            ux = _xk(cp, q[0], q[1], q[2], q[3], q[4], s[_S1 + j], s[_C1 + j], s[_SA + j],
+                     s[_CA + j], tha, dthp, dtha)  # fmt: skip
+            ul = _lqr(k4, thp, tha, dthp, dtha)
+            u = ul if _cost(sm, thp, tha, dthp, dtha) < thr else ux
             _clip_peak(s, j, u, lim)
     else:  # kind 0, passive
         for j in range(LANES):
@@ -378,13 +464,26 @@ def block_kernel(
     literal = c[13] == 0.0
     th_des = c[14]
     r_des = c[15]
+    if kind == 3 or kind == 6:  # [p (9), K (4), S (16), gains..., threshold at 32, ...]
+        k4 = (c[9], c[10], c[11], c[12])
+        sm = (c[13], c[14], c[15], c[16], c[17], c[18], c[19], c[20],
+              c[21], c[22], c[23], c[24], c[25], c[26], c[27], c[28])  # fmt: skip
+        thr = c[32]
+    else:  # kind 5: [ComSip (16), K (4), S (16), threshold]; kind 2: [K (4)]
+        k4 = (c[16], c[17], c[18], c[19])
+        sm = (c[20], c[21], c[22], c[23], c[24], c[25], c[26], c[27],
+              c[28], c[29], c[30], c[31], c[32], c[33], c[34], c[35])  # fmt: skip
+        thr = c[36]
     if kind == 2:
         k4 = (c[0], c[1], c[2], c[3])
+    # further gains: Spong (k_e, k_p, k_d, own limit), NCPFL (k_p, k_d), Xin-Kaneda
+    # (k_P, k_D, k_V, kick, kick_energy); the layouts of their kernel_spec()s
+    if kind == 3:
+        q = (c[29], c[30], c[31], c[33], 0.0)
+    elif kind == 4:
+        q = (c[9], c[10], 0.0, 0.0, 0.0)
     else:
-        k4 = (c[16], c[17], c[18], c[19])
-    sm = (c[20], c[21], c[22], c[23], c[24], c[25], c[26], c[27],
-          c[28], c[29], c[30], c[31], c[32], c[33], c[34], c[35])  # fmt: skip
-    thr = c[36]
+        q = (c[29], c[30], c[31], c[33], c[34])
     fx_on, fy_on, t_on, t_off = push[0], push[1], push[2], push[3]
     rho, t_free = stop[0], stop[1]
     ssm = (stop[2], stop[3], stop[4], stop[5], stop[6], stop[7], stop[8], stop[9], stop[10],
@@ -393,7 +492,7 @@ def block_kernel(
     active = min(end - start, LANES)
     while active > 0:
         _lanes_trig_box(s, ang_tol, rate_tol)
-        _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, lim)
+        _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, q, lim)
         if rec_every > 0:
             for j in range(LANES):
                 k = int(s[_K + j])
