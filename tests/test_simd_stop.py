@@ -17,9 +17,8 @@ import numpy as np
 import pytest
 
 from acrobot import LQR, AcrobotParams, ComSip, ConvergenceCriterion, Push
-from acrobot.batch import simulate_many
-from acrobot.batch.simd import StopCertificate
-from acrobot.controllers import ComSipThenLQR
+from acrobot.batch import StopCertificate, simulate_many  # re-exported from batch.simd
+from acrobot.controllers import ComSipThenLQR, EnergyLQR, SpongSwingUp
 
 PARAMS = AcrobotParams.paper()
 CRIT = ConvergenceCriterion()
@@ -93,6 +92,21 @@ def test_only_rows_the_certificate_covers_stop(cert):
     tight = simulate_many(PARAMS, LQR_P, x0s[:1], 6.0, torque_limit=0.01, precision="fast",
                           stop=cert)  # fmt: skip
     assert np.isnan(tight.info["t_stopped"][0])  # 0.01 N m < the set's bound: not certified
+
+
+@pytest.mark.parametrize("make", [EnergyLQR, SpongSwingUp])
+def test_swing_ups_with_the_same_lqr_stop_with_the_full_runs_outcomes(cert, make):
+    """The energy swing-ups hand over to the same LQR inside their region (which contains
+    the certified set): near-upright rows stop, the others are unaffected."""
+    ctrl = make(PARAMS)
+    rng = np.random.default_rng(5)
+    x0s = np.vstack([rng.uniform(-1, 1, (12, 4)) * 0.005, [[3.0, 0.1, 0.0, 0.0]]])
+    full = simulate_many(PARAMS, ctrl, x0s, 4.0, precision="fast")
+    stopped = simulate_many(PARAMS, ctrl, x0s, 4.0, precision="fast", stop=cert)
+    _same_outcomes(stopped, full)
+    t = stopped.info["t_stopped"]
+    assert full.converged[:12].all() and np.isfinite(t[:12]).all() and np.isnan(t[12])
+    np.testing.assert_array_equal(stopped.x_final[12], full.x_final[12])
 
 
 def test_a_controller_other_than_the_catch_controller_does_not_stop(cert):

@@ -226,14 +226,18 @@ def simulate_many(
         Threads (``numba.set_num_threads``); default all of numba's.
     precision : {"exact", "fast"}
         ``"exact"`` (default): the scalar kernel, bit-identical to ``simulate``. ``"fast"``:
-        the SIMD kernel of :mod:`acrobot.batch.simd` (several rows per vector instruction,
-        polynomial trigonometry; states equal to rounding, ~1e-12 relative per step).
-        Python-path controllers are unaffected.
+        the SIMD kernel of :mod:`acrobot.batch.simd`, 7-10x faster (8 rows per vector
+        instruction, polynomial trigonometry ≤ 2 ulp; states equal to rounding, ≤ 1e-12
+        relative per step, so a chaotic row's outcome may differ). Every built-in kind has
+        a lane form; Python-path controllers are unaffected. ``info["precision"]`` says
+        which ran.
     stop : StopCertificate, optional
-        With ``precision="fast"``: rows inside its certified region, with its catch controller
-        in charge, stop there with the outcome and settle time of the full run
-        (:class:`acrobot.batch.simd.StopCertificate`); ``info["t_stopped"]`` (N,) is the
-        time each stopped [s] (NaN: ran to the end), their ``x_final`` the state there.
+        Only with ``precision="fast"``: rows that enter its certified region with its catch
+        controller in charge (an LQR, or a switching controller whose LQR region contains
+        it), after any push, stop there with the outcome and settle time of the full run
+        (:class:`acrobot.batch.StopCertificate`); ``info["t_stopped"]`` (N,) is the time
+        each stopped [s] (NaN: ran to the end or diverged), their ``x_final``,
+        ``max_abs_torque`` and ``theta_a_range`` are those up to the stop.
 
     Returns
     -------
@@ -243,7 +247,8 @@ def simulate_many(
     ------
     ValueError
         Bad arguments: ``x0s`` not of shape (N, 4) or not finite, non-positive ``t_final``,
-        ``dt``, ``torque_limit`` or ``record_every``, mismatched per-row sequences.
+        ``dt``, ``torque_limit`` or ``record_every``, mismatched per-row sequences, an
+        unknown ``precision``, ``stop`` without ``precision="fast"``.
     """
     x0s = _check_x0s(x0s)
     rows = x0s.shape[0]

@@ -547,6 +547,12 @@ def _simd_kernel(
 
 
 # --------------------------------------------------------------------- Python side
+#: Switching kinds whose LQR is in charge inside their own region, for
+#: :meth:`StopCertificate.stop_vector`: kind -> (offset of K, of S, of the threshold, of
+#: the controller's own torque limit or None) in its ``kernel_spec()`` data.
+_SWITCH_LAYOUT = {5: (16, 20, 36, None), 3: (9, 13, 32, 33), 6: (9, 13, 32, None)}
+
+
 @dataclass(frozen=True, eq=False)
 class StopCertificate:
     """A verified region of attraction of a catch controller: rows inside it stop early.
@@ -561,9 +567,11 @@ class StopCertificate:
     A row then stops at the first sample where, with no push still to come,
 
     - its controller is the catch controller there: the same kind-2 gain ``K``, or a
-      :class:`~acrobot.controllers.ComSipThenLQR` with that ``K`` whose own switching
-      region contains the certified set; its plant is ``params``; its torque limit is
-      ``torque_limit`` or the set's torque bound ``√(ρ Kᵀ S⁻¹ K)`` is below both limits;
+      switching controller (:class:`~acrobot.controllers.ComSipThenLQR`,
+      :class:`~acrobot.controllers.EnergyLQR`, :class:`~acrobot.controllers.SpongSwingUp`)
+      with that ``K`` whose own LQR region contains the certified set; its plant is
+      ``params``; its torque limit (with a controller's own, Spong's) is ``torque_limit``
+      or the set's torque bound ``√(ρ Kᵀ S⁻¹ K)`` is below both limits;
     - ``x̃ᵀ S x̃ < ρ_stop = min(ρ, ρ_box)``, with ``ρ_box`` the largest level whose set lies
       inside the convergence box (``min_i b_i² / (S⁻¹)_ii``, ``b`` the box half-widths):
       from there the state never leaves the box, so the last sample outside it (the settle
@@ -618,11 +626,14 @@ class StopCertificate:
         s_inv = np.linalg.inv(self.S)
         if kind == 2:
             same = np.array_equal(data[:4], k_cert)
-        elif kind == 5:  # ComSipThenLQR: [ComSip (16), K (4), S (16), threshold]
-            s5 = data[20:36].reshape(4, 4)
-            # {V < ρ} ⊂ {V5 < threshold} iff ρ λmax(S⁻¹ S5) ≤ threshold
-            lam = np.max(np.real(np.linalg.eigvals(s_inv @ s5)))
-            same = np.array_equal(data[16:20], k_cert) and self.rho * lam < data[36]
+        elif kind in _SWITCH_LAYOUT:  # LQR first inside its own region x̃ᵀ S_c x̃ < threshold
+            i_k, i_s, i_thr, i_own = _SWITCH_LAYOUT[kind]
+            s_c = data[i_s : i_s + 16].reshape(4, 4)
+            # {V < ρ} ⊂ {V_c < threshold} iff ρ λmax(S⁻¹ S_c) ≤ threshold
+            lam = np.max(np.real(np.linalg.eigvals(s_inv @ s_c)))
+            same = np.array_equal(data[i_k : i_k + 4], k_cert) and self.rho * lam < data[i_thr]
+            if i_own is not None:  # a limit of the controller's own (Spong's)
+                lim = min(lim, float(data[i_own]))
         else:
             same = False
         cert_lim = math.inf if self.torque_limit is None else float(self.torque_limit)
