@@ -25,10 +25,11 @@ Also printed:
 - with ``--torus N``, outcome agreement on the ``N x N`` torus of initial angles at rest
   (30 s, the basin map's default): rows whose (converged, helicopter, diverged) differ, and
   the basin fractions of both;
-- with ``--torus N --stop``, early stopping on that torus for ComSip-then-LQR (printed
-  gains, switching at cost 50) with LQR's cost-to-go certificate at the convergence box's
-  level: rows stopped, trajectory-steps saved, wall time with and without, and whether the
-  outcomes and settle times are identical.
+- with ``--torus N --stop [--design FILE]``, early stopping on that torus for
+  ComSip-then-LQR (printed gains, switching at cost 50, or the design file's controller,
+  plant and torque limit) with its LQR's cost-to-go certificate (:func:`certificate`):
+  rows stopped, trajectory-steps saved, wall time with and without, whether the outcomes
+  and settle times are identical to the full run, and agreement with the exact kernel.
 
 Figures depend on the machine's load (printed before and after).
 """
@@ -198,36 +199,83 @@ def torus(n: int) -> None:
             )
 
 
-def early_stop(n: int) -> None:
+def certificate(params, lqr, torque_limit):
+    """A stop certificate for ``lqr``: the level of
+    :func:`acrobot.analysis.roa.estimate_lqr_roa` where that exists, else the convergence
+    box's level ``ρ_box`` (the stop level is ``min(ρ, ρ_box)`` anyway, so any certified
+    ``ρ ≥ ρ_box`` stops the same rows), checked on 2000 states of its boundary (``V`` does
+    not increase along 3 s of the closed loop) in place of a verified estimate."""
     from acrobot import ConvergenceCriterion
-    from acrobot.batch.simd import StopCertificate
+    from acrobot.batch import StopCertificate
+
+    crit = ConvergenceCriterion()
+    b = np.array([crit.angle_tol, crit.angle_tol, crit.rate_tol, crit.rate_tol])
+    rho_box = float(np.min(b**2 / np.diag(np.linalg.inv(lqr.S))))
+    try:
+        from acrobot.analysis.roa import estimate_lqr_roa
+    except ImportError:
+        estimate_lqr_roa = None
+    if estimate_lqr_roa is not None:
+        est = estimate_lqr_roa(params, lqr, torque_limit)
+        rho = float(getattr(est, "rho", est))
+        how = "estimate_lqr_roa"
+    else:
+        u = np.random.default_rng(0).standard_normal((2000, 4))
+        u /= np.linalg.norm(u, axis=1)[:, None]
+        x = np.linalg.solve(np.linalg.cholesky(lqr.S).T, u.T).T * math.sqrt(rho_box)
+        r = simulate_many(params, lqr, x, 3.0, DT, record_every=1, torque_limit=torque_limit,
+                          precision="fast")  # fmt: skip
+        v = np.einsum("nki,ij,nkj->nk", r.x, lqr.S, r.x)
+        assert np.all(np.diff(v, axis=1) <= 1e-12 * rho_box) and r.converged.all()
+        rho, how = rho_box, "ρ_box, sampled check"
+    return StopCertificate(params, lqr, lqr.S, rho, torque_limit), f"{how}: ρ = {rho:.3g}"
+
+
+def early_stop(n: int, design: str | None = None) -> None:
+    """Early stopping on the n x n torus (30 s) for ComSip-then-LQR: the printed gains
+    switching at cost 50, or the design file ``design`` (its plant and torque limit)."""
     from acrobot.controllers import ComSipThenLQR
 
     ang = np.radians(np.linspace(-180.0, 180.0, n, endpoint=False))
     tp, ta = np.meshgrid(ang, ang, indexing="ij")
     x = np.column_stack([tp.ravel(), ta.ravel(), np.zeros(n * n), np.zeros(n * n)])
-    lqr = LQR(PARAMS)
-    crit = ConvergenceCriterion()
-    b = np.array([crit.angle_tol, crit.angle_tol, crit.rate_tol, crit.rate_tol])
-    rho = float(np.min(b**2 / np.diag(np.linalg.inv(lqr.S))))
-    cert = StopCertificate(PARAMS, lqr, lqr.S, rho)
-    ctrl = ComSipThenLQR.from_params(PARAMS)
+    if design is None:
+        params, ctrl, lim, name = PARAMS, ComSipThenLQR.from_params(PARAMS), None, "default"
+    else:
+        from acrobot.design import load as load_design
+
+        d = load_design(design)
+        params, ctrl, lim, name = d.params, d.controller, d.torque_limit, os.path.basename(design)
+    inner = getattr(ctrl, "inner", ctrl)  # a design's controller may come Saturated
+    lim_c = min(lim or math.inf, getattr(ctrl, "limit", math.inf))
+    cert, how = certificate(params, inner.lqr, None if math.isinf(lim_c) else lim_c)
     t0 = time.perf_counter()
-    full = simulate_many(PARAMS, ctrl, x, 30.0, DT, precision="fast")
+    full = simulate_many(params, ctrl, x, 30.0, DT, torque_limit=lim, precision="fast")
     t1 = time.perf_counter()
-    st = simulate_many(PARAMS, ctrl, x, 30.0, DT, precision="fast", stop=cert)
+    st = simulate_many(params, ctrl, x, 30.0, DT, torque_limit=lim, precision="fast", stop=cert)
     t2 = time.perf_counter()
+    exact = simulate_many(params, ctrl, x, 30.0, DT, torque_limit=lim)
+    t3 = time.perf_counter()
     ts = st.info["t_stopped"]
-    saved = np.nansum(30.0 - ts) / (30.0 * len(ts))
-    same = all(
-        np.array_equal(getattr(full, k), getattr(st, k), equal_nan=True)
-        for k in ("converged", "helicopter", "diverged", "settle_time")
-    )
+    n_steps = int(round(30.0 / DT))
+    k_full = steps_done(full, n_steps)
+    k_st = int(np.where(np.isfinite(ts), np.round(np.nan_to_num(ts) / DT), 0).sum())
+    k_st += steps_done(st, n_steps) - int(np.isfinite(ts).sum()) * n_steps
+    keys = ("converged", "helicopter", "diverged", "settle_time")
+    same = all(np.array_equal(getattr(full, k), getattr(st, k), equal_nan=True) for k in keys)
+    same_exact = sum(
+        np.array_equal(getattr(exact, k)[i], getattr(st, k)[i], equal_nan=True)
+        for i in range(len(ts))
+        for k in keys[:3]
+    ) / (3 * len(ts))
     print(
-        f"  early stop, ComSip then LQR {n}x{n} (30 s), certificate ρ = {rho:.3g}: "
-        f"{np.isfinite(ts).mean():.1%} of rows stopped, {saved:.1%} of trajectory-steps "
-        f"saved; wall {t1 - t0:.1f} s full, {t2 - t1:.1f} s with stopping; outcomes and "
-        f"settle times identical: {same}; basin {full.converged.mean():.2%}"
+        f"  early stop, ComSip then LQR ({name}, limit {lim}) {n}x{n} (30 s), certificate "
+        f"{how}: {np.isfinite(ts).mean():.1%} of rows stopped, {1 - k_st / k_full:.1%} of "
+        f"trajectory-steps saved ({k_full - k_st} of {k_full}); wall {t1 - t0:.1f} s full, "
+        f"{t2 - t1:.1f} s with stopping, {t3 - t2:.1f} s exact; outcomes and settle times "
+        f"identical to the full fast run: {same}; flags equal to the exact kernel's: "
+        f"{same_exact:.2%}; basin {full.converged.mean():.2%} (exact "
+        f"{exact.converged.mean():.2%})"
     )
 
 
@@ -238,6 +286,7 @@ def main() -> None:
     ap.add_argument("--torus", type=int, default=0, help="also compare outcomes on N x N")
     ap.add_argument("--stop", action="store_true", help="with --torus: early stopping")
     ap.add_argument("--skip-speed", action="store_true", help="only the --torus parts")
+    ap.add_argument("--design", help="with --stop: a comsip_then_lqr design file to stop on")
     a = ap.parse_args()
     print(f"numba {numba.__version__}, {numba.config.NUMBA_NUM_THREADS} threads; {load()}")
     census = simd.asm_census(simd.block_asm())
@@ -267,7 +316,7 @@ def main() -> None:
     if a.torus and not a.stop:
         torus(a.torus)
     if a.torus and a.stop:
-        early_stop(a.torus)
+        early_stop(a.torus, a.design)
     print(load())
 
 
