@@ -259,3 +259,30 @@ def test_mode_switches_counts_changes_of_the_stateless_switch():
     x = np.zeros((1, 6, 4))
     x[0, :, 0] = [0.0, 2.0, 0.0, 2.0, 2.0, np.nan]  # in, out, in, out, out, (gone)
     assert mode_switches(x, S, 1.0).tolist() == [3]
+
+
+# ------------------------------------------------------------------------------ the CLI
+def test_cli_family_search_writes_a_design_that_every_command_takes(tmp_path, capsys):
+    from acrobot.cli import main
+
+    out = tmp_path / "best.json"
+    code = main(["tune", "--controller", "comsip_then_lqr", "--sampler", "cmaes", "--set",
+                 "torus", "--n", "2", "--t-final", "2.5", "--torque-limit", "400", "--budget",
+                 "2", "--fast", "--write-design", str(out)])  # fmt: skip
+    text = capsys.readouterr().out
+    assert code == 0 and "exact kernel:" in text and out.exists()
+    d = load(out)
+    assert d.family == "comsip_then_lqr" and d.torque_limit == 400.0
+    assert d.found_for["design_set"]["kind"] == "torus" and d.scores["n"] == 4
+    assert main(["simulate", "--design", str(out), "--t-final", "0.5"]) == 0
+    assert "comsip" in capsys.readouterr().out.lower()
+
+
+def test_cli_family_search_refuses_bad_requests_in_one_line(capsys):
+    from acrobot.cli import main
+
+    assert main(["tune", "--controller", "lqr", "--t-final", "3", "--budget", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "nothing to search" in err[0]
+    assert main(["tune", "--controller", "spong", "--range", "k_e=5,1", "--budget", "1"]) == 2
+    assert "lo must not exceed hi" in capsys.readouterr().err

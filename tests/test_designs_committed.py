@@ -29,7 +29,7 @@ def test_design_reproduces_its_recorded_score(path):
     if f.get("design_set", {}).get("kind") != "torus":
         pytest.skip(f"{path.name}: its design set is not a torus grid")
     n = int(f["design_set"]["n"])
-    rates = f["design_set"].get("rates", (0.0, 0.0))
+    rates = f["design_set"].get("rates_rad_s", f["design_set"].get("rates", (0.0, 0.0)))
     crit = ConvergenceCriterion(*f["criterion"])
     res = simulate_many(d.params, d.controller, torus_states(n, rates), f["t_final"],
                         dt=f["dt"], criterion=crit, torque_limit=d.torque_limit)  # fmt: skip

@@ -74,6 +74,7 @@ OUTPUT_KINDS: dict[str, tuple[str, ...]] = {
     "markdown": (".md",),
     "csv": (".csv",),
     "study": (".db", ".sqlite", ".sqlite3"),
+    "design": (".json",),
 }
 #: Default ``--max-memory``: the estimated working memory of a request; with the interpreter,
 #: NumPy, numba and matplotlib (about 0.3 GB) the largest accepted request stays under 2 GB

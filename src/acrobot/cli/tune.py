@@ -1,4 +1,11 @@
-"""``acrobot tune``: search the CoM-SIP gains that converge from most of a design set.
+"""``acrobot tune``: search a controller's parameters that converge from most of a design set.
+
+``--controller FAMILY`` (any family of :data:`acrobot.controllers.registry.FAMILIES`; default
+``comsip``) with ``--sampler tpe|cmaes``, ``--torque-limit``, ``--search NAMES``,
+``--range NAME=LO,HI``, ``--objective``, ``--fast`` and ``--write-design FILE.json`` runs
+:func:`acrobot.analysis.tune.tune_design` and writes the best design as a design file (read
+by ``--design FILE`` of every command). Without any of them the command is the CoM-SIP gain
+search described below (:func:`~acrobot.analysis.tune.tune_gains`).
 
 The paper's "controller design problem" (end of sec. III): choose the initial states to design
 for (``--set``, ``--thp``, ``--tha``, ``--dthp``, ``--dtha``, ``--n``), then search the gains
@@ -18,6 +25,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ..analysis.tune import OBJECTIVES, SAMPLERS
+from ..controllers.registry import FAMILIES
 from ._common import number_list, positive_int
 from .options import (
     add_criterion,
@@ -70,14 +79,19 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         ),
     )
     add_plant(p)
-    add_variant(p.add_argument_group("controller"), default="literal")
+    cg = p.add_argument_group("controller")
+    add_variant(cg, default="literal")
+    cg.add_argument("--controller", dest="family", default="comsip", choices=tuple(FAMILIES),
+                    help="controller family to design (default: comsip)")  # fmt: skip
     ds = p.add_argument_group("design set")
     ds.add_argument(
         "--set",
         dest="kind",
-        choices=("grid", "random"),
+        choices=("grid", "torus", "random"),
         default="grid",
-        help="grid: N points per varying axis; random: --n uniform states (default: grid)",
+        help="grid: N points per varying axis; torus: the whole torus of θp, θa, --n points "
+        "per angle from -180° (180° excluded), rates at --dthp/--dtha LO; random: --n "
+        "uniform states (default: grid)",
     )
     for opt, default, unit in (
         ("--thp", (-30.0, 30.0, None), "deg"),
@@ -92,7 +106,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     ds.add_argument(
         "--set-seed", type=int, default=0, metavar="SEED", help="seed of --set random (default: 0)"
     )
-    se = add_run(p, t_final=20.0, torque_limit=False, seed="seed of the search (default: 0)",
+    se = add_run(p, t_final=20.0, torque_limit=True, seed="seed of the search (default: 0)",
                  workers="processes running trials at once, sharing --study (default: 1, "
                  "reproducible)", title="search and runs")  # fmt: skip
     p.set_defaults(workers=1)
@@ -129,6 +143,18 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         action="store_true",
         help="do not make the paper's gains trial 0 (needed if the ranges exclude them)",
     )
+    se.add_argument("--sampler", choices=SAMPLERS, default=None,
+                    help="tpe or cmaes (default: tpe); a family search")  # fmt: skip
+    se.add_argument("--objective", choices=OBJECTIVES, default=None,
+                    help="graded (default of a family search) or lexicographic")  # fmt: skip
+    se.add_argument("--search", type=_names, default=None, metavar="NAME,...",
+                    help="parameters to search (default: the family's searched ones)")  # fmt: skip
+    se.add_argument("--range", dest="param_range", action="append", type=_named_range,
+                    default=None, metavar="NAME=LO,HI",
+                    help="search range of one parameter (repeatable)")  # fmt: skip
+    se.add_argument("--fast", action="store_true",
+                    help="run the trials on the SIMD kernel (precision='fast'); the best "
+                    "design is re-scored with the exact kernel")  # fmt: skip
     se.add_argument(
         "--study-name",
         metavar="NAME",
@@ -145,7 +171,38 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         "plot",
         "search history: fraction per trial, best so far, the paper's gains marked",
     )
+    add_output(out, "--write-design", "design", "the best design as a design file "
+               "(a family search)", metavar="FILE.json")  # fmt: skip
     return p
+
+
+def _names(text: str) -> tuple[str, ...]:
+    names = tuple(t.strip() for t in text.split(",") if t.strip())
+    if not names:
+        raise argparse.ArgumentTypeError("give parameter names, e.g. Kpt,threshold")
+    return names
+
+
+def _named_range(text: str) -> tuple[str, tuple[float, float]]:
+    name, sep, rest = text.partition("=")
+    if not sep or not name.strip():
+        raise argparse.ArgumentTypeError(f"expected NAME=LO,HI, got {text!r}")
+    return name.strip(), _pair("LO,HI")(rest)
+
+
+def _family_search(args: argparse.Namespace) -> bool:
+    """Whether the command line asks for a family search (:func:`tune_design`)."""
+    return (
+        args.family != "comsip"
+        or args.sampler is not None
+        or args.objective is not None
+        or args.search is not None
+        or args.param_range is not None
+        or args.fast
+        or args.torque_limit is not None
+        or args.write_design is not None
+        or args.kind == "torus"
+    )
 
 
 def _design_size(args: argparse.Namespace) -> tuple[int, int, dict[str, tuple[float, float]]]:
@@ -221,6 +278,8 @@ def run(args: argparse.Namespace) -> int:
     """Build the design set, run (or continue) the search, print the results. Returns 0."""
     from ..analysis.tune import PAPER_GAINS, design_set, tune_gains
 
+    if _family_search(args):
+        return _run_family(args)
     ranges = _ranges(args)
     if args.workers > 1 and args.study is None:
         raise ValueError("--workers > 1 needs --study (the processes share it)")
@@ -303,5 +362,77 @@ def run(args: argparse.Namespace) -> int:
 
         with Outputs() as out:
             plot_history(res).savefig(out.path(args.plot), dpi=120)
+            print(f"wrote {out.commit()[0]}")
+    return 0
+
+
+def _run_family(args: argparse.Namespace) -> int:
+    """A family search (:func:`~acrobot.analysis.tune.tune_design`); prints the best trials and
+    writes ``--write-design``. Returns 0."""
+    from ..analysis.tune import design_set, evaluate, result_design, tune_design
+    from ..design import Design, save
+
+    if args.workers > 1 and args.study is None:
+        raise ValueError("--workers > 1 needs --study (the processes share it)")
+    if args.gain_range != (-2000.0, 2000.0) or any(getattr(args, o) for o in _GAIN_OPTIONS):
+        raise ValueError("a family search takes --range NAME=LO,HI, not --gain-range/--k*-range")
+    n_states, n, axes = _design_size(args)
+    if args.kind == "torus":
+        n_states = n * n
+    check_request(args, states=n_states, bytes_per_state=BYTES_PER_STATE,
+                  steps_per_state=args.t_final / args.dt, max_steps=MAX_TRIAL_STEPS,
+                  what="design states")  # fmt: skip
+    params = plant_from_args(args)
+    crit = criterion_from_args(args)
+    x0s = design_set(args.kind, axes["thp"], axes["tha"], axes["dthp"], axes["dtha"], n=n,
+                     seed=args.set_seed)  # fmt: skip
+    fam = FAMILIES[args.family]
+    options = {"variant": args.variant} if "variant" in fam.options else {}
+    if args.variant != "literal" and not options:
+        raise ValueError(f"--variant applies to comsip families only, not {args.family}")
+    ranges = dict(args.param_range or [])
+    storage = None if args.study is None else f"sqlite:///{Path(args.study).resolve()}"
+    sampler = args.sampler or "tpe"
+    print(f"acrobot tune: params {plant_label(args)}, {args.family}"
+          + (f" ({args.variant})" if options else ""))  # fmt: skip
+    print(f"design set:  {args.kind} of {x0s.shape[0]} states")
+    print(f"runs:        rk4, dt = {args.dt:g} s, t_final = {args.t_final:g} s, |τa| <= "
+          f"{args.torque_limit if args.torque_limit is not None else math.inf:g} N m; "
+          f"{crit.describe()}")  # fmt: skip
+    res = tune_design(
+        args.family, params, x0s, args.budget, args.seed, sampler=sampler,
+        torque_limit=args.torque_limit, options=options, search=args.search, ranges=ranges,
+        reference=None if args.no_reference else True,
+        objective=args.objective or "graded", t_final=args.t_final, dt=args.dt,
+        criterion=crit, storage=storage, study_name=args.study_name,
+        processes=args.workers, progress=sys.stderr.isatty(),
+        n_startup=args.startup if args.sampler != "cmaes" else None,
+        precision="fast" if args.fast else "exact",
+    )  # fmt: skip
+    searched = res.info["problem"]["searched"]
+    print(f"search:      {sampler}, seed {args.seed}, {res.n_trials} complete trials of "
+          f"{', '.join(searched)}")  # fmt: skip
+    for r in res.top:
+        vals = ", ".join(f"{k} = {r['values'][k]:.4g}" for k in searched)
+        print(f"  {r['rank']:>3}. trial {r['trial']:>4}: {r['converged']}/{r['n']} converged, "
+              f"closeness {r['closeness']:.3f}, settle {_fmt_settle(r['mean_settle'])} s; {vals}"
+              + ("  (reference)" if r["reference"] else ""))  # fmt: skip
+    if args.write_design is not None:
+        d = result_design(res, params, {"kind": args.kind, "n": n, "thp": axes["thp"],
+                                        "tha": axes["tha"], "rates_rad_s": [math.radians(axes["dthp"][0]),
+                                        math.radians(axes["dtha"][0])],
+                                        "seed": args.set_seed})  # fmt: skip
+        scores = dict(d.scores)
+        if args.fast:  # the file records the exact kernel's outcome
+            ex = evaluate(args.family, params, d.values, x0s, args.t_final, args.dt, crit,
+                          args.torque_limit, d.options)  # fmt: skip
+            scores.update(search_precision="fast", search_converged=scores["converged"],
+                          converged=ex.converged, fraction=ex.fraction,
+                          closeness=ex.closeness, mean_settle=ex.mean_settle,
+                          max_torque=ex.max_torque)  # fmt: skip
+            print(f"exact kernel: {ex.converged}/{ex.n} converged")
+        d = Design(d.family, d.values, d.params, d.torque_limit, d.options, d.found_for, scores)
+        with Outputs() as out:
+            save(d, out.path(args.write_design))
             print(f"wrote {out.commit()[0]}")
     return 0
