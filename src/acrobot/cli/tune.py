@@ -418,10 +418,10 @@ def _run_family(args: argparse.Namespace) -> int:
               f"closeness {r['closeness']:.3f}, settle {_fmt_settle(r['mean_settle'])} s; {vals}"
               + ("  (reference)" if r["reference"] else ""))  # fmt: skip
     if args.write_design is not None:
-        d = result_design(res, params, {"kind": args.kind, "n": n, "thp": axes["thp"],
-                                        "tha": axes["tha"], "rates_rad_s": [math.radians(axes["dthp"][0]),
-                                        math.radians(axes["dtha"][0])],
-                                        "seed": args.set_seed})  # fmt: skip
+        rates = [math.radians(axes["dthp"][0]), math.radians(axes["dtha"][0])]
+        info = {"kind": args.kind, "n": n, "thp": axes["thp"], "tha": axes["tha"],
+                "rates_rad_s": rates, "seed": args.set_seed}  # fmt: skip
+        d = result_design(res, params, info)
         scores = dict(d.scores)
         if args.fast:  # the file records the exact kernel's outcome
             ex = evaluate(args.family, params, d.values, x0s, args.t_final, args.dt, crit,
