@@ -20,7 +20,7 @@ from acrobot import AcrobotParams
 from acrobot.cli import main
 from acrobot.cli._common import byte_size, grid_axis, parse_numbers
 
-FAST = settings(max_examples=60, deadline=None,
+FAST = settings(max_examples=60, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.function_scoped_fixture])  # fmt: skip
 number_text = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
@@ -75,7 +75,7 @@ OPTIONS = {
 value = st.one_of(list_text, st.text(max_size=10), st.sampled_from(["comsip", "lqr", "k_p=3"]))
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=80, deadline=None, derandomize=True)
 @given(st.sampled_from(sorted(OPTIONS)).flatmap(
     lambda c: st.tuples(st.just(c), st.lists(st.tuples(st.sampled_from(OPTIONS[c]), value),
                                              min_size=1, max_size=3))))  # fmt: skip
@@ -163,3 +163,14 @@ def test_model_input_validation_refuses_bad_shapes_and_numbers(x0, t_final, dt):
     else:
         traj = simulate(AcrobotParams.paper(), None, np.array(x0) * 0, t_final, dt)
         assert traj.x.shape[1] == 4
+
+
+def test_byte_size_refuses_less_than_one_byte():
+    """Found by the fuzzer: '.1' parsed to 0.1 bytes, i.e. int 0."""
+    import argparse
+
+    import pytest
+
+    with pytest.raises(argparse.ArgumentTypeError, match="not a memory size"):
+        byte_size(".1")
+    assert byte_size("1") == 1 and byte_size("1.5K") == 1536

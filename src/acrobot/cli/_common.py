@@ -246,7 +246,7 @@ def byte_size(text: str) -> int:
         v = float(m.group(1)) * _UNIT[m.group(2).lower()] if m else math.nan
     except ValueError:
         v = math.nan
-    if not (math.isfinite(v) and v > 0):
+    if not (math.isfinite(v) and v >= 1):  # at least one byte: int() of 0.1 would be 0
         raise argparse.ArgumentTypeError(f"not a memory size: {text!r} (e.g. 1.5G, 800M)")
     return int(v)
 
