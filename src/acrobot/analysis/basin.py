@@ -220,7 +220,9 @@ def _describe(controller: Any) -> dict[str, Any]:
             "limit": _limit(controller.limit),
             "inner": inner,
         }
-    return {"name": type(controller).__name__, "description": repr(controller)}
+    from ..controllers.registry import describe_controller
+
+    return {"name": type(controller).__name__, "description": describe_controller(controller)}
 
 
 def _grid_axis(value: Any, what: str) -> dict[str, Any]:

@@ -162,8 +162,8 @@ def run(args: argparse.Namespace) -> int:
     source = plant_label(args)
     ctrl = controller_from_args(args, params)
     limit = torque_limit_from_args(args)
-    if limit is not None:
-        ctrl = Saturated(ctrl, limit)
+    if limit is not None and not (isinstance(ctrl, Saturated) and ctrl.limit <= limit):
+        ctrl = Saturated(ctrl, limit)  # a --design controller is already clipped
     velocities = [tuple(math.radians(v) for v in vel) for vel in velocities_deg]
     crit = criterion_from_args(args)
     sweep = basin_sweep(params, ctrl, library_axis(args.thp), library_axis(args.tha),
