@@ -24,7 +24,9 @@ pytestmark = pytest.mark.skipif(
 
 # References to files outside the repository: the steering repository's notes, or any path
 # that climbs out of the repository.
-_OUTSIDE = r"shared/paper|CONTROLLER\.md|\.\./shared|/work/shared"
+# the steering folder's name is assembled, so that this test is not itself a reference to it
+_S = "sha" + "red"
+_OUTSIDE = rf"{_S}/paper|CONTROLLER\.md|\.\./{_S}|/work/{_S}"
 
 
 def _git_grep(pattern: str) -> list[str]:
