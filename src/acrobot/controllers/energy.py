@@ -53,7 +53,7 @@ from ..dynamics import _bias, _energy, _mass
 from ..params import AcrobotParams
 from ._quad import _cost, _wrap
 from .base import KernelSpec
-from .lqr import _lqr, lqr_gain
+from .lqr import LQRCatch, _lqr
 
 __all__ = ["EnergyLQR", "gain_bounds"]
 
@@ -128,7 +128,7 @@ def gain_bounds(params: AcrobotParams, n: int = 20001) -> dict[str, float]:
 
 
 @dataclass(frozen=True)
-class EnergyLQR:
+class EnergyLQR(LQRCatch):
     """Xin–Kaneda energy swing-up far from upright, LQR near it, ``ctrl(t, x) -> τa`` [N m].
 
     Parameters
@@ -182,25 +182,15 @@ class EnergyLQR:
             raise ValueError(f"k_v must be positive, got {self.k_v:g}")
         if self.kick_energy < 0:
             raise ValueError(f"kick_energy must be >= 0, got {self.kick_energy:g}")
-        k, s = lqr_gain(self.params, self.Q, self.R)
-        data = np.concatenate(
-            [self.params.as_array(), k, s.ravel(),
-             [self.k_p, self.k_d, self.k_v, self.threshold, self.kick, self.kick_energy]]
-        )  # fmt: skip
-        object.__setattr__(self, "K", k)
-        object.__setattr__(self, "S", s)
+        self._pack_with_lqr(
+            [self.k_p, self.k_d, self.k_v, self.threshold, self.kick, self.kick_energy]
+        )
         object.__setattr__(self, "bounds", b)
-        object.__setattr__(self, "_data", data)
 
     def __call__(self, t: float, x: np.ndarray) -> float:
         """Elbow torque [N m] at state ``x`` (shape (4,))."""
         x = np.asarray(x, dtype=float)
         return float(_kernel(self._data, t, x[0], x[1], x[2], x[3]))
-
-    def in_lqr_region(self, x: np.ndarray) -> bool:
-        """Whether LQR is in charge at ``x``."""
-        x = np.asarray(x, dtype=float)
-        return bool(_cost(self.S.ravel(), x[0], x[1], x[2], x[3]) < self.threshold)
 
     def lyapunov(self, x: np.ndarray) -> float:
         """``W(x)`` of the module docstring [J²]."""

@@ -17,7 +17,7 @@ from ..dynamics import linearize_upright
 from ..params import AcrobotParams
 from .base import KernelSpec
 
-__all__ = ["LQR", "lqr_gain"]
+__all__ = ["LQR", "LQRCatch", "lqr_gain"]
 
 
 def lqr_gain(
@@ -81,3 +81,26 @@ class LQR:
     def kernel_spec(self) -> KernelSpec:
         """Layout: ``K (4)``."""
         return KernelSpec(kind=2, data=np.asarray(self.K, dtype=float).copy())
+
+
+class LQRCatch:
+    """What the swing-up controllers that hand over to LQR inside ``x̃ᵀ S x̃ < threshold``
+    share (:class:`~acrobot.controllers.SpongSwingUp`, :class:`~acrobot.controllers.EnergyLQR`):
+    the LQR gain and Riccati solution on their model, their packed kernel data
+    ``[p (9), K (4), S (16), *tail]``, and the region test. A mixin of frozen dataclasses with
+    fields ``params``, ``Q``, ``R``, ``threshold``."""
+
+    def _pack_with_lqr(self, tail) -> None:
+        """Set ``K``, ``S`` and ``_data`` = ``[p, K, S, *tail]`` (float64)."""
+        k, s = lqr_gain(self.params, self.Q, self.R)  # type: ignore[attr-defined]
+        data = np.concatenate([self.params.as_array(), k, s.ravel(), np.asarray(tail, float)])  # type: ignore[attr-defined]
+        object.__setattr__(self, "K", k)
+        object.__setattr__(self, "S", s)
+        object.__setattr__(self, "_data", data)
+
+    def in_lqr_region(self, x: np.ndarray) -> bool:
+        """Whether LQR is in charge at ``x``."""
+        from ._quad import _cost
+
+        x = np.asarray(x, dtype=float)
+        return bool(_cost(self.S.ravel(), x[0], x[1], x[2], x[3]) < self.threshold)  # type: ignore[attr-defined]

@@ -29,7 +29,7 @@ from ..dynamics import _bias, _energy, _mass
 from ..params import AcrobotParams
 from ._quad import _cost, _wrap
 from .base import KernelSpec
-from .lqr import _lqr, lqr_gain
+from .lqr import LQRCatch, _lqr
 
 __all__ = ["SpongSwingUp"]
 
@@ -67,7 +67,7 @@ def _kernel(data, t, thp, tha, dthp, dtha):
 
 
 @dataclass(frozen=True)
-class SpongSwingUp:
+class SpongSwingUp(LQRCatch):
     """Spong's swing-up with LQR hand-over, ``ctrl(t, x) -> τa`` [N m].
 
     Parameters
@@ -103,24 +103,12 @@ class SpongSwingUp:
             object.__setattr__(self, name, v)
         if self.limit <= 0:
             raise ValueError(f"limit must be positive, got {self.limit}")
-        k, s = lqr_gain(self.params, self.Q, self.R)
-        data = np.concatenate(
-            [self.params.as_array(), k, s.ravel(),
-             [self.k_e, self.k_p, self.k_d, self.threshold, self.limit]]
-        )  # fmt: skip
-        object.__setattr__(self, "K", k)
-        object.__setattr__(self, "S", s)
-        object.__setattr__(self, "_data", data)
+        self._pack_with_lqr([self.k_e, self.k_p, self.k_d, self.threshold, self.limit])
 
     def __call__(self, t: float, x: np.ndarray) -> float:
         """Elbow torque [N m] at state ``x`` (shape (4,))."""
         x = np.asarray(x, dtype=float)
         return float(_kernel(self._data, t, x[0], x[1], x[2], x[3]))
-
-    def in_lqr_region(self, x: np.ndarray) -> bool:
-        """Whether LQR is in charge at ``x``."""
-        x = np.asarray(x, dtype=float)
-        return bool(_cost(self.S.ravel(), x[0], x[1], x[2], x[3]) < self.threshold)
 
     def kernel_spec(self) -> KernelSpec:
         """Kind 3; layout of :func:`_kernel`."""
