@@ -634,9 +634,12 @@ def result_design(
             "dt": p["dt"],
             "criterion": p["criterion"],
             "search": f"acrobot tune: {p['sampler']} seed {p['seed']}, objective "
-            f"{p['objective']}, {result.n_trials} trials (best: trial {result.trial})",
+            f"{p['objective']}, {result.n_trials} trials ("
+            + ("chosen on validation sets" if "selection" in result.info else "best")
+            + f": trial {result.trial})",
             "searched": p["searched"],
             "ranges_z": p["ranges_z"],
+            **({"selection": result.info["selection"]} if "selection" in result.info else {}),
         },
         scores={
             "converged": best["converged"],

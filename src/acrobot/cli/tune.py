@@ -155,6 +155,17 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     se.add_argument("--fast", action="store_true",
                     help="run the trials on the SIMD kernel (precision='fast'); the best "
                     "design is re-scored with the exact kernel")  # fmt: skip
+    se.add_argument("--warm-start", metavar="FILE.json", default=None,
+                    help="a design file of the same family: its values are trial 0 (the "
+                    "CMA-ES mean) and the values of the parameters not searched; a family "
+                    "search")  # fmt: skip
+    se.add_argument("--validate", type=_validation_kinds, default=None, metavar="SET,...",
+                    help="choose the design among the best trials by their exact scores on "
+                    "the design set plus held-out sets: slices (the four velocity slices), "
+                    "random (4-D states, |rates| <= 3 rad/s); a family search")  # fmt: skip
+    se.add_argument("--validate-n", type=positive_int, default=24, metavar="N",
+                    help="points per angle of the validation sets (random: N² states; "
+                    "default: 24)")  # fmt: skip
     se.add_argument(
         "--study-name",
         metavar="NAME",
@@ -183,6 +194,18 @@ def _names(text: str) -> tuple[str, ...]:
     return names
 
 
+def _validation_kinds(text: str) -> tuple[str, ...]:
+    from ..analysis.selection import VALIDATION_KINDS
+
+    kinds = tuple(t.strip() for t in text.split(",") if t.strip())
+    bad = [k for k in kinds if k not in VALIDATION_KINDS]
+    if not kinds or bad:
+        raise argparse.ArgumentTypeError(
+            f"expected some of {','.join(VALIDATION_KINDS)}, got {text!r}"
+        )
+    return kinds
+
+
 def _named_range(text: str) -> tuple[str, tuple[float, float]]:
     name, sep, rest = text.partition("=")
     if not sep or not name.strip():
@@ -199,6 +222,8 @@ def _family_search(args: argparse.Namespace) -> bool:
         or args.search is not None
         or args.param_range is not None
         or args.fast
+        or args.validate is not None
+        or args.warm_start is not None
         or args.torque_limit is not None
         or args.write_design is not None
         or args.kind == "torus"
@@ -382,6 +407,12 @@ def _run_family(args: argparse.Namespace) -> int:
     check_request(args, states=n_states, bytes_per_state=BYTES_PER_STATE,
                   steps_per_state=args.t_final / args.dt, max_steps=MAX_TRIAL_STEPS,
                   what="design states")  # fmt: skip
+    if args.validate is not None:
+        per_kind = {"slices": 4 * args.validate_n**2, "random": args.validate_n**2}
+        n_val = sum(per_kind[k] for k in args.validate)
+        check_request(args, states=n_val, bytes_per_state=BYTES_PER_STATE,
+                      steps_per_state=args.t_final / args.dt, max_steps=MAX_TRIAL_STEPS,
+                      what="validation states")  # fmt: skip
     params = plant_from_args(args)
     crit = criterion_from_args(args)
     x0s = design_set(args.kind, axes["thp"], axes["tha"], axes["dthp"], axes["dtha"], n=n,
@@ -391,6 +422,7 @@ def _run_family(args: argparse.Namespace) -> int:
     if args.variant != "literal" and not options:
         raise ValueError(f"--variant applies to comsip families only, not {args.family}")
     ranges = dict(args.param_range or [])
+    warm = _warm_start(args, options)
     storage = None if args.study is None else f"sqlite:///{Path(args.study).resolve()}"
     sampler = args.sampler or "tpe"
     print(f"acrobot tune: params {plant_label(args)}, {args.family}"
@@ -402,7 +434,7 @@ def _run_family(args: argparse.Namespace) -> int:
     res = tune_design(
         args.family, params, x0s, args.budget, args.seed, sampler=sampler,
         torque_limit=args.torque_limit, options=options, search=args.search, ranges=ranges,
-        reference=None if args.no_reference else True,
+        reference=None if args.no_reference else (warm or True), fixed=warm,
         objective=args.objective or "graded", t_final=args.t_final, dt=args.dt,
         criterion=crit, storage=storage, study_name=args.study_name,
         processes=args.workers, progress=sys.stderr.isatty(),
@@ -410,6 +442,8 @@ def _run_family(args: argparse.Namespace) -> int:
         precision="fast" if args.fast else "exact",
     )  # fmt: skip
     searched = res.info["problem"]["searched"]
+    if args.validate is not None:
+        res = _select(args, res, params, x0s, crit)
     print(f"search:      {sampler}, seed {args.seed}, {res.n_trials} complete trials of "
           f"{', '.join(searched)}")  # fmt: skip
     for r in res.top:
@@ -423,16 +457,59 @@ def _run_family(args: argparse.Namespace) -> int:
                 "rates_rad_s": rates, "seed": args.set_seed}  # fmt: skip
         d = result_design(res, params, info)
         scores = dict(d.scores)
-        if args.fast:  # the file records the exact kernel's outcome
+        if args.fast and args.validate is None:  # the file records the exact kernel's outcome
             ex = evaluate(args.family, params, d.values, x0s, args.t_final, args.dt, crit,
                           args.torque_limit, d.options)  # fmt: skip
-            scores.update(search_precision="fast", search_converged=scores["converged"],
-                          converged=ex.converged, fraction=ex.fraction,
-                          closeness=ex.closeness, mean_settle=ex.mean_settle,
-                          max_torque=ex.max_torque)  # fmt: skip
+            scores.update(search_converged=scores["converged"], converged=ex.converged,
+                          fraction=ex.fraction, closeness=ex.closeness,
+                          mean_settle=ex.mean_settle, max_torque=ex.max_torque)  # fmt: skip
             print(f"exact kernel: {ex.converged}/{ex.n} converged")
+        if args.fast:
+            scores["search_precision"] = "fast"
         d = Design(d.family, d.values, d.params, d.torque_limit, d.options, d.found_for, scores)
         with Outputs() as out:
             save(d, out.path(args.write_design))
             print(f"wrote {out.commit()[0]}")
     return 0
+
+
+def _warm_start(args: argparse.Namespace, options: dict[str, str]) -> dict[str, float] | None:
+    """``--warm-start FILE``: the design's values (checked before any work), or None."""
+    if args.warm_start is None:
+        return None
+    from ..design import load
+
+    if args.no_reference:
+        raise ValueError("--warm-start makes the design trial 0: it excludes --no-reference")
+    d = load(args.warm_start)  # a ValueError naming the file if it cannot be read
+    if d.family != args.family:
+        raise ValueError(f"--warm-start {args.warm_start} is a {d.family} design, not "
+                         f"{args.family}")  # fmt: skip
+    if d.options != options:
+        raise ValueError(f"--warm-start {args.warm_start} was made with options {d.options}, "
+                         f"this search has {options}")  # fmt: skip
+    return dict(d.values)
+
+
+def _select(args: argparse.Namespace, res: Any, params: Any, x0s: Any, crit: Any) -> Any:
+    """``--validate``: :func:`~acrobot.analysis.selection.select_design`, with its table."""
+    from ..analysis.selection import select_design, validation_states
+
+    sets = validation_states(args.validate, args.validate_n)
+    print(f"validation:  {', '.join(f'{k} ({len(v)})' for k, v in sets.items())}")
+
+    def note(i: int, n: int, trial: int) -> None:
+        print(f"  re-scoring {i + 1}/{n}: trial {trial}", file=sys.stderr, flush=True)
+
+    out = select_design(res, params, x0s, sets, criterion=crit, progress=note)
+    sel = out.info["selection"]
+    print(f"chosen:      trial {out.trial} (the search's best: trial "
+          f"{sel['search_best_trial']}); exact kernel, converged per set:")  # fmt: skip
+    names = list(sel["sets"])
+    for c in sel["candidates"]:
+        per = ", ".join(f"{c['converged ' + nm]}/{sel['sets'][nm]}" for nm in names)
+        print(
+            f"  {'*' if c['chosen'] else ' '} trial {c['trial']:>4} (rank {c['rank']}): "
+            f"{per}; all {c['converged']}/{c['n']}, settle {_fmt_settle(c['mean_settle'])} s"
+        )
+    return out
