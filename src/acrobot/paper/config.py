@@ -123,7 +123,7 @@ class ReproConfig:
     realaigym_ilqr: bool = True
     chunk_rows: int = 256
     upright_n: int = 73
-    upright_slice_n: int = 37
+    upright_slice_n: int = 73
     upright_random: int = 2000
     upright_t: float = 30.0
     upright_pareto_n: int = 24
