@@ -145,3 +145,15 @@ def test_cli_refuses_bad_validation_and_warm_start_in_one_line(tmp_path, capsys)
     assert len(err) == 1 and "is a spong design" in err[0]
     assert main([*base, "--warm-start", str(tmp_path / "missing.json")]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_sigma0_is_a_cmaes_setting_that_changes_the_search():
+    x0s = design_set("torus", n=2)
+    a = tune_design("comsip_then_lqr", PAPER, x0s, 3, seed=1, **KW)
+    b = tune_design("comsip_then_lqr", PAPER, x0s, 3, seed=1, sigma0=0.05, **KW)
+    step = np.abs(b.history["vectors"][1:] - b.history["vectors"][0]).max()
+    assert step < np.abs(a.history["vectors"][1:] - a.history["vectors"][0]).max()
+    with pytest.raises(ValueError, match="needs sampler='cmaes'"):
+        tune_design("comsip_then_lqr", PAPER, x0s, 1, sigma0=0.1, t_final=3.0)
+    with pytest.raises(ValueError, match="sigma0 must be positive"):
+        tune_design("comsip_then_lqr", PAPER, x0s, 1, sigma0=-1.0, **KW)

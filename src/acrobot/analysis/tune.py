@@ -663,10 +663,11 @@ def _import_optuna():
     return optuna
 
 
-def _make_sampler(seed: int, worker: int, n_startup: int, kind: str = "tpe", x0=None, widths=None):
+def _make_sampler(seed: int, worker: int, n_startup: int, kind: str = "tpe", x0=None, widths=None,
+                  sigma0: float = CMAES_SIGMA0):  # fmt: skip
     """A sampler re-created with a fresh seed before every trial (module docstring):
     ``kind`` ``"tpe"`` (multivariate TPE) or ``"cmaes"`` (CMA-ES started at ``x0``, the
-    reference's search coordinates, with σ0 = :data:`CMAES_SIGMA0` search units on average:
+    reference's search coordinates, with σ0 (default :data:`CMAES_SIGMA0`) search units on average:
     Optuna's CMA-ES works on the ranges scaled to [0, 1], so σ0 is divided by the mean width
     ``widths`` of the ranges; its state lives in the study, so a fresh sampler continues
     it)."""
@@ -684,7 +685,7 @@ def _make_sampler(seed: int, worker: int, n_startup: int, kind: str = "tpe", x0=
             warnings.simplefilter("ignore")  # experimental-feature warnings
             return CmaEsSampler(
                 x0=x0,
-                sigma0=CMAES_SIGMA0 / float(np.mean(widths)) if widths else None,
+                sigma0=sigma0 / float(np.mean(widths)) if widths else None,
                 seed=s,
                 n_startup_trials=n_startup,
                 independent_sampler=TPESampler(seed=s, n_startup_trials=n_startup),
@@ -741,6 +742,7 @@ def _open_study(storage, study_name: str, seed: int, worker: int, problem: dict[
             problem["sampler"],
             x0,
             [hi - lo for lo, hi in problem["ranges_z"]],
+            problem.get("sigma0", CMAES_SIGMA0),
         ),
         load_if_exists=True,
     )
@@ -880,6 +882,7 @@ def tune_design(
     progress: bool = False,
     n_startup: int | None = None,
     precision: str = "exact",
+    sigma0: float = CMAES_SIGMA0,
 ) -> TuneResult:
     """Search a controller family's parameters that converge from most of a design set.
 
@@ -933,6 +936,9 @@ def tune_design(
         and needs no random trials).
     precision : {"exact", "fast"}
         Batch kernel of the trials (:func:`evaluate`).
+    sigma0 : float
+        CMA-ES's initial step in search units (default :data:`CMAES_SIGMA0`, a factor of
+        about 3); a smaller one refines a warm start locally (0.15: about 1.4x).
 
     Returns
     -------
@@ -1045,6 +1051,13 @@ def tune_design(
         raise ValueError(f"precision must be 'exact' or 'fast', got {precision!r}")
     if precision != "exact":  # stored only when not the default: older studies still match
         problem["precision"] = precision
+    sigma0 = float(sigma0)
+    if not (math.isfinite(sigma0) and sigma0 > 0):
+        raise ValueError(f"sigma0 must be positive, got {sigma0}")
+    if sigma0 != CMAES_SIGMA0:
+        if sampler != "cmaes":
+            raise ValueError("sigma0 is CMA-ES's initial step: it needs sampler='cmaes'")
+        problem["sigma0"] = sigma0
     return _search(problem, params, x0s, crit, budget, storage, study_name, processes, progress,
                    t_start)  # fmt: skip
 

@@ -159,6 +159,9 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
                     help="a design file of the same family: its values are trial 0 (the "
                     "CMA-ES mean) and the values of the parameters not searched; a family "
                     "search")  # fmt: skip
+    se.add_argument("--sigma0", type=float, default=None, metavar="S",
+                    help="CMA-ES's initial step in search units (default 0.5, a factor of "
+                    "about 3; 0.15 refines a --warm-start locally)")  # fmt: skip
     se.add_argument("--validate", type=_validation_kinds, default=None, metavar="SET,...",
                     help="choose the design among the best trials by their exact scores on "
                     "the design set plus held-out sets: slices (the four velocity slices), "
@@ -224,6 +227,7 @@ def _family_search(args: argparse.Namespace) -> bool:
         or args.fast
         or args.validate is not None
         or args.warm_start is not None
+        or args.sigma0 is not None
         or args.torque_limit is not None
         or args.write_design is not None
         or args.kind == "torus"
@@ -440,6 +444,7 @@ def _run_family(args: argparse.Namespace) -> int:
         processes=args.workers, progress=sys.stderr.isatty(),
         n_startup=args.startup if args.sampler != "cmaes" else None,
         precision="fast" if args.fast else "exact",
+        **({} if args.sigma0 is None else {"sigma0": args.sigma0}),
     )  # fmt: skip
     searched = res.info["problem"]["searched"]
     if args.validate is not None:
