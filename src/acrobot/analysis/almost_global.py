@@ -192,11 +192,17 @@ def evaluate_set(
     criterion: ConvergenceCriterion | None = None,
     torque_limit: float | None = None,
     block: int = 4096,
+    precision: str = "exact",
+    stop: Any = None,
 ) -> SetResult:
     """Run ``controller`` from every row of ``x0`` and classify the failures.
 
     The recorded tail (every 50 ms over the last ``hold`` s) is kept only for the block
-    being run, so memory stays bounded.
+    being run, so memory stays bounded. ``precision`` and ``stop`` are those of
+    :func:`~acrobot.batch.simulate_many`: ``"fast"`` runs the SIMD kernel, and a
+    :class:`~acrobot.batch.StopCertificate` (:func:`acrobot.analysis.roa.stop_certificate`)
+    stops the rows that enter its certified region with the outcome and settle time of the
+    full run (a stopped row has converged: its tail is not needed).
     """
     crit = ConvergenceCriterion() if criterion is None else criterion
     rec = max(1, int(round(_RECORD_S / dt)))
@@ -204,7 +210,8 @@ def evaluate_set(
     parts = []
     for s in range(0, len(x0), block):
         r = simulate_many(params, controller, x0[s : s + block], t_final, dt=dt,
-                          criterion=crit, torque_limit=torque_limit, record_every=rec)  # fmt: skip
+                          criterion=crit, torque_limit=torque_limit, record_every=rec,
+                          precision=precision, stop=stop)  # fmt: skip
         kind = failure_kind(r.converged, r.diverged, r.x_final, r.x[:, -n_tail:], crit)
         parts.append((r.converged, r.settle_time, r.max_abs_torque, kind))
     return SetResult(
@@ -243,6 +250,8 @@ def verify_design(
     t_final: float = 30.0,
     dt: float = 1e-3,
     criterion: ConvergenceCriterion | None = None,
+    precision: str = "exact",
+    stop: Any = None,
 ) -> Verification:
     """A design on the torus at rest, the velocity slices and random 4-D states.
 
@@ -263,13 +272,17 @@ def verify_design(
     t_final, dt : float
         [s].
     criterion : ConvergenceCriterion, optional
+    precision : {"exact", "fast"}
+    stop : StopCertificate, optional
+        The kernel and early stopping (:func:`evaluate_set`).
 
     Returns
     -------
     Verification
     """
     n_slice = n_torus if n_slice is None else n_slice
-    kw = dict(t_final=t_final, dt=dt, criterion=criterion, torque_limit=torque_limit)
+    kw = dict(t_final=t_final, dt=dt, criterion=criterion, torque_limit=torque_limit,
+              precision=precision, stop=stop)  # fmt: skip
     sets = [evaluate_set(f"torus {n_torus}² at rest", params, controller,
                          torus_states(n_torus), **kw)]  # fmt: skip
     for rp, ra in slices:
@@ -282,7 +295,8 @@ def verify_design(
         sets.append(evaluate_set(name, params, controller, x0, **kw))
     return Verification(sets, {"n_torus": n_torus, "n_slice": n_slice, "n_random": n_random,
                                "rate_max": rate_max, "seed": seed, "t_final": t_final,
-                               "dt": dt, "torque_limit": torque_limit})  # fmt: skip
+                               "dt": dt, "torque_limit": torque_limit,
+                               "precision": precision, "stopped": stop is not None})  # fmt: skip
 
 
 def mujoco_agreement(

@@ -32,12 +32,21 @@ from typing import Any
 
 import numpy as np
 
-from ..batch import simulate_many
+from ..batch import StopCertificate, simulate_many
 from ..controllers import LQR, Saturated
+from ..controllers.lqr import LQRCatch
 from ..criteria import ConvergenceCriterion
 from ..params import AcrobotParams
 
-__all__ = ["RoaEstimate", "cost_to_go", "estimate_lqr_roa", "sample_shell", "mode_switches"]
+__all__ = [
+    "RoaEstimate",
+    "catch_lqr",
+    "cost_to_go",
+    "estimate_lqr_roa",
+    "mode_switches",
+    "sample_shell",
+    "stop_certificate",
+]
 
 
 @dataclass
@@ -223,3 +232,39 @@ def mode_switches(x: np.ndarray, S: np.ndarray, threshold: float) -> np.ndarray:
     inside = (cost_to_go(S, np.where(ok[..., None], x, 0.0)) < threshold) & ok
     change = (inside[:, 1:] != inside[:, :-1]) & ok[:, 1:] & ok[:, :-1]
     return change.sum(axis=1).astype(np.int64)
+
+
+def catch_lqr(controller: Any) -> LQR | None:
+    """The LQR that ``controller`` hands over to (itself if it is one; through
+    :class:`~acrobot.controllers.Saturated` wrappers), or None if it has none."""
+    c = controller
+    while isinstance(c, Saturated):
+        c = c.inner
+    if isinstance(c, LQR):
+        return c
+    if isinstance(getattr(c, "lqr", None), LQR):  # ComSipThenLQR
+        return c.lqr
+    if isinstance(c, LQRCatch):  # the same K and S as the controller's own (lqr_gain)
+        return LQR(c.params, c.Q, c.R)  # type: ignore[attr-defined]
+    return None
+
+
+def stop_certificate(
+    params: AcrobotParams,
+    controller: Any,
+    torque_limit: float | None = None,
+    **roa: Any,
+) -> tuple[StopCertificate | None, RoaEstimate | None]:
+    """An early-stop certificate (:class:`~acrobot.batch.StopCertificate`, for
+    ``simulate_many(..., precision="fast", stop=...)``) for runs of ``controller`` on the
+    plant ``params`` under ``torque_limit`` [N m]: its catch LQR (:func:`catch_lqr`) with the
+    level that :func:`estimate_lqr_roa` finds (keywords ``roa`` passed on). ``(None, None)``
+    for a controller without an LQR catch on that plant. A stopped row's outcome and settle
+    time are those of the full run (the certificate's docstring)."""
+    lqr = catch_lqr(controller)
+    if lqr is None or lqr.params != params:
+        return None, None
+    est = estimate_lqr_roa(params, lqr, torque_limit, **roa)
+    if not est.rho > 0:
+        return None, est
+    return StopCertificate(params, lqr, lqr.S, est.rho, torque_limit), est

@@ -77,9 +77,9 @@ class ReproConfig:
         leaderboard version, tens of seconds).
     chunk_rows
         Rows per chunk of the basin stores.
-    upright_n, upright_slice_n, upright_random, upright_t, upright_pareto_n, upright_limits
+    upright_n, upright_slice_n, upright_random, upright_t, upright_limits
         The designs' verification: torus at rest and velocity slices (points per angle),
-        random 4-D states, run [s], the Pareto torus and its torque limits [N m].
+        random 4-D states, run [s], the torque limits of the Pareto front [N m].
     upright_roa_samples, upright_switch_rows, upright_mujoco
         Samples per round of the LQR region estimate, runs whose mode switches are counted,
         map states replayed under MuJoCo.
@@ -126,7 +126,6 @@ class ReproConfig:
     upright_slice_n: int = 73
     upright_random: int = 2000
     upright_t: float = 30.0
-    upright_pareto_n: int = 24
     upright_limits: tuple[float, ...] = (1000.0, 500.0, 300.0, 200.0, 150.0, 100.0)
     upright_roa_samples: int = 500
     upright_switch_rows: int = 200
@@ -174,7 +173,6 @@ class ReproConfig:
             upright_slice_n=3,
             upright_random=16,
             upright_t=6.0,
-            upright_pareto_n=4,
             upright_limits=(500.0, 150.0),
             upright_roa_samples=40,
             upright_switch_rows=3,

@@ -34,7 +34,8 @@ from ..analysis.almost_global import (
     torus_states,
     verify_design,
 )
-from ..analysis.roa import estimate_lqr_roa, mode_switches
+from ..analysis.roa import estimate_lqr_roa, mode_switches, stop_certificate
+from ..analysis.robustness import RobustnessConfig, robustness_benchmark
 from ..batch import simulate_many
 from ..controllers import make_controller
 from ..design import Design, load
@@ -66,20 +67,69 @@ def _best(designs: list[Design]) -> Design | None:
     return max(scored, key=lambda d: d.scores["fraction"]) if scored else None
 
 
-def _pareto(cfg: ReproConfig, params: AcrobotParams, designs: list[Design]) -> dict[str, Any]:
-    """Converged fraction on the Pareto torus per family and torque limit: each family's
-    design for the limit (its file) or, failing that, its best design clipped to the limit."""
-    x0 = torus_states(cfg.upright_pareto_n)
+def _verify_all(cfg: ReproConfig, params: AcrobotParams, designs: list[Design], best: Design,
+                best_ver) -> list[dict[str, Any]]:  # fmt: skip
+    """Every design on the full sets at its own torque limit, and its robustness score.
+
+    The best design's verification is ``best_ver`` (exact kernel); the others run on the
+    SIMD kernel with early stopping inside their catch LQR's verified region (outcomes agree
+    with the exact kernel except on chaotic rows; stopped rows keep the full run's outcome).
+    """
+    rows = []
+    rob_cfg = RobustnessConfig.quick() if cfg.quick else RobustnessConfig()
+    for d in designs:
+        if d is best:
+            ver, kernel = best_ver, "exact"
+        else:
+            stop, _ = stop_certificate(params, d.controller, d.torque_limit, rho_max=100.0,
+                                       n_samples=cfg.upright_roa_samples, t_final=10.0,
+                                       dt=cfg.dt, seed=0)  # fmt: skip
+            ver = verify_design(params, d.controller, torque_limit=d.torque_limit,
+                                n_torus=cfg.upright_n, n_slice=cfg.upright_slice_n,
+                                n_random=cfg.upright_random, t_final=cfg.upright_t, dt=cfg.dt,
+                                slices=cfg.velocities, precision="fast", stop=stop)  # fmt: skip
+            kernel = "SIMD" + (", early stop" if stop is not None else "")
+        table = ver.table()
+        rob = robustness_benchmark({"design": d.controller}, params,
+                                   rob_cfg.replace(torque_limit=d.torque_limit), seed=0,
+                                   workers=cfg.workers, progress=False)  # fmt: skip
+        rows.append({
+            "family": d.family,
+            "torque_limit": d.torque_limit,
+            "fractions": [t["fraction"] for t in table],
+            "sets": [t["set"] for t in table],
+            "settle_median": table[0]["settle_median"],
+            "settle_p90": table[0]["settle_p90"],
+            "peak_torque": max(t["peak_torque"] for t in table),
+            "robustness": rob.scores()["design"]["mean"],
+            "kernel": kernel,
+        })  # fmt: skip
+    return rows
+
+
+def _pareto(cfg: ReproConfig, params: AcrobotParams, designs: list[Design],
+            rows: list[dict[str, Any]]) -> dict[str, Any]:  # fmt: skip
+    """Converged fraction on the verification torus at rest per family and torque limit:
+    each family's design for the limit (its verification, ``rows``) or, failing that, its
+    best design clipped to the limit (SIMD kernel)."""
+    x0 = torus_states(cfg.upright_n)
     curves: dict[str, tuple[list[float], list[float]]] = {}
     for fam in sorted({d.family for d in designs}):
         own = [d for d in designs if d.family == fam]
         lims, fracs = [], []
         for lim in cfg.upright_limits:
-            d = next((x for x in own if x.torque_limit == lim), None) or _best(own) or own[0]
-            r = simulate_many(params, d.controller, x0, cfg.upright_t, dt=cfg.dt,
-                              torque_limit=lim, workers=cfg.workers)  # fmt: skip
+            row = next((r for r in rows if r["family"] == fam and r["torque_limit"] == lim),
+                       None)  # fmt: skip
+            if row is not None:
+                frac = row["fractions"][0]
+            else:
+                d = _best(own) or own[0]
+                r = simulate_many(params, d.controller, x0, cfg.upright_t, dt=cfg.dt,
+                                  torque_limit=lim, workers=cfg.workers,
+                                  precision="fast")  # fmt: skip
+                frac = float(r.converged.mean())
             lims.append(lim)
-            fracs.append(float(r.converged.mean()))
+            fracs.append(frac)
         curves[fam] = (lims, fracs)
     refs = {}
     for label, ctrl, lim in (
@@ -87,10 +137,10 @@ def _pareto(cfg: ReproConfig, params: AcrobotParams, designs: list[Design]) -> d
         ("spong, Drake's gains (±20 N m)", make_controller("spong", params), 20.0),
     ):
         r = simulate_many(params, ctrl, x0, cfg.upright_t, dt=cfg.dt, torque_limit=lim,
-                          workers=cfg.workers)  # fmt: skip
+                          workers=cfg.workers, precision="fast")  # fmt: skip
         peak = float(np.nanmax(r.max_abs_torque))
         refs[label] = (lim or peak, float(r.converged.mean()))
-    return {"curves": curves, "references": refs, "n": cfg.upright_pareto_n}
+    return {"curves": curves, "references": refs, "n": cfg.upright_n}
 
 
 def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -> Section:
@@ -108,7 +158,8 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
                         n_slice=cfg.upright_slice_n, n_random=cfg.upright_random,
                         t_final=cfg.upright_t, dt=cfg.dt, slices=cfg.velocities)  # fmt: skip
     table = ver.table()
-    pareto = _pareto(cfg, params, designs)
+    design_rows = _verify_all(cfg, params, designs, best, ver)
+    pareto = _pareto(cfg, params, designs, design_rows)
     ctrl = best.controller
     inner = getattr(ctrl, "inner", ctrl)
     roa = {}
@@ -150,6 +201,7 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
         "table": table,
         "failures": {r.name: r.failures() for r in ver.sets},
         "pareto": pareto,
+        "design_rows": design_rows,
         "roa": roa,
         "switches": switches,
         "mujoco": None
@@ -205,6 +257,12 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
     curves = data["pareto"]["curves"]
     p_rows = [[fam, *(md.pct(v) for v in fr)] for fam, (_, fr) in curves.items()]
     lims = next(iter(curves.values()))[0] if curves else []
+    d_rows = [
+        [r["family"], md.g(r["torque_limit"] or math.inf), *(md.pct(v) for v in r["fractions"]),
+         md.g(r["settle_median"]), md.g(r["settle_p90"]), md.g(r["peak_torque"], 4),
+         md.g(r["robustness"], 3), r["kernel"]]
+        for r in data["design_rows"]
+    ]  # fmt: skip
     sw = data["switches"]
     mj = data["mujoco"]
     ms = data["moonshot"]
@@ -255,6 +313,26 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
         "",
         md.figure("upright_pareto.png", "Converged fraction against the torque limit."),
         "",
+        "Every design on the full sets at its own torque limit (the best design on the exact "
+        "kernel, the others on the SIMD kernel, with early stopping inside the verified "
+        "region of their catch LQR); settle times on the torus at rest; robustness: the "
+        "mean score of `acrobot robustness` (fraction of perturbed runs held) at the same "
+        "limit:",
+        "",
+        md.table(
+            [
+                "family",
+                "|τa| ≤ [N m]",
+                *_set_heads(data["design_rows"]),
+                "settle median [s]",
+                "settle p90 [s]",
+                "peak [N m]",
+                "robustness",
+                "kernel",
+            ],
+            d_rows,
+        ),  # fmt: skip
+        "",
         "The best design's LQR: its catch region verified under the torque limit (sampled "
         "falsification, "
         + ", ".join(f"ρ = {md.g(v)} at {md.g(k)} N m" for k, v in data["roa"].items())
@@ -283,6 +361,18 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
         ),  # fmt: skip
     ]
     return "\n".join(body)
+
+
+def _set_heads(rows: list[dict[str, Any]]) -> list[str]:
+    """Short column heads of the verification sets (torus, slices, random)."""
+    if not rows:
+        return []
+    return [
+        name.split(",")[0]
+        if name.startswith("torus")
+        else name.replace("slice ", "").replace("(θ̇p, θ̇a) = ", "")
+        for name in rows[0]["sets"]
+    ]
 
 
 SPEC = SectionSpec("upright", lambda ctx: section_upright(ctx.cfg, ctx.params))
