@@ -1,0 +1,294 @@
+"""The searches: :func:`tune_design` (any family, TPE or CMA-ES, the graded objective) and
+:func:`tune_gains` (the CoM-SIP gain search of the reproduction)."""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import time
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ...controllers import VARIANTS
+from ...controllers import registry as _registry
+from ...criteria import ConvergenceCriterion
+from ...params import AcrobotParams
+from .objective import GAIN_NAMES, PAPER_GAINS, _range
+from .study import (
+    _SCHEME,
+    _SCHEME_GRADED,
+    CMAES_SIGMA0,
+    N_STARTUP,
+    OBJECTIVES,
+    SAMPLERS,
+    TuneResult,
+    _check_ranges,
+    _positive_int,
+    _search,
+)
+
+if TYPE_CHECKING:  # pragma: no cover
+    import optuna
+
+
+def tune_design(
+    family: str,
+    params: AcrobotParams,
+    x0s: np.ndarray,
+    budget: int,
+    seed: int = 0,
+    *,
+    sampler: str = "tpe",
+    torque_limit: float | None = None,
+    options: Mapping[str, str] | None = None,
+    search: Sequence[str] | None = None,
+    ranges: Mapping[str, Sequence[float]] | None = None,
+    fixed: Mapping[str, float] | None = None,
+    reference: Mapping[str, float] | None | bool = True,
+    objective: str = "graded",
+    t_final: float = 20.0,
+    dt: float = 1e-3,
+    criterion: ConvergenceCriterion | None = None,
+    storage: str | optuna.storages.BaseStorage | None = None,
+    study_name: str = "acrobot-tune",
+    processes: int = 1,
+    progress: bool = False,
+    n_startup: int | None = None,
+    precision: str = "exact",
+    sigma0: float = CMAES_SIGMA0,
+) -> TuneResult:
+    """Search a controller family's parameters that converge from most of a design set.
+
+    Parameters
+    ----------
+    family : str
+        A key of :data:`acrobot.controllers.registry.FAMILIES`.
+    params : AcrobotParams
+        Plant, and the model inside the controller.
+    x0s : ndarray, shape (N, 4)
+        Design states [rad, rad/s], e.g. from :func:`design_set`.
+    budget : int
+        Complete trials the study should hold at the end (a resumed study runs only the
+        missing ones).
+    seed : int
+        Seed of the search (see "Reproducibility").
+    sampler : {"tpe", "cmaes"}
+        Optuna's multivariate TPE, or its CMA-ES (started at the reference).
+    torque_limit : float, optional
+        Saturation in the loop [N m], a design constraint: every run is clipped to it.
+    options : dict, optional
+        The family's options (e.g. ``{"variant": "consistent"}``), fixed for the search.
+    search : sequence of str, optional
+        Parameters varied; default those with ``searched=True``.
+    ranges : dict of str to (lo, hi), optional
+        Ranges replacing the parameters' default bounds on this plant.
+    fixed : dict of str to float, optional
+        Values of the parameters not searched (the rest at their defaults). A searched
+        parameter listed here is the reference's value for it.
+    reference : True, dict, or None
+        The study's first trial: ``True`` for the family's defaults (with ``fixed``), a dict
+        of values, None for none. Each searched value must lie in its range.
+    objective : {"graded", "lexicographic"}
+        ``"graded"`` (module "Objective": the converged fraction, then the closeness of the
+        others, settle time and peak torque); ``"lexicographic"`` (fraction, settle, torque
+        only: flat when nothing converges).
+    t_final, dt : float
+        Duration and RK4 step of every run [s]; ``t_final`` must exceed the criterion's hold.
+    criterion : ConvergenceCriterion, optional
+    storage : str or optuna storage, optional
+        Where the study lives, e.g. ``"sqlite:///study.db"`` (resumable); default in memory.
+    study_name : str
+    processes : int
+        Processes evaluating trials at once (the extra ones through ``storage``, which must
+        then be a URL); more than 1 is not bit-reproducible.
+    progress : bool
+        Show a tqdm progress bar on stderr.
+    n_startup : int, optional
+        Random trials before the sampler models the history (the reference counts as one);
+        default :data:`N_STARTUP` for TPE and 1 for CMA-ES (which starts at the reference
+        and needs no random trials).
+    precision : {"exact", "fast"}
+        Batch kernel of the trials (:func:`evaluate`).
+    sigma0 : float
+        CMA-ES's initial step in search units (default :data:`CMAES_SIGMA0`, a factor of
+        about 3); a smaller one refines a warm start locally (0.15: about 1.4x).
+
+    Returns
+    -------
+    TuneResult
+
+    Raises
+    ------
+    ValueError
+        Bad arguments, a storage that cannot be opened, or a stored study made for a
+        different problem.
+    """
+    t_start = time.perf_counter()
+    fam = _registry.family(family)
+    budget = _positive_int(budget, "budget")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    processes = _positive_int(processes, "processes")
+    if processes > 1 and not isinstance(storage, str):
+        raise ValueError(
+            "several processes share their trials through a storage URL "
+            "(e.g. sqlite:///study.db): give one"
+        )
+    if sampler not in SAMPLERS:
+        raise ValueError(f"unknown sampler {sampler!r} (choose {' or '.join(SAMPLERS)})")
+    if n_startup is None:
+        n_startup = N_STARTUP if sampler == "tpe" else 1
+    n_startup = _positive_int(n_startup, "n_startup")
+    if objective not in OBJECTIVES:
+        raise ValueError(f"unknown objective {objective!r} (choose {' or '.join(OBJECTIVES)})")
+    if not isinstance(params, AcrobotParams):
+        raise ValueError(f"params must be AcrobotParams, got {params!r}")
+    opts = fam.check_options(dict(options or {}))
+    x0s = np.array(x0s, dtype=np.float64)
+    if x0s.ndim != 2 or x0s.shape[1] != 4 or x0s.shape[0] < 1 or not np.isfinite(x0s).all():
+        raise ValueError(f"x0s must be finite numbers of shape (N, 4), got shape {x0s.shape}")
+    crit = ConvergenceCriterion() if criterion is None else criterion
+    if not isinstance(crit, ConvergenceCriterion):
+        raise ValueError(f"criterion must be a ConvergenceCriterion, got {criterion!r}")
+    t_final, dt = float(t_final), float(dt)
+    if not (math.isfinite(dt) and dt > 0 and math.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"t_final and dt must be positive, got {t_final}, {dt}")
+    if int(round(t_final / dt)) * dt < crit.hold + dt:
+        raise ValueError(
+            f"t_final = {t_final:g} s leaves no time to converge: it must exceed the "
+            f"criterion's hold of {crit.hold:g} s"
+        )
+    if torque_limit is not None:
+        torque_limit = float(torque_limit)
+        if not torque_limit > 0:
+            raise ValueError(f"torque limit must be positive, got {torque_limit}")
+        if math.isinf(torque_limit):
+            torque_limit = None
+    names = tuple(p.name for p in fam.parameters if p.searched) if search is None else tuple(search)
+    if not names:
+        raise ValueError(f"{family}: nothing to search")
+    for n in names:
+        fam.parameter(n)
+    if len(set(names)) != len(names):
+        raise ValueError(f"{family}: a parameter is named twice in the search")
+    ranges = dict(ranges or {})
+    for n in ranges:
+        if n not in names:
+            raise ValueError(f"range given for {n!r}, which is not searched")
+    base = fam.values(dict(fixed or {}), params)
+    rng_z = []
+    for n in names:
+        p = fam.parameter(n)
+        lo, hi = _range(ranges[n], f"{n} range") if n in ranges else p.bounds(params)
+        if not lo < hi:
+            raise ValueError(f"{n} range: lo must be below hi, got ({lo:g}, {hi:g})")
+        rng_z.append((p.to_search(lo), p.to_search(hi)))
+    ref: dict[str, float] | None
+    if reference is True:
+        ref = {n: base[n] for n in names}
+    elif reference is None or reference is False:
+        ref = None
+    else:
+        ref = {n: float(fam.values(dict(reference), params)[n]) for n in names}
+    ref_z = None
+    if ref is not None:
+        ref_z = [fam.parameter(n).to_search(ref[n]) for n in names]
+        out = [n for n, z, (lo, hi) in zip(names, ref_z, rng_z, strict=True) if not lo <= z <= hi]
+        if out:
+            raise ValueError(
+                f"the reference values lie outside the search ranges of {', '.join(out)}: "
+                "widen them or drop the reference"
+            )
+    problem = {
+        "scheme": _SCHEME if objective == "lexicographic" else _SCHEME_GRADED,
+        "family": family,
+        "options": opts,
+        "searched": list(names),
+        "ranges_z": [list(r) for r in rng_z],
+        "fixed": {n: v for n, v in base.items() if n not in names},
+        "reference": ref,
+        "reference_z": ref_z,
+        "objective": objective,
+        "sampler": sampler,
+        "torque_limit": torque_limit,
+        "params": [float(v) for v in params.plant_array()],
+        "design_set": hashlib.sha256(np.ascontiguousarray(x0s, dtype="<f8").tobytes()).hexdigest(),
+        "n_states": int(x0s.shape[0]),
+        "t_final": t_final,
+        "dt": dt,
+        "criterion": [crit.angle_tol_deg, crit.rate_tol, crit.hold],
+        "seed": int(seed),
+        "n_startup": n_startup,
+    }
+    if precision not in ("exact", "fast"):
+        raise ValueError(f"precision must be 'exact' or 'fast', got {precision!r}")
+    if precision != "exact":  # stored only when not the default: older studies still match
+        problem["precision"] = precision
+    sigma0 = float(sigma0)
+    if not (math.isfinite(sigma0) and sigma0 > 0):
+        raise ValueError(f"sigma0 must be positive, got {sigma0}")
+    if sigma0 != CMAES_SIGMA0:
+        if sampler != "cmaes":
+            raise ValueError("sigma0 is CMA-ES's initial step: it needs sampler='cmaes'")
+        problem["sigma0"] = sigma0
+    return _search(problem, params, x0s, crit, budget, storage, study_name, processes, progress,
+                   t_start)  # fmt: skip
+
+
+def tune_gains(
+    params: AcrobotParams,
+    x0s: np.ndarray,
+    budget: int,
+    seed: int = 0,
+    variant: str = "literal",
+    ranges: Sequence[Sequence[float]] | None = None,
+    t_final: float = 20.0,
+    dt: float = 1e-3,
+    criterion: ConvergenceCriterion | None = None,
+    storage: str | optuna.storages.BaseStorage | None = None,
+    study_name: str = "acrobot-tune",
+    processes: int = 1,
+    progress: bool = False,
+    reference: Sequence[float] | None = PAPER_GAINS,
+    n_startup: int = N_STARTUP,
+) -> TuneResult:
+    """The CoM-SIP gains of the plain ``comsip`` family by TPE with the lexicographic
+    objective: :func:`tune_design` as it was before families (same trials, same study
+    contents), kept for the reproduction and its tests.
+
+    Parameters are those of :func:`tune_design`, with ``ranges`` four pairs (one per gain,
+    default :data:`DEFAULT_RANGE`), ``variant`` the ComSip variant and ``reference`` four
+    gains (default :data:`PAPER_GAINS`) or None.
+    """
+    if variant not in VARIANTS:
+        raise ValueError(f"unknown variant {variant!r} (choose {' or '.join(sorted(VARIANTS))})")
+    rs = _check_ranges(ranges)
+    ref = None
+    if reference is not None:
+        g = tuple(float(v) for v in reference)
+        if len(g) != 4 or not all(math.isfinite(v) for v in g):
+            raise ValueError(f"reference must be 4 finite gains, got {reference!r}")
+        ref = dict(zip(GAIN_NAMES, g, strict=True))
+    return tune_design(
+        "comsip",
+        params,
+        x0s,
+        budget,
+        seed,
+        sampler="tpe",
+        options={"variant": variant},
+        search=GAIN_NAMES,
+        ranges=dict(zip(GAIN_NAMES, rs, strict=True)),
+        reference=ref,
+        objective="lexicographic",
+        t_final=t_final,
+        dt=dt,
+        criterion=criterion,
+        storage=storage,
+        study_name=study_name,
+        processes=processes,
+        progress=progress,
+        n_startup=n_startup,
+    )
