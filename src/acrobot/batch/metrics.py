@@ -34,7 +34,17 @@ import numpy as np
 from numba import njit, prange
 
 from ..integrate import rk4_hold_step, state_ok
-from ..kernels import _clip, _control, _inside, pack_specs, raise_failures, worker_threads
+from ..kernels import (
+    _clip,
+    _control,
+    _inside,
+    _store,
+    kernel_rows,
+    raise_failures,
+    step_args,
+    unpack_table,
+    worker_threads,
+)
 
 __all__ = ["METRIC_NAMES", "run_metrics"]
 
@@ -139,14 +149,7 @@ def _metrics_kernel(
             rate_tol,
             xf[i],
         )
-        out[i, 0] = r[0]
-        out[i, 1] = r[1]
-        out[i, 2] = r[2]
-        out[i, 3] = r[3]
-        out[i, 4] = r[4]
-        out[i, 5] = r[5]
-        out[i, 6] = r[6]
-        out[i, 7] = r[7]
+        _store(out[i], r)
 
 
 # --------------------------------------------------------------------- Python side
@@ -194,30 +197,11 @@ def run_metrics(
         [N m], ``tha_min``, ``tha_max`` [rad], ``effort`` [N² m² s], ``energy`` [J],
         ``smoothness`` [N m] (module docstring).
     """
+    args = kernel_rows(p_rows, p_idx, specs, c_idx, x0s, torque_limit)
     rows = x0s.shape[0]
-    kinds, data, lims = pack_specs(specs, torque_limit)
     xf = np.empty((rows, 4))
     out = np.empty((rows, len(METRIC_NAMES)))
     with worker_threads(rows, workers):
-        _metrics_kernel(
-            np.ascontiguousarray(p_rows, dtype=np.float64),
-            np.ascontiguousarray(p_idx, dtype=np.int64),
-            kinds,
-            data,
-            lims,
-            np.ascontiguousarray(c_idx, dtype=np.int64),
-            np.ascontiguousarray(x0s, dtype=np.float64),
-            int(n),
-            float(dt),
-            float(runaway),
-            float(ang_tol),
-            float(rate_tol),
-            xf,
-            out,
-        )
-    raise_failures(specs, data)  # a user function's non-finite torque or exception
-    res = {"x_final": xf}
-    for j, name in enumerate(METRIC_NAMES):
-        col = out[:, j]
-        res[name] = col.astype(np.int64) if name in ("k_fail", "last_out") else col.copy()
-    return res
+        _metrics_kernel(*args, *step_args(n, dt, runaway, ang_tol, rate_tol), xf, out)
+    raise_failures(specs, args.data)  # a user function's non-finite torque or exception
+    return {"x_final": xf, **unpack_table(out, METRIC_NAMES)}

@@ -1,0 +1,140 @@
+r"""Compiled closed-loop kernels: many RK4 runs at once, one per row.
+
+The compiled engine of both :func:`acrobot.simulate` (``engine="compiled"``, one row) and
+:func:`acrobot.batch.simulate_many` (many rows in parallel). It sits in the simulate/batch
+layer below both: it imports the model and the controllers only, ``simulate`` imports it and
+:mod:`acrobot.batch` imports ``simulate`` and it (so the dependencies point one way;
+:mod:`acrobot.batch.kernels` re-exports it under its former name).
+
+One row is exactly the scheme of :func:`acrobot.simulate.simulate` with ``method="rk4"``,
+``zoh=True``, through the same compiled step, so that both give the same floating-point
+results:
+
+- sample times ``t_k = k dt`` (``np.arange(n + 1) * dt``), ``n = round(t_final / dt)``;
+- the torque ``τk`` is evaluated once per step at ``(t_k, x_k)``, clipped to ``[-L, L]`` with
+  ``L`` the tighter of the run's torque limit and the controller's own, and held over the
+  step (zero-order hold);
+- the push force at the tip is held over each step like the torque, on for the steps with
+  ``t_start <= t_k < t_end`` (exact for a window on the step grid);
+- ``x_{k+1}`` from ``x_k`` by the one RK4 step :func:`acrobot.integrate.rk4_hold_step` of
+  eq. (1)–(3);
+- a row whose new state fails :func:`acrobot.integrate.state_ok` (non-finite, or a joint rate
+  above the runaway bound) stops there and is flagged; the others are unaffected.
+
+The kernels also track, without storing the trajectory, what the analysis needs: the last
+sample index outside the convergence box of :class:`acrobot.criteria.ConvergenceCriterion`,
+the largest applied ``|τa|`` and the range of the unwrapped elbow angle ``θa``.
+
+Adding a controller kind
+------------------------
+numba cannot call through a Python dict of functions in nopython mode, so dispatch is an
+``if``/``elif`` chain in :func:`_control`, **the one place that lists the kinds**. (A user's
+own controller needs no kind: :class:`~acrobot.controllers.Compiled`, below.) To add a
+built-in kind (say 3, a new baseline):
+
+1. write its torque as a scalar ``@jit`` function ``_ctrl_xxx(data, t, thp, tha, dthp, dtha)
+   -> τa`` [N m] that unpacks its parameters from the float64 vector ``data`` (below, next to
+   the others; it should call the controller's own compiled core so there is one source of
+   its equations);
+2. add the branch ``elif kind == 3: return _ctrl_xxx(data, t, thp, tha, dthp, dtha)`` to
+   :func:`_control`;
+3. add ``3: ("xxx", _ctrl_xxx)`` to :data:`CONTROL_KINDS` (and the name to
+   :data:`acrobot.controllers.base.KIND_NAMES`);
+4. give the controller a ``kernel_spec()`` returning ``KernelSpec(kind=3, data=...)``.
+
+``tests/test_batch.py`` checks that every registered kind dispatches through :func:`_control`
+to its own function, and that every kind named in ``KIND_NAMES`` is registered. A controller
+whose kind is not registered still runs, through the Python path (:func:`controller_spec`
+returns None for it). The first call after an edit of any compiled source of the package
+recompiles the kernel (a few seconds; :mod:`acrobot._jit` stamps the cache); later processes
+load it from the numba cache.
+
+The alternative design, one kernel generated per kind by a closure factory, compiles less
+per kind but cannot be cached reliably by numba (closures are keyed by their pickled cells);
+a single cached kernel costs one well-predicted branch per step on a loop-invariant kind.
+
+A user's function (kind 7)
+--------------------------
+A :class:`~acrobot.controllers.Compiled` controller is a user's ``@numba.njit`` function,
+unknown when the kernels were compiled. Kind 7 calls it through its native entry address,
+carried as a number in the controller's packed ``data`` row (layout at
+:func:`_ctrl_compiled`), with numba's own calling convention (:func:`_call_user`), so that
+
+- the one cached kernel serves every user function: nothing of the engine is compiled for a
+  new function, in this process or the next (the function itself compiles once, or comes
+  from numba's cache next to the user's module with ``cache=True``);
+- an exception raised in the function comes back as a status, not as an unwinding through
+  the parallel kernel nor as a message printed by a C wrapper: the row gets a NaN torque and
+  stops as diverged, the first failure's time and state are recorded in ``data``, and
+  :func:`raise_failures` (called after each kernel) re-evaluates the function there in
+  Python and raises one :class:`~acrobot.controllers.ControllerError` naming the
+  controller; a non-finite torque likewise;
+- a batch may mix any number of user functions with the built-in kinds.
+
+Its cost is one indirect, not inlined, call per step: ``bench/bench_user.py`` measures a
+user copy of LQR within a few per cent of the built-in LQR kind. numba's first-class
+function types (``numba.types.FunctionType``) would be the same indirect call, but through
+the C wrapper of the function (an exception there is printed, needs the GIL inside a
+parallel region, and the torque returned is meaningless) and with the kernel typed on the
+number of user functions; a kernel specialised per user function (closure factory) would
+inline the call but compile the whole engine (about 25 s) for every new function and needs
+a cache keyed by the user's code (see the benchmark's ``--cold``).
+
+The package
+-----------
+:mod:`~acrobot.kernels.kinds` the controller kinds, their dispatch and packing;
+:mod:`~acrobot.kernels.user` kind 7; :mod:`~acrobot.kernels.row` one row, the helpers the
+package's other row kernels share (the box, the clip, the recording, :func:`_store` of a row's
+outputs) and the parallel kernel; :mod:`~acrobot.kernels.run` the Python side, with the
+argument packing every row kernel shares (:func:`kernel_rows`, :func:`step_args`) and the
+unpacking of its per-row table (:func:`unpack_table`).
+"""
+
+from __future__ import annotations
+
+from ..controllers.compiled import KIND_COMPILED
+
+# the compiled pieces the other row kernels (acrobot.batch.metrics, .perturbed, .realaigym)
+# and the tests take from here
+from .kinds import (
+    CONTROL_KINDS,
+    KIND_PASSIVE,
+    _control,  # noqa: F401
+    controller_spec,
+    pack_specs,
+)
+from .row import ROW_OUTPUTS, _batch_kernel, _clip, _inside, _nan_from, _record, _row, _store  # noqa: F401
+from .run import (
+    SAMPLE_INDEX_OUTPUTS,
+    KernelRows,
+    empty_outputs,
+    kernel_rows,
+    run_rows,
+    simulate_row,
+    step_args,
+    unpack_table,
+    worker_threads,
+)
+from .user import (
+    _ctrl_compiled,  # noqa: F401
+    raise_failures,
+)
+
+__all__ = [
+    "CONTROL_KINDS",
+    "KIND_PASSIVE",
+    "KIND_COMPILED",
+    "controller_spec",
+    "raise_failures",
+    "empty_outputs",
+    "run_rows",
+    "simulate_row",
+    "pack_specs",
+    "worker_threads",
+    "KernelRows",
+    "kernel_rows",
+    "step_args",
+    "unpack_table",
+    "ROW_OUTPUTS",
+    "SAMPLE_INDEX_OUTPUTS",
+]

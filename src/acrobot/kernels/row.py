@@ -1,0 +1,183 @@
+"""One row of the exact kernel, step by step (the scheme of :mod:`acrobot.kernels`), the
+helpers every row kernel of the package shares (the convergence box, the clip, the
+recording), and the parallel kernel over rows."""
+
+from __future__ import annotations
+
+import math
+
+from numba import literal_unroll, njit, prange
+
+from .._jit import jit
+from ..integrate import rk4_hold_step, state_ok
+from .kinds import _control
+
+
+# ------------------------------------------------------------------------- one row
+@jit
+def _inside(thp, tha, dthp, dtha, ang_tol, rate_tol):
+    """``ConvergenceCriterion.inside`` for one state (rates first: they usually fail)."""
+    if not (abs(dthp) < rate_tol and abs(dtha) < rate_tol):
+        return False
+    wp = math.pi - (math.pi - thp) % (2.0 * math.pi)  # wrap to (-π, π], as np.mod does
+    wa = math.pi - (math.pi - tha) % (2.0 * math.pi)
+    return abs(wp) < ang_tol and abs(wa) < ang_tol
+
+
+@jit
+def _clip(u, lim):
+    """Clip to ``[-lim, lim]``; NaN stays NaN (as ``min(max(u, -lim), lim)`` in Python)."""
+    if u > lim:
+        return lim
+    if u < -lim:
+        return -lim
+    return u
+
+
+@jit
+def _record(xrec, urec, j, thp, tha, dthp, dtha, u):
+    """Write the state and the torque of a sample into row ``j`` of ``xrec`` (n_rec, 4) and
+    ``urec`` (n_rec,); returns ``j + 1``."""
+    xrec[j, 0] = thp
+    xrec[j, 1] = tha
+    xrec[j, 2] = dthp
+    xrec[j, 3] = dtha
+    urec[j] = u
+    return j + 1
+
+
+@jit
+def _nan_from(xrec, urec, j):
+    """NaN in the recording rows ``j`` onwards (the samples after a divergence)."""
+    for jj in range(j, xrec.shape[0]):
+        xrec[jj, 0] = math.nan
+        xrec[jj, 1] = math.nan
+        xrec[jj, 2] = math.nan
+        xrec[jj, 3] = math.nan
+        urec[jj] = math.nan
+
+
+@jit
+def _row(
+    p, kind, data, lim, push, x0, n, dt, runaway, ang_tol, rate_tol, rec_every, xrec, urec, xf
+):
+    """Integrate one row for ``n`` steps; see the module docstring.
+
+    Writes the last state into ``xf`` (4,) and, when ``rec_every > 0``, every
+    ``rec_every``-th sample into ``xrec`` (n_rec, 4) and its torque into ``urec`` (n_rec,)
+    (NaN after a divergence). Returns ``(k_fail, last_out, umax, tha_min, tha_max)``:
+    ``k_fail`` the sample index of the first bad state (-1 if none), ``last_out`` the last
+    sample index outside the convergence box (-1 if none).
+    """
+    thp = x0[0]
+    tha = x0[1]
+    dthp = x0[2]
+    dtha = x0[3]
+    fx_on = push[0]
+    fy_on = push[1]
+    t_on = push[2]
+    t_off = push[3]
+    last_out = -1
+    k_fail = -1
+    umax = 0.0
+    amin = tha
+    amax = tha
+    rec_next = 0 if rec_every > 0 else -1
+    j = 0
+    for k in range(n):
+        tk = k * dt
+        if not _inside(thp, tha, dthp, dtha, ang_tol, rate_tol):
+            last_out = k
+        u = _clip(_control(kind, data, tk, thp, tha, dthp, dtha), lim)
+        if abs(u) > umax:
+            umax = abs(u)
+        if k == rec_next:
+            j = _record(xrec, urec, j, thp, tha, dthp, dtha, u)
+            rec_next += rec_every
+        # the push, like the torque, is held over the step: on when t_on <= t_k < t_off
+        fx, fy = (fx_on, fy_on) if t_on <= tk and tk < t_off else (0.0, 0.0)
+        thp, tha, dthp, dtha = rk4_hold_step(p, thp, tha, dthp, dtha, 0.0, u, fx, fy, dt)
+        if not state_ok(thp, tha, dthp, dtha, runaway):
+            k_fail = k + 1
+            break
+        if tha < amin:
+            amin = tha
+        elif tha > amax:
+            amax = tha
+    if k_fail < 0:
+        if not _inside(thp, tha, dthp, dtha, ang_tol, rate_tol):
+            last_out = n
+        u = _clip(_control(kind, data, n * dt, thp, tha, dthp, dtha), lim)
+        if abs(u) > umax:
+            umax = abs(u)
+        if n == rec_next:
+            j = _record(xrec, urec, j, thp, tha, dthp, dtha, u)
+    _nan_from(xrec, urec, j)
+    xf[0] = thp
+    xf[1] = tha
+    xf[2] = dthp
+    xf[3] = dtha
+    return k_fail, last_out, umax, amin, amax
+
+
+@jit
+def _store(dst, values):
+    """Write the tuple ``values`` (a row function's result, integers and floats) into the
+    float vector ``dst`` (a kernel's row of its per-row table): the one output packing of the
+    row kernels (:func:`acrobot.kernels.unpack_table` reads it back by name)."""
+    j = 0
+    for v in literal_unroll(values):
+        dst[j] = v
+        j += 1
+
+
+#: Columns of :func:`_batch_kernel`'s per-row table (what :func:`_row` returns).
+ROW_OUTPUTS = ("k_fail", "last_out", "max_abs_torque", "tha_min", "tha_max")
+
+
+@njit(parallel=True, cache=True, fastmath=False, error_model="numpy")
+def _batch_kernel(
+    p_rows,
+    p_idx,
+    kinds,
+    data,
+    lims,
+    c_idx,
+    x0s,
+    pushes,
+    q_idx,
+    n,
+    dt,
+    runaway,
+    ang_tol,
+    rate_tol,
+    rec_every,
+    xrec,
+    urec,
+    xf,
+    table,
+):
+    """Run every row of ``x0s`` (N, 4) in parallel (``prange``); row ``i`` uses the plant
+    ``p_rows[p_idx[i]]``, the controller ``(kinds, data, lims)[c_idx[i]]`` and the push
+    ``pushes[q_idx[i]]`` = ``(Fx, Fy, t_start, t_end)``. Outputs are written in place:
+    ``table`` (N, 5) receives :data:`ROW_OUTPUTS` (integers as floats)."""
+    for i in prange(x0s.shape[0]):
+        c = c_idx[i]
+        r = _row(
+            p_rows[p_idx[i]],
+            kinds[c],
+            data[c],
+            lims[c],
+            pushes[q_idx[i]],
+            x0s[i],
+            n,
+            dt,
+            runaway,
+            ang_tol,
+            rate_tol,
+            rec_every,
+            xrec[i],
+            urec[i],
+            xf[i],
+        )
+        _store(table[i], r)

@@ -1,0 +1,123 @@
+"""Kind 7, a user's own compiled function (:class:`~acrobot.controllers.Compiled`), called
+through its native address (:mod:`acrobot.kernels`, "A user's function (kind 7)"): the
+packed data row, the call with numba's calling convention, and the error raised after a run."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import types
+from numba.extending import intrinsic
+
+from .._jit import jit
+from ..controllers.base import Saturated
+from ..controllers.compiled import KIND_COMPILED, Compiled, ControllerError, _signature
+
+# Kind 7, a user's function (:class:`~acrobot.controllers.Compiled`). Its packed ``data`` row:
+_C_ADDR = 0  # native entry address of the user's compiled function (exact in a float64)
+_C_LEN = 1  # length of the user's data
+_C_CODE = 2  # failure record, written by the kernel: 0 none, 1 non-finite torque, 2 raised
+_C_T = 3  # ... the time [s] and
+_C_X = 4  # ... the state (4) at the first failure
+_C_DATA = 8  # the user's data from here on
+
+_USER_ARGS = _signature().args
+
+
+@intrinsic
+def _call_user(typingctx, addr, data, t, thp, tha, dthp, dtha):
+    """Call the compiled function at native address ``addr`` with numba's own calling
+    convention (the one every ``@njit`` function is compiled for, which returns a status
+    instead of unwinding): ``(τa, ok)``, ``ok`` False if the function raised (then τa is
+    meaningless). Nothing of the function is known at compile time, so the kernel that calls
+    it is compiled, and cached, once for every user function."""
+    if data != _USER_ARGS[0]:
+        return None
+    sig = types.Tuple((types.float64, types.boolean))(
+        types.int64, data, types.float64, types.float64, types.float64, types.float64,
+        types.float64,
+    )  # fmt: skip
+
+    def codegen(context, builder, signature, args):
+        argtys = list(_USER_ARGS)
+        fnty = context.call_conv.get_function_type(types.float64, argtys)
+        ptr = builder.inttoptr(args[0], fnty.as_pointer())
+        status, res = context.call_conv.call_function(
+            builder, ptr, types.float64, argtys, list(args[1:])
+        )
+        return context.make_tuple(builder, signature.return_type, [res, status.is_ok])
+
+    return sig, codegen
+
+
+@jit
+def _ctrl_compiled(data, t, thp, tha, dthp, dtha):
+    """Kind 7, :class:`~acrobot.controllers.Compiled`: the user's function through its
+    address. A non-finite torque or an exception gives NaN (the row then stops as diverged)
+    and, the first time, the failure record in ``data`` (layout above;
+    :func:`raise_failures` turns it into the error)."""
+    n = int(data[_C_LEN])
+    r = _call_user(int(data[_C_ADDR]), data[_C_DATA : _C_DATA + n], t, thp, tha, dthp, dtha)
+    u = r[0]
+    if r[1] and math.isfinite(u):
+        return u
+    if data[_C_CODE] == 0.0:  # racing rows may both write: raise_failures re-checks
+        data[_C_CODE] = 1.0 if r[1] else 2.0
+        data[_C_T] = t
+        data[_C_X] = thp
+        data[_C_X + 1] = tha
+        data[_C_X + 2] = dthp
+        data[_C_X + 3] = dtha
+    return math.nan
+
+
+class _CompiledSpec(tuple):
+    """``(kind, data, limit)`` of a user's function, with the :class:`Compiled` that explains
+    its failures (``.controller``)."""
+
+    controller: Compiled
+
+
+def _compiled_spec(controller, spec, data: np.ndarray) -> _CompiledSpec:
+    """The packed ``(KIND_COMPILED, data, limit)`` of a user's function (layout at
+    :func:`_ctrl_compiled`): its native address, the data length, an empty failure record, the
+    data."""
+    inner = controller
+    while isinstance(inner, Saturated):
+        inner = inner.inner
+    user = inner if isinstance(inner, Compiled) else Compiled(spec.function, data)
+    fn = spec.function
+    if user.function is not fn:
+        user = Compiled(fn, data, name=user.name)
+    cres = fn.overloads.get(_USER_ARGS)
+    if cres is None:  # Compiled compiles it; a hand-made KernelSpec may not have
+        user = Compiled(fn, data, name=user.name)
+        cres = fn.overloads[_USER_ARGS]
+    addr = cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name)
+    if not 0 < addr < 2**53:  # user-space addresses are below 2**47 on every 64-bit OS
+        raise ControllerError(f"controller {user.name!r}: unusable function address {addr:#x}")
+    packed = np.zeros(_C_DATA + data.size)
+    packed[_C_ADDR] = float(addr)
+    packed[_C_LEN] = float(data.size)
+    packed[_C_DATA:] = data
+    out = _CompiledSpec((KIND_COMPILED, packed, float(spec.limit)))
+    out.controller = user
+    return out
+
+
+def raise_failures(specs: list, data: np.ndarray) -> None:
+    """After a kernel ran the controllers ``specs`` packed into ``data`` (:func:`pack_specs`):
+    raise the :class:`ControllerError` of the first user function that failed in it (a
+    non-finite torque or an exception; the message names the controller, the time, the state
+    and the exception). A no-op for the built-in kinds.
+
+    Raises
+    ------
+    ControllerError
+    """
+    for i, s in enumerate(specs):
+        if s[0] == KIND_COMPILED and data[i, _C_CODE] != 0.0:
+            t = float(data[i, _C_T])
+            x = data[i, _C_X : _C_X + 4].copy()
+            raise s.controller.diagnose(t, x)
