@@ -1,0 +1,327 @@
+"""One block of :data:`LANES` rows in structure-of-arrays form: the scratch vector's slots,
+the lane loops of a step (trigonometry and box, torque, RK4, early stop), the chunk kernel
+:func:`block_kernel` that refills finished lanes, and the parallel loop over chunks
+(:mod:`acrobot.batch.simd`, "Loop shape")."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ...integrate import rk4_point, rk4_update
+from .._fastmath import FASTMATH, sincos, vjit, wrap
+from .lanes import _accel, _comsip, _cost, _lqr, _ncpfl, _spong, _stage, _xk
+
+#: Rows per block (lanes of the vector loop): two AVX2/AVX-512-ymm vectors of 4 doubles.
+LANES = 8
+#: Most rows one task of the parallel loop runs through its lanes.
+CHUNK_ROWS = 256
+
+# slots of the scratch vector s, each LANES doubles
+(_THP, _THA, _DTHP, _DTHA, _U, _S1, _C1, _SA, _CA, _ALIVE, _LAST, _KFAIL, _UMAX, _AMIN, _AMAX,
+ _KSTOP, _K, _ROW) = (i * LANES for i in range(18))  # fmt: skip
+_NSLOT = 18
+#: Columns of a block's per-row result table (``res`` of :func:`block_kernel`).
+BLOCK_OUTPUTS = ("x_final", "k_fail", "last_out", "max_abs_torque", "tha_min", "tha_max", "k_stop")
+#: Length of a block's stop vector: ``[ρ_stop, t_free, S (16, row-major)]``.
+STOP_LEN = 18
+
+
+# ------------------------------------------------------------------------ lane loops
+@vjit
+def _lanes_trig_box(s, ang_tol, rate_tol):
+    """Trigonometry of each lane's x_k into the scratch; last sample outside the box."""
+    for j in range(LANES):
+        kf = s[_K + j]
+        thp = s[_THP + j]
+        tha = s[_THA + j]
+        s1, c1 = sincos(thp)
+        sa, ca = sincos(tha)
+        s[_S1 + j] = s1
+        s[_C1 + j] = c1
+        s[_SA + j] = sa
+        s[_CA + j] = ca
+        inside = (
+            (abs(s[_DTHP + j]) < rate_tol)
+            & (abs(s[_DTHA + j]) < rate_tol)
+            & (abs(wrap(thp)) < ang_tol)
+            & (abs(wrap(tha)) < ang_tol)
+        )  # kernels._inside
+        s[_LAST + j] = kf if ((s[_ALIVE + j] > 0.0) & (not inside)) else s[_LAST + j]
+
+
+@vjit
+def _clip_peak(s, j, u, lim):
+    """Clip lane ``j``'s torque to ``[-lim, lim]`` (``kernels._clip``: NaN stays NaN), store
+    it, and update the lane's peak ``|τa|`` while it is alive."""
+    u = lim if u > lim else (-lim if u < -lim else u)
+    s[_U + j] = u
+    au = abs(u)
+    s[_UMAX + j] = au if ((s[_ALIVE + j] > 0.0) & (au > s[_UMAX + j])) else s[_UMAX + j]
+
+
+@vjit
+def _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, q, lim):
+    """Torque of every lane into the scratch (``kernels._control``), clipped, and the peak.
+    The kind is tested outside the lane loops, so each loop is straight-line code; a
+    switching controller computes both of its laws in every lane and selects one.
+    ``q``: the further gains of kinds 3, 4 and 6 (:func:`block_kernel`)."""
+    if kind == 1:
+        for j in range(LANES):
+            u = _comsip(cp, g4[0], g4[1], g4[2], g4[3], literal, th_des, r_des, s[_S1 + j],
+                        s[_C1 + j], s[_SA + j], s[_CA + j], s[_DTHP + j], s[_DTHA + j])  # fmt: skip
+            _clip_peak(s, j, u, lim)
+    elif kind == 2:
+        for j in range(LANES):
+            u = _lqr(k4, s[_THP + j], s[_THA + j], s[_DTHP + j], s[_DTHA + j])
+            _clip_peak(s, j, u, lim)
+    elif kind == 5:  # controllers.switching._kernel: LQR inside x̃ᵀ S x̃ < threshold
+        for j in range(LANES):
+            thp = s[_THP + j]
+            tha = s[_THA + j]
+            dthp = s[_DTHP + j]
+            dtha = s[_DTHA + j]
+            uc = _comsip(cp, g4[0], g4[1], g4[2], g4[3], literal, th_des, r_des, s[_S1 + j],
+                         s[_C1 + j], s[_SA + j], s[_CA + j], dthp, dtha)  # fmt: skip
+            ul = _lqr(k4, thp, tha, dthp, dtha)
+            u = ul if _cost(sm, thp, tha, dthp, dtha) < thr else uc
+            _clip_peak(s, j, u, lim)
+    elif kind == 3:  # controllers.spong._spong: LQR inside x̃ᵀ S x̃ < threshold, own clip
+        ke, kp, kd, own = q[0], q[1], q[2], q[3]
+        for j in range(LANES):
+            thp = s[_THP + j]
+            tha = s[_THA + j]
+            dthp = s[_DTHP + j]
+            dtha = s[_DTHA + j]
+            us = _spong(cp, ke, kp, kd, s[_S1 + j], s[_C1 + j], s[_SA + j], s[_CA + j],
+                        tha, dthp, dtha)  # fmt: skip
+            ul = _lqr(k4, thp, tha, dthp, dtha)
+            u = ul if _cost(sm, thp, tha, dthp, dtha) < thr else us
+            u = own if u > own else (-own if u < -own else u)
+            _clip_peak(s, j, u, lim)
+    elif kind == 4:  # controllers.pfl._ncpfl
+        for j in range(LANES):
+            u = _ncpfl(cp, q[0], q[1], s[_S1 + j], s[_C1 + j], s[_SA + j], s[_CA + j],
+                       s[_THP + j], s[_DTHP + j], s[_DTHA + j])  # fmt: skip
+            _clip_peak(s, j, u, lim)
+    elif kind == 6:  # controllers.energy._kernel: LQR inside x̃ᵀ S x̃ < threshold
+        for j in range(LANES):
+            thp = s[_THP + j]
+            tha = s[_THA + j]
+            dthp = s[_DTHP + j]
+            dtha = s[_DTHA + j]
+            ux = _xk(cp, q[0], q[1], q[2], q[3], q[4], s[_S1 + j], s[_C1 + j], s[_SA + j],
+                     s[_CA + j], tha, dthp, dtha)  # fmt: skip
+            ul = _lqr(k4, thp, tha, dthp, dtha)
+            u = ul if _cost(sm, thp, tha, dthp, dtha) < thr else ux
+            _clip_peak(s, j, u, lim)
+    else:  # kind 0, passive
+        for j in range(LANES):
+            _clip_peak(s, j, 0.0, lim)
+
+
+@vjit
+def _lanes_rk4(s, pp, h, fx_on, fy_on, t_on, t_off, runaway):
+    """One RK4 step with the zero-order hold for every alive lane, each at its own sample
+    ``k`` (slot ``_K``): :func:`acrobot.integrate.rk4_hold_step` with the stage points and
+    the update of that module and the lane form of eq. (1)-(3); the divergence test of
+    :func:`acrobot.integrate.state_ok`; the push is on when ``t_on <= k h < t_off``."""
+    hh = 0.5 * h
+    for j in range(LANES):
+        kf = s[_K + j]
+        tk = kf * h
+        on = (t_on <= tk) & (tk < t_off)
+        fx = fx_on if on else 0.0
+        fy = fy_on if on else 0.0
+        thp = s[_THP + j]
+        tha = s[_THA + j]
+        dthp = s[_DTHP + j]
+        dtha = s[_DTHA + j]
+        u = s[_U + j]
+        a1p, a1a = _accel(pp, s[_S1 + j], s[_C1 + j], s[_SA + j], s[_CA + j],
+                          dthp, dtha, u, fx, fy)  # (1)-(3), stage 1  # fmt: skip
+        y0, y1, y2, y3 = rk4_point(thp, tha, dthp, dtha, hh, dthp, dtha, a1p, a1a)
+        a2p, a2a = _stage(pp, y0, y1, y2, y3, u, fx, fy)  # (1)-(3), stage 2
+        z0, z1, z2, z3 = rk4_point(thp, tha, dthp, dtha, hh, y2, y3, a2p, a2a)
+        a3p, a3a = _stage(pp, z0, z1, z2, z3, u, fx, fy)  # (1)-(3), stage 3
+        w0, w1, w2, w3 = rk4_point(thp, tha, dthp, dtha, h, z2, z3, a3p, a3a)
+        a4p, a4a = _stage(pp, w0, w1, w2, w3, u, fx, fy)  # (1)-(3), stage 4
+        nthp = rk4_update(thp, h, dthp, y2, z2, w2)
+        ntha = rk4_update(tha, h, dtha, y3, z3, w3)
+        ndthp = rk4_update(dthp, h, a1p, a2p, a3p, a4p)
+        ndtha = rk4_update(dtha, h, a1a, a2a, a3a, a4a)
+        ok = (
+            (abs(nthp) < math.inf)
+            & (abs(ntha) < math.inf)
+            & (abs(ndthp) <= runaway)
+            & (abs(ndtha) <= runaway)
+        )  # integrate.state_ok: finite, rates within the runaway bound (NaN fails every test)
+        alive = s[_ALIVE + j] > 0.0
+        s[_THP + j] = nthp if alive else thp  # a dead row keeps its first bad state
+        s[_THA + j] = ntha if alive else tha
+        s[_DTHP + j] = ndthp if alive else dthp
+        s[_DTHA + j] = ndtha if alive else dtha
+        good = alive & ok
+        s[_AMIN + j] = ntha if (good & (ntha < s[_AMIN + j])) else s[_AMIN + j]
+        s[_AMAX + j] = ntha if (good & (ntha > s[_AMAX + j])) else s[_AMAX + j]
+        s[_KFAIL + j] = kf + 1.0 if (alive & (not ok)) else s[_KFAIL + j]
+        s[_K + j] = kf + 1.0 if alive else kf
+        s[_ALIVE + j] = 1.0 if good else 0.0
+
+
+@vjit
+def _lanes_stop(s, rho, t_free, sm, ang_tol, nf, h):
+    """Stop every alive lane before its last sample ``nf``, from time ``t_free`` on, whose
+    state is inside ``x̃ᵀ S x̃ < rho`` (``sm``: S row-major) and whose helicopter flag is
+    already certain (:class:`StopCertificate`)."""
+    for j in range(LANES):
+        kf = s[_K + j]
+        tha = s[_THA + j]
+        v = _cost(sm, s[_THP + j], tha, s[_DTHP + j], s[_DTHA + j])
+        # inside the box from here on, θa stays within ang_tol of its current turn c
+        c = tha - wrap(tha)
+        lo = min(s[_AMIN + j], c - ang_tol)
+        hi = max(s[_AMAX + j], c + ang_tol)
+        heli_certain = (s[_AMAX + j] - s[_AMIN + j] > 2.0 * math.pi) | (hi - lo <= 2.0 * math.pi)
+        go = (s[_ALIVE + j] > 0.0) & (v < rho) & heli_certain & (kf < nf) & (kf * h >= t_free)
+        s[_KSTOP + j] = kf if go else s[_KSTOP + j]
+        s[_ALIVE + j] = 0.0 if go else s[_ALIVE + j]
+
+
+# ------------------------------------------------------------------------ one chunk
+@vjit
+def _load(s, j, x0s, r):
+    """Put row ``r`` of ``x0s`` into lane ``j`` at sample 0."""
+    s[_THP + j] = x0s[r, 0]
+    s[_THA + j] = x0s[r, 1]
+    s[_DTHP + j] = x0s[r, 2]
+    s[_DTHA + j] = x0s[r, 3]
+    s[_ALIVE + j] = 1.0
+    s[_LAST + j] = -1.0
+    s[_KFAIL + j] = -1.0
+    s[_UMAX + j] = 0.0
+    s[_AMIN + j] = x0s[r, 1]
+    s[_AMAX + j] = x0s[r, 1]
+    s[_KSTOP + j] = -1.0
+    s[_K + j] = 0.0
+    s[_ROW + j] = float(r)
+
+
+@njit(cache=True, fastmath=set(FASTMATH), error_model="numpy", boundscheck=False)
+def block_kernel(
+    p, kind, cdata, lim, push, x0s, start, end, n, dt, runaway, ang_tol, rate_tol, rec_every,
+    xrec, urec, res, stop,
+):  # fmt: skip
+    """Integrate rows ``start:end`` of ``x0s`` (N, 4) for ``n`` steps through :data:`LANES`
+    lanes: a lane whose row has finished (last sample reached, diverged or stopped) takes
+    the next row, so lanes do not idle behind a block's slowest row.
+
+    ``p`` (13,) plant, ``(kind, cdata, lim)`` controller, ``push`` (4,) of these rows;
+    ``xrec`` (N, n_rec, 4) and ``urec`` (N, n_rec), pre-filled with NaN, receive every
+    ``rec_every``-th sample as in :mod:`acrobot.kernels`; ``res`` (N, 10) receives per row
+    ``x_final (4), k_fail, last_out, umax, θa min, θa max, k_stop`` (floats). ``stop``
+    (:data:`STOP_LEN`,): early stopping when ``ρ_stop > 0`` (:class:`StopCertificate`);
+    ``k_stop`` is the sample where a row stopped (-1: it ran to the end or diverged).
+    """
+    s = np.zeros(_NSLOT * LANES)
+    nxt = start
+    for j in range(LANES):
+        if nxt < end:
+            _load(s, j, x0s, nxt)
+            nxt += 1
+        else:
+            s[_ROW + j] = -1.0  # idle lane (not alive)
+    pp = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12])
+    # controller parameters as loop-invariant scalars (layouts of the kernel_spec()s)
+    m = cdata.shape[0]
+    c = np.zeros(37)
+    c[: min(m, 37)] = cdata[: min(m, 37)]
+    cp = (c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8])
+    g4 = (c[9], c[10], c[11], c[12])
+    literal = c[13] == 0.0
+    th_des = c[14]
+    r_des = c[15]
+    if kind == 3 or kind == 6:  # [p (9), K (4), S (16), gains..., threshold at 32, ...]
+        k4 = (c[9], c[10], c[11], c[12])
+        sm = (c[13], c[14], c[15], c[16], c[17], c[18], c[19], c[20],
+              c[21], c[22], c[23], c[24], c[25], c[26], c[27], c[28])  # fmt: skip
+        thr = c[32]
+    else:  # kind 5: [ComSip (16), K (4), S (16), threshold]; kind 2: [K (4)]
+        k4 = (c[16], c[17], c[18], c[19])
+        sm = (c[20], c[21], c[22], c[23], c[24], c[25], c[26], c[27],
+              c[28], c[29], c[30], c[31], c[32], c[33], c[34], c[35])  # fmt: skip
+        thr = c[36]
+    if kind == 2:
+        k4 = (c[0], c[1], c[2], c[3])
+    # further gains: Spong (k_e, k_p, k_d, own limit), NCPFL (k_p, k_d), Xin-Kaneda
+    # (k_P, k_D, k_V, kick, kick_energy); the layouts of their kernel_spec()s
+    if kind == 3:
+        q = (c[29], c[30], c[31], c[33], 0.0)
+    elif kind == 4:
+        q = (c[9], c[10], 0.0, 0.0, 0.0)
+    else:
+        q = (c[29], c[30], c[31], c[33], c[34])
+    fx_on, fy_on, t_on, t_off = push[0], push[1], push[2], push[3]
+    rho, t_free = stop[0], stop[1]
+    ssm = (stop[2], stop[3], stop[4], stop[5], stop[6], stop[7], stop[8], stop[9], stop[10],
+           stop[11], stop[12], stop[13], stop[14], stop[15], stop[16], stop[17])  # fmt: skip
+    nf = float(n)
+    active = min(end - start, LANES)
+    while active > 0:
+        _lanes_trig_box(s, ang_tol, rate_tol)
+        _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, q, lim)
+        if rec_every > 0:
+            for j in range(LANES):
+                k = int(s[_K + j])
+                r = int(s[_ROW + j])
+                if r >= 0 and s[_ALIVE + j] > 0.0 and k % rec_every == 0:
+                    jr = k // rec_every
+                    xrec[r, jr, 0] = s[_THP + j]
+                    xrec[r, jr, 1] = s[_THA + j]
+                    xrec[r, jr, 2] = s[_DTHP + j]
+                    xrec[r, jr, 3] = s[_DTHA + j]
+                    urec[r, jr] = s[_U + j]
+        if rho > 0.0:
+            _lanes_stop(s, rho, t_free, ssm, ang_tol, nf, dt)
+        for j in range(LANES):  # a lane at its last sample is done after its box and torque
+            if s[_K + j] >= nf:
+                s[_ALIVE + j] = 0.0
+        _lanes_rk4(s, pp, dt, fx_on, fy_on, t_on, t_off, runaway)
+        for j in range(LANES):
+            r = int(s[_ROW + j])
+            if r >= 0 and s[_ALIVE + j] == 0.0:
+                res[r, 0] = s[_THP + j]
+                res[r, 1] = s[_THA + j]
+                res[r, 2] = s[_DTHP + j]
+                res[r, 3] = s[_DTHA + j]
+                res[r, 4] = s[_KFAIL + j]
+                res[r, 5] = s[_LAST + j]
+                res[r, 6] = s[_UMAX + j]
+                res[r, 7] = s[_AMIN + j]
+                res[r, 8] = s[_AMAX + j]
+                res[r, 9] = s[_KSTOP + j]
+                if nxt < end:
+                    _load(s, j, x0s, nxt)
+                    nxt += 1
+                else:
+                    s[_ROW + j] = -1.0
+                    active -= 1
+
+
+@njit(parallel=True, cache=True, error_model="numpy", boundscheck=False)
+def _simd_kernel(
+    p_rows, b_p, kinds, data, lims, b_c, x0s, pushes, b_q, starts, ends, n, dt, runaway,
+    ang_tol, rate_tol, rec_every, xrec, urec, res, stops,
+):  # fmt: skip
+    """All chunks in parallel: chunk ``b`` (rows ``starts[b]:ends[b]`` of ``x0s``) uses plant
+    ``p_rows[b_p[b]]``, controller ``[b_c[b]]`` and push ``pushes[b_q[b]]`` (the leading
+    arguments of every row kernel, :class:`acrobot.kernels.KernelRows`, with chunks for
+    rows). ``res`` (N, 10) receives :data:`BLOCK_OUTPUTS`."""
+    for b in prange(starts.shape[0]):
+        c = b_c[b]
+        block_kernel(
+            p_rows[b_p[b]], kinds[c], data[c], lims[c], pushes[b_q[b]], x0s, starts[b],
+            ends[b], n, dt, runaway, ang_tol, rate_tol, rec_every, xrec, urec, res, stops[b],
+        )  # fmt: skip
