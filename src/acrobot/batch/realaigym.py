@@ -50,28 +50,16 @@ __all__ = ["gp_episodes"]
 
 
 @jit
-def _episode(
-    p,
-    kind,
-    data,
-    lim_a,
-    tau_limit,
-    goals,
-    reset_times,
-    t_final,
-    dt,
-    gains,
-    reset_length,
-    height_thr,
-    runaway,
-    xrec,
-    urec,
-    trec,
-):
+def _episode(p, kind, data, goals, reset_times, gains, run, xrec, urec, trec):
     """One global-policy episode (module docstring). ``gains = (kp, ki, kd, dt_pid)``;
-    ``goals`` (R, 2) target angles (θp, θa) [rad]; ``reset_times`` (R + 1,) [s] ending
-    with ``inf``. Records row ``k`` into ``xrec[k]`` (4,), ``urec[k]`` (2,), ``trec[k]``
-    while ``k < len(trec)``. Returns ``(uptime [s], rows, resets started, k_fail)``."""
+    ``run = (lim_a, tau_limit, t_final, dt, reset_length, height_thr, runaway)`` (the swing-up
+    controller's limit and the plant's [N m], the episode and the step [s], the reset's length
+    [s], the uptime's tip height [m], the runaway rate [rad/s]); ``goals`` (R, 2) target angles
+    (θp, θa) [rad]; ``reset_times`` (R + 1,) [s] ending with ``inf``. Records row ``k`` into
+    ``xrec[k]`` (4,), ``urec[k]`` (2,), ``trec[k]`` while ``k < len(trec)``. Returns
+    ``(uptime [s], rows, resets started, k_fail)``."""
+    lim_a, tau_limit, t_final, dt = run[0], run[1], run[2], run[3]
+    reset_length, height_thr, runaway = run[4], run[5], run[6]
     kp, ki, kd, dt_pid = gains[0], gains[1], gains[2], gains[3]
     lp, la = p[0], p[1]
     thp, tha, dthp, dtha = -math.pi, 0.0, 0.0, 0.0  # their x0 = (0, 0, 0, 0): hanging
@@ -147,68 +135,15 @@ def _episode(
 
 
 @njit(parallel=True, cache=True, fastmath=False, error_model="numpy")
-def _gp_batch(
-    p,
-    kind,
-    data,
-    lim_a,
-    tau_limit,
-    goals,
-    reset_times,
-    t_final,
-    dt,
-    gains,
-    reset_length,
-    height_thr,
-    runaway,
-    xrec,
-    urec,
-    trec,
-    out_f,
-    out_i,
-):
+def _gp_batch(p, kind, data, goals, reset_times, gains, run, xrec, urec, trec, out_f, out_i):
     """Episodes ``i`` in parallel: ``goals[i]``, ``reset_times[i]``; record episode 0 only
     (``xrec`` etc. sized 0 to record nothing). ``out_f[i] = uptime``, ``out_i[i] = (rows,
     resets, k_fail)``."""
     for i in prange(goals.shape[0]):
-        if i == 0:
-            r = _episode(
-                p,
-                kind,
-                data,
-                lim_a,
-                tau_limit,
-                goals[i],
-                reset_times[i],
-                t_final,
-                dt,
-                gains,
-                reset_length,
-                height_thr,
-                runaway,
-                xrec,
-                urec,
-                trec,
-            )
-        else:
-            r = _episode(
-                p,
-                kind,
-                data,
-                lim_a,
-                tau_limit,
-                goals[i],
-                reset_times[i],
-                t_final,
-                dt,
-                gains,
-                reset_length,
-                height_thr,
-                runaway,
-                xrec[:0],
-                urec[:0],
-                trec[:0],
-            )
+        m = trec.shape[0] if i == 0 else 0
+        r = _episode(
+            p, kind, data, goals[i], reset_times[i], gains, run, xrec[:m], urec[:m], trec[:m]
+        )
         out_f[i] = r[0]
         out_i[i, 0] = r[1]
         out_i[i, 1] = r[2]
@@ -239,20 +174,15 @@ def gp_episodes(
     trec = np.full(n_rec, np.nan)
     out_f = np.empty(e)
     out_i = np.empty((e, 3), dtype=np.int64)
+    run = (lim, tau_limit, t_final, dt, reset_length, height_thr, runaway)
     _gp_batch(
         np.ascontiguousarray(p, dtype=np.float64),
         int(kind),
         np.ascontiguousarray(data, dtype=np.float64),
-        float(lim),
-        float(tau_limit),
         np.ascontiguousarray(goals, dtype=np.float64),
         np.ascontiguousarray(reset_times, dtype=np.float64),
-        float(t_final),
-        float(dt),
         np.asarray(gains, dtype=np.float64),
-        float(reset_length),
-        float(height_thr),
-        float(runaway),
+        np.array(run, dtype=np.float64),
         xrec,
         urec,
         trec,
