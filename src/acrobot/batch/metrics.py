@@ -33,12 +33,13 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from .._jit import jit
 from ..integrate import rk4_hold_step, state_ok
 from ..kernels import (
-    _clip,
-    _control,
-    _inside,
+    _put_state,
+    _sample,
     _store,
+    _widen,
     kernel_rows,
     raise_failures,
     step_args,
@@ -62,6 +63,17 @@ METRIC_NAMES = (
 
 
 # ------------------------------------------------------------------------- one row
+@jit
+def _welford(d, count, mean, m2):
+    """Welford's update of the count, mean and sum of squared deviations with the value
+    ``d``: ``(count, mean, m2)``."""
+    count += 1
+    delta = d - mean
+    mean += delta / count
+    m2 += delta * (d - mean)
+    return count, mean, m2
+
+
 @njit(cache=True, fastmath=False, error_model="numpy")
 def _metrics_row(p, kind, data, lim, x0, n, dt, runaway, ang_tol, rate_tol, xf):
     """Integrate one row for ``n`` steps (module docstring); writes the last state into
@@ -84,17 +96,11 @@ def _metrics_row(p, kind, data, lim, x0, n, dt, runaway, ang_tol, rate_tol, xf):
     u_prev = 0.0
     for k in range(n):
         tk = k * dt
-        if not _inside(thp, tha, dthp, dtha, ang_tol, rate_tol):
-            last_out = k
-        u = _clip(_control(kind, data, tk, thp, tha, dthp, dtha), lim)
-        if abs(u) > umax:
-            umax = abs(u)
+        u, last_out, umax = _sample(
+            kind, data, lim, k, tk, thp, tha, dthp, dtha, ang_tol, rate_tol, last_out, umax
+        )
         if k > 0:
-            d = u - u_prev
-            d_n += 1
-            delta = d - d_mean
-            d_mean += delta / d_n
-            d_m2 += delta * (d - d_mean)
+            d_n, d_mean, d_m2 = _welford(u - u_prev, d_n, d_mean, d_m2)
         u_prev = u
         tha_k = tha
         # the RK4 step of eq. (1)-(3), no tip force in a comparison run
@@ -104,25 +110,13 @@ def _metrics_row(p, kind, data, lim, x0, n, dt, runaway, ang_tol, rate_tol, xf):
             break
         effort += u * u * dt  # ∫ τa² dt over the step (held torque)
         energy += abs(u * (tha - tha_k))  # ∫ |τa θ̇a| dt over the step
-        if tha < amin:
-            amin = tha
-        elif tha > amax:
-            amax = tha
+        amin, amax = _widen(tha, amin, amax)
     if k_fail < 0:
-        if not _inside(thp, tha, dthp, dtha, ang_tol, rate_tol):
-            last_out = n
-        u = _clip(_control(kind, data, n * dt, thp, tha, dthp, dtha), lim)
-        if abs(u) > umax:
-            umax = abs(u)
-        d = u - u_prev
-        d_n += 1
-        delta = d - d_mean
-        d_mean += delta / d_n
-        d_m2 += delta * (d - d_mean)
-    xf[0] = thp
-    xf[1] = tha
-    xf[2] = dthp
-    xf[3] = dtha
+        u, last_out, umax = _sample(
+            kind, data, lim, n, n * dt, thp, tha, dthp, dtha, ang_tol, rate_tol, last_out, umax
+        )
+        d_n, d_mean, d_m2 = _welford(u - u_prev, d_n, d_mean, d_m2)
+    _put_state(xf, thp, tha, dthp, dtha)
     smooth = math.sqrt(d_m2 / d_n) if d_n > 0 else math.nan
     return k_fail, last_out, umax, amin, amax, effort, energy, smooth
 

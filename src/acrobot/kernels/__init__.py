@@ -92,18 +92,22 @@ unpacking of its per-row table (:func:`unpack_table`).
 
 from __future__ import annotations
 
+# the private (underscored) names are the compiled pieces that the package's other row kernels
+# (acrobot.batch.metrics, .perturbed, .realaigym) and the tests take from here
 from ..controllers.compiled import KIND_COMPILED
-
-# the compiled pieces the other row kernels (acrobot.batch.metrics, .perturbed, .realaigym)
-# and the tests take from here
-from .kinds import (
-    CONTROL_KINDS,
-    KIND_PASSIVE,
-    _control,  # noqa: F401
-    controller_spec,
-    pack_specs,
-)
-from .row import ROW_OUTPUTS, _batch_kernel, _clip, _inside, _nan_from, _record, _row, _store  # noqa: F401
+from .kinds import CONTROL_KINDS, KIND_PASSIVE, controller_spec, pack_specs
+from .kinds import _control as _control
+from .row import ROW_OUTPUTS
+from .row import _batch_kernel as _batch_kernel
+from .row import _clip as _clip
+from .row import _inside as _inside
+from .row import _nan_from as _nan_from
+from .row import _put_state as _put_state
+from .row import _record as _record
+from .row import _row as _row
+from .row import _sample as _sample
+from .row import _store as _store
+from .row import _widen as _widen
 from .run import (
     SAMPLE_INDEX_OUTPUTS,
     KernelRows,
@@ -115,10 +119,8 @@ from .run import (
     unpack_table,
     worker_threads,
 )
-from .user import (
-    _ctrl_compiled,  # noqa: F401
-    raise_failures,
-)
+from .user import _ctrl_compiled as _ctrl_compiled
+from .user import raise_failures
 
 __all__ = [
     "CONTROL_KINDS",

@@ -38,10 +38,7 @@ def _clip(u, lim):
 def _record(xrec, urec, j, thp, tha, dthp, dtha, u):
     """Write the state and the torque of a sample into row ``j`` of ``xrec`` (n_rec, 4) and
     ``urec`` (n_rec,); returns ``j + 1``."""
-    xrec[j, 0] = thp
-    xrec[j, 1] = tha
-    xrec[j, 2] = dthp
-    xrec[j, 3] = dtha
+    _put_state(xrec[j], thp, tha, dthp, dtha)
     urec[j] = u
     return j + 1
 
@@ -55,6 +52,38 @@ def _nan_from(xrec, urec, j):
         xrec[jj, 2] = math.nan
         xrec[jj, 3] = math.nan
         urec[jj] = math.nan
+
+
+@jit
+def _sample(kind, data, lim, k, t, thp, tha, dthp, dtha, ang_tol, rate_tol, last_out, umax):
+    """What a row kernel does at sample ``k`` (time ``t`` [s]) of the state: the last sample
+    outside the convergence box, the controller's torque clipped to ``lim`` [N m] and the peak
+    ``|τa|``. Returns ``(u, last_out, umax)``."""
+    if not _inside(thp, tha, dthp, dtha, ang_tol, rate_tol):
+        last_out = k
+    u = _clip(_control(kind, data, t, thp, tha, dthp, dtha), lim)
+    if abs(u) > umax:
+        umax = abs(u)
+    return u, last_out, umax
+
+
+@jit
+def _widen(tha, amin, amax):
+    """The range ``(amin, amax)`` of the unwrapped elbow angle [rad] with ``tha`` added."""
+    if tha < amin:
+        amin = tha
+    elif tha > amax:
+        amax = tha
+    return amin, amax
+
+
+@jit
+def _put_state(dst, thp, tha, dthp, dtha):
+    """Write a state into the vector ``dst`` (4,)."""
+    dst[0] = thp
+    dst[1] = tha
+    dst[2] = dthp
+    dst[3] = dtha
 
 
 @jit
@@ -86,11 +115,9 @@ def _row(
     j = 0
     for k in range(n):
         tk = k * dt
-        if not _inside(thp, tha, dthp, dtha, ang_tol, rate_tol):
-            last_out = k
-        u = _clip(_control(kind, data, tk, thp, tha, dthp, dtha), lim)
-        if abs(u) > umax:
-            umax = abs(u)
+        u, last_out, umax = _sample(
+            kind, data, lim, k, tk, thp, tha, dthp, dtha, ang_tol, rate_tol, last_out, umax
+        )
         if k == rec_next:
             j = _record(xrec, urec, j, thp, tha, dthp, dtha, u)
             rec_next += rec_every
@@ -100,23 +127,15 @@ def _row(
         if not state_ok(thp, tha, dthp, dtha, runaway):
             k_fail = k + 1
             break
-        if tha < amin:
-            amin = tha
-        elif tha > amax:
-            amax = tha
+        amin, amax = _widen(tha, amin, amax)
     if k_fail < 0:
-        if not _inside(thp, tha, dthp, dtha, ang_tol, rate_tol):
-            last_out = n
-        u = _clip(_control(kind, data, n * dt, thp, tha, dthp, dtha), lim)
-        if abs(u) > umax:
-            umax = abs(u)
+        u, last_out, umax = _sample(
+            kind, data, lim, n, n * dt, thp, tha, dthp, dtha, ang_tol, rate_tol, last_out, umax
+        )
         if n == rec_next:
             j = _record(xrec, urec, j, thp, tha, dthp, dtha, u)
     _nan_from(xrec, urec, j)
-    xf[0] = thp
-    xf[1] = tha
-    xf[2] = dthp
-    xf[3] = dtha
+    _put_state(xf, thp, tha, dthp, dtha)
     return k_fail, last_out, umax, amin, amax
 
 
