@@ -86,7 +86,14 @@ if _IMPL is not None and not any(
     _IMPL._locator_classes.insert(0, _PackageStampLocator)
 
 
-def jit(func):
+def jit(func=None, *, inline: str = "never"):
     """Compile a scalar model function (``nopython``, cached, fastmath off: results must be
-    bit-identical between the reference path and the batch kernels)."""
-    return _njit(cache=True, fastmath=False, error_model="numpy")(func)
+    bit-identical between the reference path and the batch kernels).
+
+    ``@jit(inline="always")`` has numba paste the function into its callers before LLVM
+    sees them: for a helper of a kernel's loop body that must not stand, as a call LLVM may
+    not inline, between the loop and what LLVM hoists out of it (the controller's kind).
+    """
+    if func is None:
+        return lambda f: jit(f, inline=inline)
+    return _njit(cache=True, fastmath=False, error_model="numpy", inline=inline)(func)

@@ -54,7 +54,7 @@ def _nan_from(xrec, urec, j):
         urec[jj] = math.nan
 
 
-@jit
+@jit(inline="always")  # inside the step loop, as the code it stands for (_jit.jit)
 def _sample(kind, data, lim, k, t, thp, tha, dthp, dtha, ang_tol, rate_tol, last_out, umax):
     """What a row kernel does at sample ``k`` (time ``t`` [s]) of the state: the last sample
     outside the convergence box, the controller's torque clipped to ``lim`` [N m] and the peak
@@ -67,7 +67,7 @@ def _sample(kind, data, lim, k, t, thp, tha, dthp, dtha, ang_tol, rate_tol, last
     return u, last_out, umax
 
 
-@jit
+@jit(inline="always")
 def _widen(tha, amin, amax):
     """The range ``(amin, amax)`` of the unwrapped elbow angle [rad] with ``tha`` added."""
     if tha < amin:
