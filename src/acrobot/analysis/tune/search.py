@@ -7,7 +7,7 @@ import hashlib
 import math
 import time
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -126,16 +126,31 @@ def tune_design(
         different problem.
     """
     t_start = time.perf_counter()
-    fam = _registry.family(family)
     budget = _positive_int(budget, "budget")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     processes = _positive_int(processes, "processes")
     if processes > 1 and not isinstance(storage, str):
         raise ValueError(
             "several processes share their trials through a storage URL "
             "(e.g. sqlite:///study.db): give one"
         )
+    problem, x0s, crit = _problem(
+        family, params, x0s, seed, sampler=sampler, torque_limit=torque_limit, options=options,
+        search=search, ranges=ranges, fixed=fixed, reference=reference, objective=objective,
+        t_final=t_final, dt=dt, criterion=criterion, n_startup=n_startup, precision=precision,
+        sigma0=sigma0,
+    )  # fmt: skip
+    return _search(problem, params, x0s, crit, budget, storage, study_name, processes, progress,
+                   t_start)  # fmt: skip
+
+
+def _problem(family, params, x0s, seed, *, sampler, torque_limit, options, search, ranges, fixed,
+             reference, objective, t_final, dt, criterion, n_startup, precision,
+             sigma0) -> tuple[dict[str, Any], np.ndarray, ConvergenceCriterion]:  # fmt: skip
+    """The checked arguments of :func:`tune_design` as the study's ``problem`` (what a stored
+    study must have been made for), the design states and the criterion."""
+    fam = _registry.family(family)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     if sampler not in SAMPLERS:
         raise ValueError(f"unknown sampler {sampler!r} (choose {' or '.join(SAMPLERS)})")
     if n_startup is None:
@@ -233,8 +248,7 @@ def tune_design(
         if sampler != "cmaes":
             raise ValueError("sigma0 is CMA-ES's initial step: it needs sampler='cmaes'")
         problem["sigma0"] = sigma0
-    return _search(problem, params, x0s, crit, budget, storage, study_name, processes, progress,
-                   t_start)  # fmt: skip
+    return problem, x0s, crit
 
 
 def tune_gains(
