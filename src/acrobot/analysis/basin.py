@@ -103,23 +103,34 @@ _ENGINE_MODULES = (
     "acrobot.simulate",
     "acrobot.batch.engine",
 )
+#: Modules that decide a row's bits besides :data:`_ENGINE_MODULES` with
+#: ``precision="fast"`` (the SIMD kernel and its trigonometry).
+_FAST_MODULES = ("acrobot.batch._fastmath", "acrobot.batch.simd")
 
 
 @functools.cache
-def engine_digest() -> str:
-    """SHA-256 of the sources that decide a basin row's result (:data:`_ENGINE_MODULES`).
+def engine_digest(precision: str = "exact") -> str:
+    """SHA-256 of the sources that decide a basin row's result (:data:`_ENGINE_MODULES`,
+    and with ``precision="fast"`` also :data:`_FAST_MODULES`).
 
     Part of a basin's configuration: a store computed by other equations is refused, and a
     Dask worker whose sources differ from the driver's refuses the task. Any edit of those
-    files (a comment too) changes it. Computed once per process (for the code it loaded).
+    files (a comment too) changes it; a package (``acrobot.kernels``, ``acrobot.batch.simd``)
+    counts with every module in it. Computed once per process (for the code it loaded).
     """
     import hashlib
     import importlib
+    from pathlib import Path
 
+    if precision not in ("exact", "fast"):
+        raise ValueError(f"precision must be 'exact' or 'fast', got {precision!r}")
     h = hashlib.sha256()
-    for name in _ENGINE_MODULES:
-        with open(importlib.import_module(name).__file__, "rb") as f:
-            h.update(hashlib.sha256(f.read()).digest())
+    for name in _ENGINE_MODULES + (_FAST_MODULES if precision == "fast" else ()):
+        mod = importlib.import_module(name)
+        files = sorted(Path(mod.__file__).parent.glob("*.py")) if hasattr(mod, "__path__") else [
+            Path(mod.__file__)]  # fmt: skip
+        for path in files:
+            h.update(hashlib.sha256(path.read_bytes()).digest())
     return h.hexdigest()
 
 
@@ -270,15 +281,22 @@ def basin_sweep(
     t_final: float = 30.0,
     dt: float = 1e-3,
     criterion: ConvergenceCriterion | None = None,
+    precision: str = "exact",
 ) -> Sweep:
     """The :class:`~acrobot.analysis.sweep.Sweep` of a basin map (arguments: :func:`basin_map`).
+
+    The configuration (and so the store's hash) holds ``"precision": "fast"`` for the SIMD
+    kernel, and no such key for the exact one (the stores written before the key existed
+    stay valid), so that a store of one kernel is never resumed or served as the other.
 
     Raises
     ------
     ValueError
         Empty or reversed grid, bad velocities, non-positive ``t_final`` or ``dt``, a
-        controller the engine does not compile.
+        controller the engine does not compile, an unknown ``precision``.
     """
+    if precision not in ("exact", "fast"):
+        raise ValueError(f"precision must be 'exact' or 'fast', got {precision!r}")
     if not isinstance(params, AcrobotParams):
         raise ValueError(f"params must be AcrobotParams, got {type(params).__name__}")
     crit = ConvergenceCriterion() if criterion is None else criterion
@@ -308,8 +326,10 @@ def basin_sweep(
         "n_steps": n_steps,
         "grid": {**axes, "velocities": vel, "order": ["velocity", "theta_p", "theta_a"]},
         "acrobot_version": __version__,
-        "engine_sha256": engine_digest(),
+        "engine_sha256": engine_digest(precision),
     }
+    if precision != "exact":  # the SIMD kernel: its own stores (docstring)
+        config["precision"] = precision
     n_rows = len(vel) * axes["theta_p_deg"]["n"] * axes["theta_a_deg"]["n"]
     return Sweep(config=config, n_rows=n_rows, outputs=OUTPUTS, compute=basin_rows, label="basin",
                  dataset=basin_dataset)  # fmt: skip
@@ -349,7 +369,8 @@ def basin_rows(
     """
     from ..batch import simulate_many
 
-    if config.get("engine_sha256") != engine_digest():
+    precision = config.get("precision", "exact")
+    if config.get("engine_sha256") != engine_digest(precision):
         raise ValueError(
             "this process runs other acrobot model/engine sources than the sweep was "
             "configured with (engine_sha256 differs): install the same version everywhere"
@@ -377,6 +398,7 @@ def basin_rows(
         dt=config["dt"],
         criterion=ConvergenceCriterion(crit["angle_tol_deg"], crit["rate_tol"], crit["hold"]),
         workers=workers,
+        precision=precision,
     )
     return {o.name: getattr(res, o.name) for o in OUTPUTS}
 
@@ -464,6 +486,7 @@ def basin_map(
     progress: bool | None = None,
     workers: int | None = None,
     lock_timeout: float | None = 0.0,
+    precision: str = "exact",
 ):
     """Basin of attraction of ``controller`` on a grid of initial angles.
 
@@ -495,6 +518,10 @@ def basin_map(
     lock_timeout : float or None
         Seconds to wait while another process writes ``store`` (0: refuse at once; ``None``:
         until it is done); see :func:`~acrobot.analysis.sweep.run_sweep`.
+    precision : {"exact", "fast"}
+        The batch kernel (:func:`acrobot.batch.simulate_many`): ``"exact"`` (default) or
+        ``"fast"``, the SIMD one (equal to rounding; a chaotic row's outcome may differ).
+        Part of the configuration: the dataset's ``precision`` attribute (absent: exact).
 
     Returns
     -------
@@ -508,7 +535,8 @@ def basin_map(
     acrobot.analysis.sweep.SweepInterrupted
         Ctrl-C (finished chunks stay in the store).
     """
-    sweep = basin_sweep(params, controller, thp_deg, tha_deg, velocities, t_final, dt, criterion)
+    sweep = basin_sweep(params, controller, thp_deg, tha_deg, velocities, t_final, dt, criterion,
+                        precision)  # fmt: skip
     result = run_basin(sweep, store=store, chunk_rows=chunk_rows, scheduler=scheduler,
                        progress=progress, workers=workers, lock_timeout=lock_timeout)  # fmt: skip
     return basin_dataset(sweep, result.data)

@@ -113,7 +113,8 @@ class CompareResult:
         For a grid set: ``theta_p_deg`` (n_p,), ``theta_a_deg`` (n_a,) [deg], ``rates``
         (θ̇p, θ̇a) [rad/s]; rows ordered θp-major (θa fastest).
     info : dict
-        ``engine`` per controller (``"compiled"`` or ``"python"``), ``elapsed`` [s].
+        ``engine`` per controller (``"compiled"`` or ``"python"``), ``elapsed`` [s],
+        ``precision`` of the compiled ones (``"exact"`` or ``"fast"``).
     """
 
     names: list[str]
@@ -143,8 +144,9 @@ class CompareResult:
             )
         else:
             where = f"{len(self)} initial states"
+        kernel = ", fast SIMD kernel" if self.info.get("precision") == "fast" else ""
         return (
-            f"{where}; t_final = {self.t_final:g} s, dt = {self.dt:g} s; "
+            f"{where}; t_final = {self.t_final:g} s, dt = {self.dt:g} s{kernel}; "
             f"converged = {self.criterion.describe()}"
         )
 
@@ -240,7 +242,7 @@ def _check_controllers(controllers: Mapping[str, Any]) -> dict[str, Any]:
     return dict(controllers)
 
 
-def _compiled_rows(params, spec, x0s, n, dt, crit, torque_limit, workers) -> dict:
+def _compiled_rows(params, spec, x0s, n, dt, crit, torque_limit, workers, precision) -> dict:
     # row blocks of about BLOCK_STEPS trajectory-steps: Ctrl-C is honoured between them
     block = max(1, min(BLOCK_ROWS, BLOCK_STEPS // (n + 1)))
     parts = []
@@ -259,6 +261,7 @@ def _compiled_rows(params, spec, x0s, n, dt, crit, torque_limit, workers) -> dic
             crit.rate_tol,
             math.inf if torque_limit is None else float(torque_limit),
             workers,
+            precision,
         ))  # fmt: skip
     out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
     # convergence exactly as the batch engine decides it (BatchResult, from last_out)
@@ -343,6 +346,7 @@ def compare_controllers(
     workers: int | None = None,
     labels: Mapping[str, str] | None = None,
     grid: Mapping[str, Any] | None = None,
+    precision: str = "exact",
 ) -> CompareResult:
     """Run every controller from every row of ``x0s`` on the plant ``params``.
 
@@ -369,6 +373,11 @@ def compare_controllers(
         Descriptions of the controllers (default: their ``repr``).
     grid : mapping, optional
         Set by :func:`compare_grid`: the grid the rows come from.
+    precision : {"exact", "fast"}
+        The kernel of the compiled controllers (:func:`acrobot.batch.metrics.run_metrics`):
+        ``"exact"`` (default) or ``"fast"``, the SIMD kernel (equal to rounding; a chaotic
+        row's outcome may differ). ``info["precision"]`` and :meth:`CompareResult.describe`
+        say which ran.
 
     Returns
     -------
@@ -377,9 +386,12 @@ def compare_controllers(
     Raises
     ------
     ValueError
-        Empty or malformed controllers, bad ``x0s``, ``t_final``, ``dt`` or limit.
+        Empty or malformed controllers, bad ``x0s``, ``t_final``, ``dt``, limit or precision.
     """
     import time
+
+    if precision not in ("exact", "fast"):
+        raise ValueError(f"precision must be 'exact' or 'fast', got {precision!r}")
 
     ctrls = _check_controllers(controllers)
     if not isinstance(params, AcrobotParams):
@@ -407,7 +419,8 @@ def compare_controllers(
     for name, ctrl in ctrls.items():
         spec = controller_spec(ctrl)
         if spec is not None:
-            rows[name] = _compiled_rows(params, spec, x0s, n, dt, crit, torque_limit, workers)
+            rows[name] = _compiled_rows(params, spec, x0s, n, dt, crit, torque_limit, workers,
+                                        precision)  # fmt: skip
             engines[name] = "compiled"
         else:
             rows[name] = _python_rows(params, ctrl, x0s, n * dt, dt, crit, torque_limit,
@@ -427,7 +440,7 @@ def compare_controllers(
         criterion=crit,
         labels=lab,
         grid=None if grid is None else dict(grid),
-        info={"engine": engines, "elapsed": elapsed},
+        info={"engine": engines, "elapsed": elapsed, "precision": precision},
     )
 
 
@@ -496,6 +509,7 @@ def compare_grid(
     torque_limit: float | None = None,
     workers: int | None = None,
     labels: Mapping[str, str] | None = None,
+    precision: str = "exact",
 ) -> CompareResult:
     """:func:`compare_controllers` on the grid of :func:`grid_states` (kept in the result,
     for :func:`acrobot.viz.compare.plot_compare_basins`). Defaults: θp, θa in [-30, 30]° at
@@ -503,4 +517,4 @@ def compare_grid(
     x0s, grid = grid_states(thp_deg, tha_deg, rates)
     return compare_controllers(controllers, params, x0s, t_final, dt, criterion,
                                torque_limit=torque_limit, workers=workers, labels=labels,
-                               grid=grid)  # fmt: skip
+                               grid=grid, precision=precision)  # fmt: skip

@@ -407,7 +407,8 @@ class RobustnessResult:
     labels : dict
         Controller descriptions.
     info : dict
-        ``elapsed`` [s], ``gravity_torque_scale`` [N m], ``skipped`` model cases.
+        ``elapsed`` [s], ``gravity_torque_scale`` [N m], ``skipped`` model cases,
+        ``precision`` (the kernel: ``"exact"`` or ``"fast"``).
     """
 
     names: list[str]
@@ -461,11 +462,13 @@ class RobustnessResult:
 
     # --------------------------------------------------------------- formatting
     def describe(self) -> str:
-        """One line: starts, run, the held rule, the seed."""
+        """One line: starts, run (and the kernel, if not the exact one), the held rule, the
+        seed."""
         c = self.config
+        kernel = ", fast SIMD kernel" if self.info.get("precision") == "fast" else ""
         return (
             f"{c.n_starts} starts within ±{c.start_deg:g}° of upright at rest, "
-            f"t_final = {c.t_final:g} s, dt = {c.dt:g} s, seed {self.seed}; held = not "
+            f"t_final = {c.t_final:g} s, dt = {c.dt:g} s{kernel}, seed {self.seed}; held = not "
             f"diverged and |θp|, |θa| < {c.hold_deg:g}° (wrapped) throughout"
         )
 
@@ -568,6 +571,7 @@ def robustness_benchmark(
     labels: Mapping[str, str] | None = None,
     criterion: ConvergenceCriterion | None = None,
     progress: bool | None = None,
+    precision: str = "exact",
 ) -> RobustnessResult:
     """Run every controller through every category and severity of ``config``.
 
@@ -590,6 +594,12 @@ def robustness_benchmark(
         For the reported ``converged`` (not the score); default ``ConvergenceCriterion()``.
     progress : bool, optional
         tqdm bar (trajectory-steps) on stderr; default only when stderr is a terminal.
+    precision : {"exact", "fast"}
+        The perturbed-loop kernel (:func:`acrobot.batch.perturbed.run_perturbed`):
+        ``"exact"`` (default) the scalar one, ``"fast"`` the SIMD one of
+        :mod:`acrobot.batch.simd_perturbed` (every category; equal to rounding, so a run on
+        the edge of being held may differ). ``info["precision"]`` and :meth:`describe`
+        say which ran.
 
     Runs are computed in blocks of about :data:`acrobot.batch.engine.BLOCK_STEPS`
     trajectory-steps, the random draws of a block only (bounded working memory, Ctrl-C
@@ -602,8 +612,11 @@ def robustness_benchmark(
     Raises
     ------
     ValueError
-        No controllers, a controller without a compiled twin, a bad seed or config.
+        No controllers, a controller without a compiled twin, a bad seed, config or
+        precision.
     """
+    if precision not in ("exact", "fast"):
+        raise ValueError(f"precision must be 'exact' or 'fast', got {precision!r}")
     cfg = RobustnessConfig() if config is None else config
     if not isinstance(cfg, RobustnessConfig):
         raise ValueError(f"config must be a RobustnessConfig, got {config!r}")
@@ -656,7 +669,8 @@ def robustness_benchmark(
                 j1 = min(rows, j0 + block)
                 c_b, s_b = np.divmod(np.arange(j0, j1), S)
                 out = _run_case_block(case, p_rows, specs, starts[s_b], c_b, s_b, cfg, seed,
-                                      n, dt, t_final, crit, limit, workers)  # fmt: skip
+                                      n, dt, t_final, crit, limit, workers,
+                                      precision)  # fmt: skip
                 at = slice(ci * rows + j0, ci * rows + j1)
                 k_fail[at] = out["k_fail"]
                 last_out[at] = out["last_out"]
@@ -705,12 +719,13 @@ def robustness_benchmark(
             "gravity_torque_scale": g_scale,
             "skipped": skipped,
             "steps": len(k_fail) * n,
+            "precision": precision,
         },  # fmt: skip
     )
 
 
 def _run_case_block(case: _Case, p_rows, specs, x0s, c_idx, s_idx, cfg, seed, n, dt,
-                    t_final, crit, limit, workers) -> dict[str, np.ndarray]:  # fmt: skip
+                    t_final, crit, limit, workers, precision) -> dict[str, np.ndarray]:  # fmt: skip
     """Rows ``x0s`` (controllers ``c_idx``, starts ``s_idx``) of one case: the perturbation's
     draws for those starts only (each start has its own random stream, so a block draws
     exactly what the whole case would), then the perturbed kernel."""
@@ -734,7 +749,7 @@ def _run_case_block(case: _Case, p_rows, specs, x0s, c_idx, s_idx, cfg, seed, n,
         kw["q_idx"] = local
     return run_perturbed(p_rows, specs, x0s, n, dt, c_idx=c_idx, runaway=RUNAWAY_RATE,
                          ang_tol=crit.angle_tol, rate_tol=crit.rate_tol, torque_limit=limit,
-                         workers=workers, **kw)  # fmt: skip
+                         workers=workers, precision=precision, **kw)  # fmt: skip
 
 
 def _progress_bar(enabled: bool | None, total: int, label: str):

@@ -160,6 +160,7 @@ def run_metrics(
     rate_tol: float,
     torque_limit: float = math.inf,
     workers: int | None = None,
+    precision: str = "exact",
 ) -> dict[str, np.ndarray]:
     """Run the metrics kernel on rows ``x0s`` (N, 4).
 
@@ -182,6 +183,10 @@ def run_metrics(
         Run-wide torque limit [N m] (``inf`` for none), combined with each controller's.
     workers : int, optional
         numba threads (default all).
+    precision : {"exact", "fast"}
+        ``"exact"`` (default): this module's scalar kernel. ``"fast"``: the SIMD kernel of
+        :mod:`acrobot.batch.simd_perturbed` with no perturbation (equal to rounding; rows of
+        a controller kind without a lane form run here).
 
     Returns
     -------
@@ -191,8 +196,33 @@ def run_metrics(
         [N m], ``tha_min``, ``tha_max`` [rad], ``effort`` [N² m² s], ``energy`` [J],
         ``smoothness`` [N m] (module docstring).
     """
-    args = kernel_rows(p_rows, p_idx, specs, c_idx, x0s, torque_limit)
+    if precision not in ("exact", "fast"):
+        raise ValueError(f"precision must be 'exact' or 'fast', got {precision!r}")
     rows = x0s.shape[0]
+    if precision == "fast":
+        from .simd_perturbed import fast_rows, run_fast
+
+        fast = fast_rows(specs, c_idx)
+        res = {"x_final": np.empty((rows, 4))}
+        res.update({k: np.empty(rows, dtype=np.int64 if k[0] in "kl" else np.float64)
+                    for k in METRIC_NAMES})  # fmt: skip
+        i = np.flatnonzero(fast)
+        if i.size:
+            z = np.zeros(i.size, dtype=np.int64)
+            sub = run_fast(p_rows, specs, np.ascontiguousarray(x0s[i], dtype=np.float64), n,
+                           dt, np.asarray(p_idx)[i], np.asarray(c_idx)[i], z, np.ones(i.size),
+                           np.zeros((1, 1, 2)), z, np.zeros((1, 1)), z, np.zeros((1, 0, 4)),
+                           z, runaway, ang_tol, rate_tol, torque_limit, workers)  # fmt: skip
+            for k in res:
+                res[k][i] = sub[k]
+        j = np.flatnonzero(~fast)
+        if j.size:
+            sub = run_metrics(p_rows, np.asarray(p_idx)[j], specs, np.asarray(c_idx)[j], x0s[j],
+                              n, dt, runaway, ang_tol, rate_tol, torque_limit, workers)  # fmt: skip
+            for k in res:
+                res[k][j] = sub[k]
+        return res
+    args = kernel_rows(p_rows, p_idx, specs, c_idx, x0s, torque_limit)
     xf = np.empty((rows, 4))
     out = np.empty((rows, len(METRIC_NAMES)))
     with worker_threads(rows, workers):

@@ -290,6 +290,7 @@ def run_perturbed(
     torque_limit: float = math.inf,
     record_every: int = 0,
     workers: int | None = None,
+    precision: str = "exact",
 ) -> dict[str, np.ndarray]:
     """Run the perturbed-loop kernel on rows ``x0s`` (N, 4).
 
@@ -327,6 +328,10 @@ def run_perturbed(
         (0: nothing).
     workers : int, optional
         numba threads (default all).
+    precision : {"exact", "fast"}
+        ``"exact"`` (default): this module's scalar kernel. ``"fast"``: the SIMD kernel of
+        :mod:`acrobot.batch.simd_perturbed` (equal to rounding; rows of a controller kind
+        without a lane form run here); no recording.
 
     Returns
     -------
@@ -339,8 +344,13 @@ def run_perturbed(
     Raises
     ------
     ValueError
-        Negative delays, non-positive lags, mis-shaped noise or pulse arrays or indices.
+        Negative delays, non-positive lags, mis-shaped noise or pulse arrays or indices,
+        an unknown ``precision``, recording with ``precision="fast"``.
     """
+    if precision not in ("exact", "fast"):
+        raise ValueError(f"precision must be 'exact' or 'fast', got {precision!r}")
+    if precision == "fast" and int(record_every) > 0:
+        raise ValueError("precision='fast' records nothing: use record_every=0")
     x0s = np.ascontiguousarray(x0s, dtype=np.float64)
     rows = x0s.shape[0]
     n = int(n)
@@ -377,6 +387,10 @@ def run_perturbed(
                            (q_idx, pulses.shape[0], "q_idx")):  # fmt: skip
         if rows and (idx.min() < 0 or idx.max() >= top):
             raise ValueError(f"{what} out of range [0, {top})")
+    if precision == "fast":
+        return _run_fast(p_rows, specs, x0s, n, dt, p_idx, c_idx, delays, lags, vnoise, v_idx,
+                         tnoise, t_idx, pulses, q_idx, runaway, ang_tol, rate_tol,
+                         torque_limit, workers)  # fmt: skip
     kinds, data, lims = pack_specs(specs, torque_limit)
     rec = int(record_every)
     n_rec = n // rec + 1 if rec > 0 else 0
@@ -420,4 +434,34 @@ def run_perturbed(
     if rec > 0:
         res["x"] = xrec
         res["u"] = urec
+    return res
+
+
+def _run_fast(p_rows, specs, x0s, n, dt, p_idx, c_idx, delays, lags, vnoise, v_idx, tnoise,
+              t_idx, pulses, q_idx, runaway, ang_tol, rate_tol, torque_limit,
+              workers) -> dict[str, np.ndarray]:  # fmt: skip
+    """:func:`run_perturbed` with ``precision="fast"`` (validated arguments): the rows of a
+    kind with a lane form on the SIMD kernel, the others on the exact one."""
+    from .simd_perturbed import fast_rows, run_fast
+
+    fast = fast_rows(specs, c_idx)
+    res = {"x_final": np.empty((x0s.shape[0], 4))}
+    for name in PERTURBED_OUTPUTS:
+        res[name] = np.empty(x0s.shape[0], dtype=np.int64 if name[0] in "kl" else np.float64)
+    for mask, prec in ((fast, "fast"), (~fast, "exact")):
+        i = np.flatnonzero(mask)
+        if not i.size:
+            continue
+        if prec == "fast":
+            sub = run_fast(p_rows, specs, x0s[i], n, dt, p_idx[i], c_idx[i], delays[i],
+                           lags[i], vnoise, v_idx[i], tnoise, t_idx[i], pulses, q_idx[i],
+                           runaway, ang_tol, rate_tol, torque_limit, workers)  # fmt: skip
+        else:
+            sub = run_perturbed(p_rows, specs, x0s[i], n, dt, p_idx=p_idx[i], c_idx=c_idx[i],
+                                delays=delays[i], lags=lags[i], vnoise=vnoise, v_idx=v_idx[i],
+                                tnoise=tnoise, t_idx=t_idx[i], pulses=pulses, q_idx=q_idx[i],
+                                runaway=runaway, ang_tol=ang_tol, rate_tol=rate_tol,
+                                torque_limit=torque_limit, workers=workers)  # fmt: skip
+        for name in res:
+            res[name][i] = sub[name]
     return res

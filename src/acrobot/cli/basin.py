@@ -26,12 +26,15 @@ from .options import (
     add_grid_axis,
     add_output,
     add_plant,
+    add_precision,
     add_run,
     controller_from_args,
     criterion_from_args,
     grid_epilog,
     plant_from_args,
     plant_label,
+    precision_from_args,
+    precision_label,
     torque_limit_from_args,
 )
 from .validate import Outputs, check_request
@@ -100,7 +103,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         metavar="DTHP,DTHA",
         help="one initial-rate slice [deg/s]; repeat for more",
     )
-    add_run(p, t_final=30.0)
+    add_precision(add_run(p, t_final=30.0), "a --store keeps the kernel's own results")
     add_criterion(p)
     ex = p.add_argument_group("execution")
     ex.add_argument(
@@ -166,8 +169,9 @@ def run(args: argparse.Namespace) -> int:
         ctrl = Saturated(ctrl, limit)  # a --design controller is already clipped
     velocities = [tuple(math.radians(v) for v in vel) for vel in velocities_deg]
     crit = criterion_from_args(args)
+    precision = precision_from_args(args)
     sweep = basin_sweep(params, ctrl, library_axis(args.thp), library_axis(args.tha),
-                        velocities, args.t_final, args.dt, crit)  # fmt: skip
+                        velocities, args.t_final, args.dt, crit, precision)  # fmt: skip
     n_steps = sweep.config["n_steps"]
     t0 = time.perf_counter()
     try:
@@ -201,7 +205,8 @@ def run(args: argparse.Namespace) -> int:
         f"grid:        θp {pn} points in [{p0:g}, {p1:g}]°, θa {an} points in [{a0:g}, {a1:g}]°,"
         f" {n_v} velocity slice{'s' if n_v > 1 else ''}: {sweep.n_rows} runs"
     )
-    print(f"run:         rk4, dt = {args.dt:g} s, t_final = {args.t_final:g} s")
+    print(f"run:         rk4, dt = {args.dt:g} s, t_final = {args.t_final:g} s, "
+          f"{precision_label(precision)}")  # fmt: skip
     print(f"criterion:   {crit.describe()}")
     where = "local" if rep.scheduler is None else f"dask {rep.scheduler}"
     kept = "" if args.store is None else f", {rep.chunks_skipped} found done in {args.store}"

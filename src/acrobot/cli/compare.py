@@ -29,6 +29,7 @@ from .options import (
     add_grid_axis,
     add_output,
     add_plant,
+    add_precision,
     add_run,
     controller_label,
     controllers_from_args,
@@ -36,6 +37,7 @@ from .options import (
     grid_epilog,
     plant_from_args,
     plant_label,
+    precision_from_args,
     torque_limit_from_args,
 )
 from .validate import Outputs, check_request
@@ -84,8 +86,8 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         help="initial rates of every state [deg/s] (default: 0,0)",
     )
     s.add_argument("--n", type=positive_int, default=100, help="--set random: states (100)")
-    add_run(p, t_final=20.0, workers="numba threads (default: all)",
-            seed="--set random: seed (default: 0)")  # fmt: skip
+    add_precision(add_run(p, t_final=20.0, workers="numba threads (default: all)",
+                          seed="--set random: seed (default: 0)"))  # fmt: skip
     add_criterion(p)
     o = p.add_argument_group("outputs")
     add_output(o, "--markdown", "markdown", "the table")
@@ -128,7 +130,8 @@ def run(args: argparse.Namespace) -> int:
     labels = {k: controller_label(c) for k, c in ctrls.items()}
     res = compare_controllers(ctrls, params, x0s, args.t_final, args.dt, crit,
                               torque_limit=torque_limit_from_args(args), workers=args.workers,
-                              labels=labels, grid=grid)  # fmt: skip
+                              labels=labels, grid=grid,
+                              precision=precision_from_args(args))  # fmt: skip
     print(f"acrobot compare: params {plant_label(args)}; {res.describe()}")
     for name in res.names:
         print(f"  {name}: {labels[name]}")

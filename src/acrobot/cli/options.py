@@ -12,6 +12,8 @@ builds the object from the parsed namespace:
   the shorthands ``--gains``, ``--variant``, ``--lqr-threshold``, and ``--design FILE``);
 - the run: :func:`add_run` (``--t-final``, ``--dt``, ``--torque-limit``, ``--workers``,
   ``--seed``, ``--max-memory``);
+- the kernel: :func:`add_precision`, :func:`precision_from_args`, :func:`precision_label`
+  (``--fast``: the SIMD batch kernel, ``precision="fast"``);
 - the convergence criterion: :func:`add_criterion`, :func:`criterion_from_args`;
 - the outputs: :func:`add_output` (``--plot``, ``--save``, ``--markdown``, ``--csv``, ...),
   each a kind of :data:`OUTPUT_KINDS`;
@@ -57,6 +59,9 @@ __all__ = [
     "controllers_from_args",
     "controller_label",
     "add_run",
+    "add_precision",
+    "precision_from_args",
+    "precision_label",
     "add_criterion",
     "criterion_from_args",
     "add_output",
@@ -450,6 +455,28 @@ def add_run(
             f"(default: {DEFAULT_MAX_MEMORY / 2**30:.3g}G)",
         )  # fmt: skip
     return g
+
+
+def add_precision(group: Any, note: str = "") -> None:
+    """Add ``--fast`` to ``group`` (a parser or an option group): run on the SIMD batch
+    kernel (``precision="fast"`` of :func:`acrobot.batch.simulate_many`) instead of the
+    bit-exact scalar one. ``note``: what the command does differently with it."""
+    group.add_argument(
+        "--fast", action="store_true",
+        help="run on the SIMD kernel (precision='fast': several times faster, states equal "
+        "to rounding, so a chaotic run's outcome may differ; default: the exact kernel)"
+        + (f"; {note}" if note else ""),
+    )  # fmt: skip
+
+
+def precision_from_args(args: argparse.Namespace) -> str:
+    """``"fast"`` with ``--fast`` (:func:`add_precision`), else ``"exact"``."""
+    return "fast" if getattr(args, "fast", False) else "exact"
+
+
+def precision_label(precision: str) -> str:
+    """The kernel, for the printed headers: ``exact kernel`` or ``fast SIMD kernel``."""
+    return "fast SIMD kernel" if precision == "fast" else "exact kernel"
 
 
 def torque_limit_from_args(args: argparse.Namespace) -> float | None:

@@ -25,11 +25,13 @@ from .options import (
     CONTROLLER_NAMES,
     add_controller,
     add_plant,
+    add_precision,
     add_run,
     controller_label,
     controllers_from_args,
     plant_from_args,
     plant_label,
+    precision_from_args,
     torque_limit_from_args,
 )
 from .validate import Outputs, check_request, fmt_bytes
@@ -90,6 +92,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     r = add_run(p, t_final=None, dt=None, workers="numba threads (default: all)",
                 seed="seed of every random draw (default: 0)", title="benchmark")  # fmt: skip
     r.add_argument("--quick", action="store_true", help="small smoke-test configuration")
+    add_precision(r, "every category")
     r.add_argument("--n-starts", type=positive_int, metavar="N", help="starts (20; quick 4)")
     r.add_argument(
         "--start-deg", type=float, metavar="DEG", help="starts within ±DEG of upright (2)"
@@ -148,7 +151,7 @@ def run(args: argparse.Namespace) -> int:
     ctrls = controllers_from_args(args, params)
     labels = {k: controller_label(c) for k, c in ctrls.items()}
     res = robustness_benchmark(ctrls, params, cfg, args.seed, workers=args.workers,
-                               labels=labels)  # fmt: skip
+                               labels=labels, precision=precision_from_args(args))  # fmt: skip
     steps = res.info["steps"]
     print(f"acrobot robustness: params {plant_label(args)}"
           f"{' (quick)' if args.quick else ''}; {res.describe()}")  # fmt: skip

@@ -33,12 +33,15 @@ from .options import (
     add_grid_axis,
     add_output,
     add_plant,
+    add_precision,
     add_run,
     add_variant,
     criterion_from_args,
     grid_epilog,
     plant_from_args,
     plant_label,
+    precision_from_args,
+    precision_label,
 )
 from .validate import Outputs, check_request
 
@@ -152,9 +155,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     se.add_argument("--range", dest="param_range", action="append", type=_named_range,
                     default=None, metavar="NAME=LO,HI",
                     help="search range of one parameter (repeatable)")  # fmt: skip
-    se.add_argument("--fast", action="store_true",
-                    help="run the trials on the SIMD kernel (precision='fast'); the best "
-                    "design is re-scored with the exact kernel")  # fmt: skip
+    add_precision(se, "tune: the best design is re-scored with the exact kernel")
     se.add_argument("--warm-start", metavar="FILE.json", default=None,
                     help="a design file of the same family: its values are trial 0 (the "
                     "CMA-ES mean) and the values of the parameters not searched; a family "
@@ -433,8 +434,8 @@ def _run_family(args: argparse.Namespace) -> int:
           + (f" ({args.variant})" if options else ""))  # fmt: skip
     print(f"design set:  {args.kind} of {x0s.shape[0]} states")
     print(f"runs:        rk4, dt = {args.dt:g} s, t_final = {args.t_final:g} s, |τa| <= "
-          f"{args.torque_limit if args.torque_limit is not None else math.inf:g} N m; "
-          f"{crit.describe()}")  # fmt: skip
+          f"{args.torque_limit if args.torque_limit is not None else math.inf:g} N m, "
+          f"{precision_label(precision_from_args(args))}; {crit.describe()}")  # fmt: skip
     res = tune_design(
         args.family, params, x0s, args.budget, args.seed, sampler=sampler,
         torque_limit=args.torque_limit, options=options, search=args.search, ranges=ranges,
@@ -443,7 +444,7 @@ def _run_family(args: argparse.Namespace) -> int:
         criterion=crit, storage=storage, study_name=args.study_name,
         processes=args.workers, progress=sys.stderr.isatty(),
         n_startup=args.startup if args.sampler != "cmaes" else None,
-        precision="fast" if args.fast else "exact",
+        precision=precision_from_args(args),
         **({} if args.sigma0 is None else {"sigma0": args.sigma0}),
     )  # fmt: skip
     searched = res.info["problem"]["searched"]

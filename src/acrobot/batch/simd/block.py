@@ -209,32 +209,11 @@ def _load(s, j, x0s, r):
     s[_ROW + j] = float(r)
 
 
-@njit(cache=True, fastmath=set(FASTMATH), error_model="numpy", boundscheck=False)
-def block_kernel(
-    p, kind, cdata, lim, push, x0s, start, end, n, dt, runaway, ang_tol, rate_tol, rec_every,
-    xrec, urec, res, stop,
-):  # fmt: skip
-    """Integrate rows ``start:end`` of ``x0s`` (N, 4) for ``n`` steps through :data:`LANES`
-    lanes: a lane whose row has finished (last sample reached, diverged or stopped) takes
-    the next row, so lanes do not idle behind a block's slowest row.
-
-    ``p`` (13,) plant, ``(kind, cdata, lim)`` controller, ``push`` (4,) of these rows;
-    ``xrec`` (N, n_rec, 4) and ``urec`` (N, n_rec), pre-filled with NaN, receive every
-    ``rec_every``-th sample as in :mod:`acrobot.kernels`; ``res`` (N, 10) receives per row
-    ``x_final (4), k_fail, last_out, umax, θa min, θa max, k_stop`` (floats). ``stop``
-    (:data:`STOP_LEN`,): early stopping when ``ρ_stop > 0`` (:class:`StopCertificate`);
-    ``k_stop`` is the sample where a row stopped (-1: it ran to the end or diverged).
-    """
-    s = np.zeros(_NSLOT * LANES)
-    nxt = start
-    for j in range(LANES):
-        if nxt < end:
-            _load(s, j, x0s, nxt)
-            nxt += 1
-        else:
-            s[_ROW + j] = -1.0  # idle lane (not alive)
-    pp = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12])
-    # controller parameters as loop-invariant scalars (layouts of the kernel_spec()s)
+@vjit
+def controller_lanes(kind, cdata):
+    """The loop-invariant parameters of a controller for :func:`_lanes_control`, from its
+    ``kernel_spec()`` data (the layouts of the kinds): ``(cp, g4, literal, th_des, r_des,
+    k4, sm, thr, q)``."""
     m = cdata.shape[0]
     c = np.zeros(37)
     c[: min(m, 37)] = cdata[: min(m, 37)]
@@ -263,6 +242,36 @@ def block_kernel(
         q = (c[9], c[10], 0.0, 0.0, 0.0)
     else:
         q = (c[29], c[30], c[31], c[33], c[34])
+    return cp, g4, literal, th_des, r_des, k4, sm, thr, q
+
+
+@njit(cache=True, fastmath=set(FASTMATH), error_model="numpy", boundscheck=False)
+def block_kernel(
+    p, kind, cdata, lim, push, x0s, start, end, n, dt, runaway, ang_tol, rate_tol, rec_every,
+    xrec, urec, res, stop,
+):  # fmt: skip
+    """Integrate rows ``start:end`` of ``x0s`` (N, 4) for ``n`` steps through :data:`LANES`
+    lanes: a lane whose row has finished (last sample reached, diverged or stopped) takes
+    the next row, so lanes do not idle behind a block's slowest row.
+
+    ``p`` (13,) plant, ``(kind, cdata, lim)`` controller, ``push`` (4,) of these rows;
+    ``xrec`` (N, n_rec, 4) and ``urec`` (N, n_rec), pre-filled with NaN, receive every
+    ``rec_every``-th sample as in :mod:`acrobot.kernels`; ``res`` (N, 10) receives per row
+    ``x_final (4), k_fail, last_out, umax, θa min, θa max, k_stop`` (floats). ``stop``
+    (:data:`STOP_LEN`,): early stopping when ``ρ_stop > 0`` (:class:`StopCertificate`);
+    ``k_stop`` is the sample where a row stopped (-1: it ran to the end or diverged).
+    """
+    s = np.zeros(_NSLOT * LANES)
+    nxt = start
+    for j in range(LANES):
+        if nxt < end:
+            _load(s, j, x0s, nxt)
+            nxt += 1
+        else:
+            s[_ROW + j] = -1.0  # idle lane (not alive)
+    pp = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12])
+    # controller parameters as loop-invariant scalars (layouts of the kernel_spec()s)
+    cp, g4, literal, th_des, r_des, k4, sm, thr, q = controller_lanes(kind, cdata)
     fx_on, fy_on, t_on, t_off = push[0], push[1], push[2], push[3]
     rho, t_free = stop[0], stop[1]
     ssm = (stop[2], stop[3], stop[4], stop[5], stop[6], stop[7], stop[8], stop[9], stop[10],

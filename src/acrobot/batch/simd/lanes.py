@@ -34,9 +34,11 @@ def _mass_bias(pp, s1, ca, sa, s12, dthp, dtha):
 
 
 @vjit
-def _accel(pp, s1, c1, sa, ca, dthp, dtha, tau, fx, fy):
-    """``dynamics._accel`` for the 13-entry ``plant_array`` (friction included; zero
-    coefficients add exact zeros), from ``sin``/``cos`` of θp and θa: (θ̈p, θ̈a) [rad/s²]."""
+def _accel_tq(pp, s1, c1, sa, ca, dthp, dtha, tp, tau, fx, fy):
+    """``dynamics._accel_tq`` for the 13-entry ``plant_array`` (friction included; zero
+    coefficients add exact zeros), from ``sin``/``cos`` of θp and θa, with a generalised
+    torque ``tp`` [N m] on the passive joint added last (a disturbance; 0 for the paper's
+    plant): (θ̈p, θ̈a) [rad/s²]."""
     s12 = s1 * ca + c1 * sa  # sin(θp + θa) by addition
     c12 = c1 * ca - s1 * sa  # cos(θp + θa)
     mpp, mpa, maa, bp, ba = _mass_bias(pp, s1, ca, sa, s12, dthp, dtha)
@@ -49,8 +51,15 @@ def _accel(pp, s1, c1, sa, ca, dthp, dtha, tau, fx, fy):
     ra = tau + jxa * fx + jya * fy - ba  # (2) plus Jᵀ F
     rp -= pp[9] * dthp + pp[11] * _sgn(dthp)  # joint friction of the plant
     ra -= pp[10] * dtha + pp[12] * _sgn(dtha)
+    rp = rp + tp  # (3) with τp ≠ 0: the external passive-joint torque
     det = mpp * maa - mpa * mpa
     return (maa * rp - mpa * ra) / det, (mpp * ra - mpa * rp) / det
+
+
+@vjit
+def _accel(pp, s1, c1, sa, ca, dthp, dtha, tau, fx, fy):
+    """``dynamics._accel``: :func:`_accel_tq` with ``τp = 0``, (θ̈p, θ̈a) [rad/s²]."""
+    return _accel_tq(pp, s1, c1, sa, ca, dthp, dtha, 0.0, tau, fx, fy)  # (1)-(3), τp = 0
 
 
 @vjit
