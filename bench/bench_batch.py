@@ -18,6 +18,13 @@ held over each step. The unit is the *trajectory-step*: one ``dt`` of one trajec
   about ``+y`` so MuJoCo's angles are ``-θ``, integrator RK4, timestep 1 ms), the controller
   evaluated in Python every step on the converted state.
 
+- ``precision="fast"``: the SIMD kernels against the exact ones in the same run, runs
+  interleaved, best of 3, all workers, for ComSip (the random states above) and LQR (states
+  within ±2° of upright, the LQR's own region): ``simulate_many`` (:mod:`acrobot.batch.simd`),
+  the robustness kernel ``run_perturbed`` under velocity noise and the comparison kernel
+  ``run_metrics`` (:mod:`acrobot.batch.simd_perturbed`). Ratio fast / exact of the
+  trajectory-steps/s.
+
 ``--full`` adds the timing of a 37 x 37 basin map (1369 rows x 30 s = 41 M steps). Every
 mode ends with the first-call cost: a fresh interpreter importing the package and getting a
 first batch result from the warm numba cache, timed from process start.
@@ -44,7 +51,12 @@ from scipy.integrate import solve_ivp
 
 from acrobot import AcrobotParams, ComSip, simulate
 from acrobot.batch import simulate_many
+from acrobot.batch.metrics import run_metrics
+from acrobot.batch.perturbed import run_perturbed
+from acrobot.controllers import LQR
 from acrobot.dynamics import forward_dynamics
+from acrobot.kernels import controller_spec
+from acrobot.simulate import RUNAWAY_RATE
 
 DT = 1e-3  # [s]
 PARAMS = AcrobotParams.paper()
@@ -171,6 +183,63 @@ def bench_batch(n_rows: int, t_final: float, workers: int) -> tuple[float, int]:
         min_reps=2 if big else 1,
     )
     return steps_done(res, n) / dt, int(res.diverged.sum())
+
+
+def upright_x0s(n: int, seed: int = 0) -> np.ndarray:
+    """Initial states at rest within ±2° of upright on both angles [rad] (LQR's region)."""
+    rng = np.random.default_rng(seed)
+    x = np.zeros((n, 4))
+    x[:, :2] = np.radians(rng.uniform(-2.0, 2.0, (n, 2)))
+    return x
+
+
+def _kernel_runs(ctrl, x0s: np.ndarray, t_final: float) -> dict:
+    """``{kernel: fn(precision) -> trajectory-steps integrated}`` on the rows ``x0s``."""
+    n = int(round(t_final / DT))
+    p_rows = PARAMS.plant_array()[None, :]
+    specs = [controller_spec(ctrl)]
+    rows = x0s.shape[0]
+    z = np.zeros(rows, dtype=np.int64)
+    noise = np.random.default_rng(1).normal(0.0, 0.1, (rows, n + 1, 2))  # rad/s
+
+    def batch(precision: str) -> int:
+        return steps_done(simulate_many(PARAMS, ctrl, x0s, t_final, DT, precision=precision), n)
+
+    def done(k_fail: np.ndarray) -> int:
+        return int(np.where(k_fail >= 0, k_fail, n).sum())
+
+    def perturbed(precision: str) -> int:
+        out = run_perturbed(p_rows, specs, x0s, n, DT, vnoise=noise, v_idx=np.arange(rows),
+                            runaway=RUNAWAY_RATE, precision=precision)  # fmt: skip
+        return done(out["k_fail"])
+
+    def metrics(precision: str) -> int:
+        out = run_metrics(p_rows, z, specs, z, x0s, n, DT, RUNAWAY_RATE, 0.01, 0.05,
+                          precision=precision)  # fmt: skip
+        return done(out["k_fail"])
+
+    return {"simulate_many": batch, "run_perturbed (robustness)": perturbed,
+            "run_metrics (compare)": metrics}  # fmt: skip
+
+
+def bench_precision(n_rows: int, t_final: float, reps: int = 3) -> dict:
+    """Best trajectory-steps/s of the exact and the fast kernel, runs interleaved (the same
+    load on both): ``{(controller, kernel): {"exact": .., "fast": ..}}``."""
+    cases = {"ComSip": (CTRL, random_x0s(n_rows)), "LQR": (LQR(PARAMS), upright_x0s(n_rows))}
+    out = {}
+    for name, (ctrl, x0s) in cases.items():
+        small = x0s[:8]
+        for kernel, fn in _kernel_runs(ctrl, x0s, t_final).items():
+            for prec in ("exact", "fast"):  # compile or load from the cache, untimed
+                _kernel_runs(ctrl, small, 0.01)[kernel](prec)
+            best = {"exact": 0.0, "fast": 0.0}
+            for _ in range(reps):
+                for prec in ("exact", "fast"):
+                    t0 = time.perf_counter()
+                    steps = fn(prec)
+                    best[prec] = max(best[prec], steps / (time.perf_counter() - t0))
+            out[(name, kernel)] = best
+    return out
 
 
 def bench_basin() -> float:
@@ -308,6 +377,16 @@ def main(argv: list[str] | None = None) -> None:
     scaling = table[(big, 2)] / table[(big, 1)] if (big, 2) in table else float("nan")
     print(f"  scaling 1 -> 2 workers at N = {big}: {scaling:.2f}x")
 
+    n_fast, t_fast = (2000, 1.0) if args.quick else (4000, 2.0)
+    print(f"\nprecision='fast' against 'exact'  (N = {n_fast}, t_final = {t_fast:g} s, "
+          f"{cores} workers, best of 3 interleaved)  [M trajectory-steps/s]")  # fmt: skip
+    print(f"  {'controller':<8} {'kernel':<28} {'exact':>8} {'fast':>8} {'fast/exact':>11}")
+    ratios = {}
+    for (name, kernel), r in bench_precision(n_fast, t_fast).items():
+        ratios[(name, kernel)] = r["fast"] / r["exact"]
+        print(f"  {name:<8} {kernel:<28} {r['exact'] / 1e6:>8.2f} {r['fast'] / 1e6:>8.2f} "
+              f"{ratios[(name, kernel)]:>10.2f}x")  # fmt: skip
+
     basin = None
     if args.full:
         print("\nbasin-size run")
@@ -318,6 +397,8 @@ def main(argv: list[str] | None = None) -> None:
     if mj_name in base:
         print(f"  > 10x MuJoCo + Python controller   {head / base[mj_name]:6.0f}x")
     print(f"  >= 1.8x scaling 1 -> 2 workers     {scaling:6.2f}x")
+    for name in ("ComSip", "LQR"):
+        print(f"  >= 3x fast/exact, {name:<6} (batch)   {ratios[(name, 'simulate_many')]:6.2f}x")
     if basin is not None:
         print(f"  41 M steps under a minute          {basin:6.1f} s")
 
