@@ -16,10 +16,25 @@ def cli(capsys, *args: str) -> tuple[int, str, str]:
 
 SMALL = {
     "basin": ["--thp", "-20,20,3", "--tha", "-20,20,3", "--t-final", "3"],
-    "compare": ["--controllers", "comsip,lqr", "--thp", "-3,3,2", "--tha", "0,0,1",
-                "--t-final", "2.5"],  # fmt: skip
-    "robustness": ["--quick", "--n-starts", "2", "--categories", "lag,pulses",
-                   "--controllers", "lqr"],  # fmt: skip
+    "compare": [
+        "--controllers",
+        "comsip,lqr",
+        "--thp",
+        "-3,3,2",
+        "--tha",
+        "0,0,1",
+        "--t-final",
+        "2.5",
+    ],  # fmt: skip
+    "robustness": [
+        "--quick",
+        "--n-starts",
+        "2",
+        "--categories",
+        "lag,pulses",
+        "--controllers",
+        "lqr",
+    ],  # fmt: skip
 }
 
 
@@ -70,3 +85,15 @@ def test_basin_store_of_the_other_kernel_is_refused(capsys, tmp_path):
     code, out, err = cli(capsys, "basin", *SMALL["basin"], "--store", store, "--fast")
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and "precision" in err, err
+
+
+def test_robustness_fast_counts_a_delay_buffer_per_lane(capsys):
+    """The ring buffers of a delay are per lane with --fast (LANES per thread): a request the
+    exact kernel's buffers fit is refused before any work when the fast ones do not."""
+    args = ["robustness", "--quick", "--controllers", "lqr", "--n-starts", "2", "--categories",
+            "delay", "--delay-ms", "2000", "--workers", "1", "--max-memory", "300K"]  # fmt: skip
+    code, out, err = cli(capsys, *args)
+    assert code == 0, err
+    code, out, err = cli(capsys, *args, "--fast")
+    assert code == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and "--delay-ms" in err and "buffers" in err, err

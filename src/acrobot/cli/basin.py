@@ -6,7 +6,9 @@ ComSip controller (printed gains, ``literal`` variant), a 37 x 37 grid over
 :class:`~acrobot.criteria.ConvergenceCriterion`. With ``--store PATH.zarr`` finished chunks are
 kept: the same command run again after a kill or Ctrl-C resumes and gives the same result as
 an uninterrupted run. ``--scheduler tcp://HOST:8786`` runs the chunks on a Dask cluster
-(:mod:`acrobot.analysis.sweep` explains how to start one).
+(:mod:`acrobot.analysis.sweep` explains how to start one). ``--fast`` runs the SIMD kernel
+(``precision="fast"``); the kernel is part of the sweep's configuration, so a store of one
+kernel is never resumed by the other.
 """
 
 from __future__ import annotations

@@ -9,7 +9,7 @@ included, at the rates ``--rates`` in deg/s) or ``--n`` random angles within the
 worst settle time, max |τa|, effort ∫τ² dt, energy ∫|τ θ̇a| dt, std(Δτ), diverged and
 helicopter counts; aggregation stated under the table) and writes it as Markdown
 (``--markdown``) and CSV (``--csv``); ``--plot`` draws one basin map per controller (grid
-sets only).
+sets only). ``--fast`` runs the compiled controllers on the SIMD kernel (named in the header).
 """
 
 from __future__ import annotations

@@ -9,7 +9,8 @@ mean per controller; ``--out DIR`` writes ``scores.csv``, ``scores.md``, ``level
 (every severity) and a figure per category (success against severity). ``--quick`` is a
 small smoke-test configuration (4 starts, 3 s, two severities per category). Severity lists
 (``--velocity-noise 0,0.25,0.5`` ...) replace the defaults; impossible ones (a negative σ,
-κ <= 0, a negative delay) are refused.
+κ <= 0, a negative delay) are refused. ``--fast`` runs every category on the SIMD form of
+the perturbed-loop kernel (:mod:`acrobot.batch.simd_perturbed`; named in the header).
 """
 
 from __future__ import annotations
@@ -42,7 +43,8 @@ __all__ = ["register", "run", "category_list", "write_result"]
 MAX_TOTAL_STEPS = 5e9
 #: Working memory per run [bytes]: start, perturbation rows, results and tables.
 BYTES_PER_RUN = 600
-#: Bytes per step of measurement delay in each running kernel thread (a ring buffer of states).
+#: Bytes per step of measurement delay in each running kernel thread (a ring buffer of states;
+#: with ``--fast`` one per lane of the thread's block: :data:`acrobot.batch.simd.LANES` times).
 BYTES_PER_DELAY_STEP = 32
 
 
@@ -185,6 +187,10 @@ def _check_size(args: argparse.Namespace, cfg: Any, params: Any, n_ctrl: int) ->
             f"({cfg.t_final:g} s): the controller would see only the initial state"
         )
     threads = args.workers or os.cpu_count() or 1
+    if args.fast:
+        from ..batch.simd import LANES
+
+        threads *= LANES  # a ring buffer per lane of each thread's block
     buffers = (delay_steps + 1) * BYTES_PER_DELAY_STEP * threads
     if args.max_memory is not None and buffers > args.max_memory:
         raise ValueError(
