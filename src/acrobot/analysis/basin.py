@@ -127,8 +127,8 @@ def engine_digest(precision: str = "exact") -> str:
     h = hashlib.sha256()
     for name in _ENGINE_MODULES + (_FAST_MODULES if precision == "fast" else ()):
         mod = importlib.import_module(name)
-        files = sorted(Path(mod.__file__).parent.glob("*.py")) if hasattr(mod, "__path__") else [
-            Path(mod.__file__)]  # fmt: skip
+        path = Path(mod.__file__)
+        files = sorted(path.parent.glob("*.py")) if hasattr(mod, "__path__") else [path]
         for path in files:
             h.update(hashlib.sha256(path.read_bytes()).digest())
     return h.hexdigest()
