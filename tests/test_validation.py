@@ -199,11 +199,18 @@ def test_memory_estimate_bounds_the_growth(tmp_path, argv):
     k = int(math.sqrt(0.9 * bound / basin.BYTES_PER_RUN))
     n = int(0.9 * bound / tune.BYTES_PER_STATE)
     args = [a.format(t=f"{t:.6g}", k=k, n=n) for a in argv]
-    idle, _ = _rss_mb("--version", cwd=tmp_path)
+    # the same command with the smallest request: its imports and loaded kernels (xarray,
+    # zarr, dask, optuna, numba's cached machine code) are not part of the estimate
+    smallest = [a.format(t="0.002", k=2, n=2) for a in argv]
+    idle, r0 = _rss_mb(*smallest, "--max-memory", str(bound), cwd=tmp_path)
+    assert r0.returncode == 0, r0.stderr
     rss, r = _rss_mb(*args, "--max-memory", str(bound), cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    assert rss - idle < bound / 2**20 + 60, (rss, idle)  # 60 MB: matplotlib, optuna imports
-    print(f"{argv[0]} under --max-memory 24M: {rss - idle:.0f} MB above idle ({idle:.0f} MB)")
+    assert rss - idle < bound / 2**20 + 20, (rss, idle)  # 20 MB: allocator slack
+    print(
+        f"{argv[0]} under --max-memory 24M: {rss - idle:.0f} MB above its smallest run "
+        f"({idle:.0f} MB)"
+    )
     r2 = run_cli(*[a.format(t=f"{4 * t:.6g}", k=2 * k, n=4 * n) for a in argv],
                  "--max-memory", str(bound), cwd=tmp_path)  # fmt: skip
     _refused(r2, "--max-memory")
