@@ -157,3 +157,29 @@ def test_sigma0_is_a_cmaes_setting_that_changes_the_search():
         tune_design("comsip_then_lqr", PAPER, x0s, 1, sigma0=0.1, t_final=3.0)
     with pytest.raises(ValueError, match="sigma0 must be positive"):
         tune_design("comsip_then_lqr", PAPER, x0s, 1, sigma0=-1.0, **KW)
+
+
+def test_early_stopped_trials_score_as_the_full_runs():
+    """``stop=True``: the same converged count, settle steps and closeness as the full fast
+    runs (a stopped row has converged), and refused on the exact kernel."""
+    x0s = design_set("torus", n=4)
+    d = load("designs/paper/comsip_then_lqr_500.json")
+    kw = dict(torque_limit=500.0, options=d.options, precision="fast")
+    full = evaluate("comsip_then_lqr", PAPER, d.values, x0s, 20.0, **kw)
+    cut = evaluate("comsip_then_lqr", PAPER, d.values, x0s, 20.0, stop=True, **kw)
+    assert full.converged >= 8
+    assert (cut.converged, cut.settle_steps, cut.closeness) == (
+        full.converged, full.settle_steps, full.closeness)  # fmt: skip
+    with pytest.raises(ValueError, match="needs precision='fast'"):
+        evaluate("comsip_then_lqr", PAPER, d.values, x0s, 3.0, stop=True)
+    with pytest.raises(ValueError, match="needs precision='fast'"):
+        tune_design("comsip_then_lqr", PAPER, x0s, 1, stop=True, **KW)
+
+
+def test_cli_stop_needs_fast(capsys):
+    from acrobot.cli import main
+
+    assert main(["tune", "--controller", "comsip_then_lqr", "--set", "torus", "--n", "2",
+                 "--t-final", "2.5", "--budget", "1", "--stop"]) == 2  # fmt: skip
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "needs --fast" in err[0]

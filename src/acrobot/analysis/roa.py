@@ -40,6 +40,7 @@ from ..params import AcrobotParams
 
 __all__ = [
     "RoaEstimate",
+    "box_level",
     "catch_lqr",
     "cost_to_go",
     "estimate_lqr_roa",
@@ -232,6 +233,16 @@ def mode_switches(x: np.ndarray, S: np.ndarray, threshold: float) -> np.ndarray:
     inside = (cost_to_go(S, np.where(ok[..., None], x, 0.0)) < threshold) & ok
     change = (inside[:, 1:] != inside[:, :-1]) & ok[:, 1:] & ok[:, :-1]
     return change.sum(axis=1).astype(np.int64)
+
+
+def box_level(S: np.ndarray, criterion: ConvergenceCriterion | None = None) -> float:
+    """The largest ``ρ`` whose set ``{x̃ᵀ S x̃ < ρ}`` lies inside the criterion's convergence
+    box (``min_i b_i² / (S⁻¹)_ii``, ``b`` the box half-widths [rad, rad/s]): the level below
+    which an early stop cannot change a run's settle time (:class:`~acrobot.batch.
+    StopCertificate` stops at ``min(ρ, box level)``)."""
+    crit = ConvergenceCriterion() if criterion is None else criterion
+    b = np.array([crit.angle_tol, crit.angle_tol, crit.rate_tol, crit.rate_tol])
+    return float(np.min(b**2 / np.diag(np.linalg.inv(np.asarray(S, dtype=float)))))
 
 
 def catch_lqr(controller: Any) -> LQR | None:

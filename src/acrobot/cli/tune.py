@@ -160,6 +160,10 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
                     help="a design file of the same family: its values are trial 0 (the "
                     "CMA-ES mean) and the values of the parameters not searched; a family "
                     "search")  # fmt: skip
+    se.add_argument("--stop", action="store_true",
+                    help="with --fast: rows that enter the verified region of the trial's "
+                    "catch LQR stop there (same outcomes and settle times, fewer "
+                    "steps)")  # fmt: skip
     se.add_argument("--sigma0", type=float, default=None, metavar="S",
                     help="CMA-ES's initial step in search units (default 0.5, a factor of "
                     "about 3; 0.15 refines a --warm-start locally)")  # fmt: skip
@@ -229,6 +233,7 @@ def _family_search(args: argparse.Namespace) -> bool:
         or args.validate is not None
         or args.warm_start is not None
         or args.sigma0 is not None
+        or args.stop
         or args.torque_limit is not None
         or args.write_design is not None
         or args.kind == "torus"
@@ -404,6 +409,8 @@ def _run_family(args: argparse.Namespace) -> int:
 
     if args.workers > 1 and args.study is None:
         raise ValueError("--workers > 1 needs --study (the processes share it)")
+    if args.stop and not args.fast:
+        raise ValueError("--stop runs on the SIMD kernel: it needs --fast")
     if args.gain_range != (-2000.0, 2000.0) or any(getattr(args, o) for o in _GAIN_OPTIONS):
         raise ValueError("a family search takes --range NAME=LO,HI, not --gain-range/--k*-range")
     n_states, n, axes = _design_size(args)
@@ -445,7 +452,7 @@ def _run_family(args: argparse.Namespace) -> int:
         processes=args.workers, progress=sys.stderr.isatty(),
         n_startup=args.startup if args.sampler != "cmaes" else None,
         precision=precision_from_args(args),
-        **({} if args.sigma0 is None else {"sigma0": args.sigma0}),
+        **({} if args.sigma0 is None else {"sigma0": args.sigma0}), stop=args.stop,
     )  # fmt: skip
     searched = res.info["problem"]["searched"]
     if args.validate is not None:

@@ -34,6 +34,9 @@ CLOSENESS_SCALE: tuple[float, float, float, float] = (
     2.0,
     2.0,
 )
+#: The sampled check of an early-stop level in :func:`evaluate` (``stop=True``): states per
+#: round, clean rounds, run length [s] (:func:`acrobot.analysis.roa.estimate_lqr_roa`).
+STOP_CHECK: dict[str, float] = {"n_samples": 100, "confirm": 1, "t_final": 3.0}
 #: Sampling interval of the states that :func:`closeness` averages [s].
 RECORD_EVERY_S = 0.05
 
@@ -290,6 +293,7 @@ def evaluate(
     workers: int | None = None,
     graded: bool = True,
     precision: str = "exact",
+    stop: bool = False,
 ) -> Score:
     """Simulate a family's controller from every row of ``x0s`` and score it.
 
@@ -318,6 +322,12 @@ def evaluate(
         The batch kernel (:func:`~acrobot.batch.simulate_many`): ``"fast"`` is the SIMD
         kernel (7-10x; outcomes agree except on chaotic rows, so a design found with it is
         verified with the exact kernel before it is reported).
+    stop : bool
+        Early stopping (with ``precision="fast"``): rows that enter the certified region of
+        the controller's catch LQR stop there, with the outcome and settle time of the full
+        run (:func:`acrobot.analysis.roa.stop_certificate`, its level checked by sampling
+        at the convergence box's level, :func:`acrobot.analysis.roa.box_level`); a
+        controller without an LQR catch runs in full.
 
     Returns
     -------
@@ -325,6 +335,17 @@ def evaluate(
     """
     ctrl = _registry.family(family).build(params, values, **dict(options or {}))
     rec = max(1, int(round(RECORD_EVERY_S / dt))) if graded else None
+    cert = None
+    if stop:
+        if precision != "fast":
+            raise ValueError("early stopping runs on the SIMD kernel: it needs precision='fast'")
+        from ..roa import box_level, catch_lqr, stop_certificate
+
+        lqr = catch_lqr(ctrl)
+        if lqr is not None:
+            crit = ConvergenceCriterion() if criterion is None else criterion
+            cert, _ = stop_certificate(params, ctrl, torque_limit, dt=dt, criterion=crit,
+                                       rho_max=box_level(lqr.S, crit), **STOP_CHECK)  # fmt: skip
     res = simulate_many(
         params,
         ctrl,
@@ -336,6 +357,7 @@ def evaluate(
         torque_limit=torque_limit,
         record_every=rec,
         precision=precision,
+        stop=cert,
     )
     sc = score(
         res.converged,

@@ -58,6 +58,7 @@ def tune_design(
     n_startup: int | None = None,
     precision: str = "exact",
     sigma0: float = CMAES_SIGMA0,
+    stop: bool = False,
 ) -> TuneResult:
     """Search a controller family's parameters that converge from most of a design set.
 
@@ -114,6 +115,10 @@ def tune_design(
     sigma0 : float
         CMA-ES's initial step in search units (default :data:`CMAES_SIGMA0`, a factor of
         about 3); a smaller one refines a warm start locally (0.15: about 1.4x).
+    stop : bool
+        Early stopping of the rows that enter the certified region of the trial's catch LQR
+        (:func:`~acrobot.analysis.tune.evaluate`; needs ``precision="fast"``): the same
+        outcomes and settle times, fewer steps.
 
     Returns
     -------
@@ -137,15 +142,15 @@ def tune_design(
         family, params, x0s, seed, sampler=sampler, torque_limit=torque_limit, options=options,
         search=search, ranges=ranges, fixed=fixed, reference=reference, objective=objective,
         t_final=t_final, dt=dt, criterion=criterion, n_startup=n_startup, precision=precision,
-        sigma0=sigma0,
+        sigma0=sigma0, stop=stop,
     )  # fmt: skip
     return _search(problem, params, x0s, crit, budget, storage, study_name, processes, progress,
                    t_start)  # fmt: skip
 
 
 def _problem(family, params, x0s, seed, *, sampler, torque_limit, options, search, ranges, fixed,
-             reference, objective, t_final, dt, criterion, n_startup, precision,
-             sigma0) -> tuple[dict[str, Any], np.ndarray, ConvergenceCriterion]:  # fmt: skip
+             reference, objective, t_final, dt, criterion, n_startup, precision, sigma0,
+             stop) -> tuple[dict[str, Any], np.ndarray, ConvergenceCriterion]:  # fmt: skip
     """The checked arguments of :func:`tune_design` as the study's ``problem`` (what a stored
     study must have been made for), the design states and the criterion."""
     fam = _registry.family(family)
@@ -248,6 +253,10 @@ def _problem(family, params, x0s, seed, *, sampler, torque_limit, options, searc
         if sampler != "cmaes":
             raise ValueError("sigma0 is CMA-ES's initial step: it needs sampler='cmaes'")
         problem["sigma0"] = sigma0
+    if stop:  # stored only when set: older studies still match
+        if precision != "fast":
+            raise ValueError("early stopping runs on the SIMD kernel: it needs precision='fast'")
+        problem["stop"] = True
     return problem, x0s, crit
 
 

@@ -323,6 +323,7 @@ def _run_trial(study, problem: dict[str, Any], params: AcrobotParams, x0s, crit,
             workers=workers,
             graded=problem["objective"] == "graded",
             precision=problem.get("precision", "exact"),
+            stop=problem.get("stop", False),
         )
     except BaseException:
         study.tell(trial, state=TrialState.FAIL)
