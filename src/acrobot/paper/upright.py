@@ -61,10 +61,13 @@ def load_designs(directory: Path | None = None, params: AcrobotParams | None = N
 
 
 def _best(designs: list[Design]) -> Design | None:
-    """The design with the best converged fraction recorded in its file (ties: largest
-    limit first in the list order)."""
+    """The design with the best converged fraction recorded in its file; ties: the larger
+    design set, then the lower torque limit."""
     scored = [d for d in designs if "fraction" in d.scores]
-    return max(scored, key=lambda d: d.scores["fraction"]) if scored else None
+    if not scored:
+        return None
+    return max(scored, key=lambda d: (d.scores["fraction"], d.scores.get("n", 0),
+                                      -(d.torque_limit or math.inf)))  # fmt: skip
 
 
 def _verify_all(cfg: ReproConfig, params: AcrobotParams, designs: list[Design], best: Design,
