@@ -99,6 +99,39 @@ def robustness_benchmark(
         No controllers, a controller without a compiled twin, a bad seed, config or
         precision.
     """
+    cfg, seed, names, specs = _check_arguments(controllers, params, config, seed, precision)
+    crit = ConvergenceCriterion() if criterion is None else criterion
+    n = int(round(cfg.t_final / cfg.dt))
+    starts = robustness_starts(seed, cfg.n_starts, cfg.start_deg)
+    g_scale = gravity_torque_scale(params)
+    cases = _cases(cfg, params, cfg.dt)
+    skipped = [c for c in ("Ip", "Ia") if "model" in cfg.categories and getattr(params, c) == 0]
+    t0 = time.perf_counter()
+    out = _run_blocks(cases, params, specs, starts, cfg, seed, n, crit, workers, progress,
+                      precision)  # fmt: skip
+    elapsed = time.perf_counter() - t0
+    lab = {k: (labels or {}).get(k, repr(controllers[k])) for k in names}
+    return RobustnessResult(
+        names=names,
+        runs=_runs_table(out, cases, names, cfg, n, crit),
+        starts=starts,
+        params=params,
+        config=cfg,
+        seed=seed,
+        labels=lab,
+        info={
+            "elapsed": elapsed,
+            "gravity_torque_scale": g_scale,
+            "skipped": skipped,
+            "steps": len(out["k_fail"]) * n,
+            "precision": precision,
+        },  # fmt: skip
+    )
+
+
+def _check_arguments(controllers, params, config, seed, precision):
+    """``robustness_benchmark``'s arguments checked: ``(config, seed, names, specs)``, the
+    controllers' names in order and their compiled twins; ValueError on a bad one."""
     if precision not in ("exact", "fast"):
         raise ValueError(f"precision must be 'exact' or 'fast', got {precision!r}")
     cfg = RobustnessConfig() if config is None else config
@@ -108,7 +141,6 @@ def robustness_benchmark(
         raise ValueError(f"params must be AcrobotParams, got {type(params).__name__}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    seed = int(seed)
     if not isinstance(controllers, Mapping) or not controllers:
         raise ValueError("controllers must be a non-empty mapping name -> controller")
     names = list(controllers)
@@ -118,31 +150,31 @@ def robustness_benchmark(
         if spec is None:
             raise ValueError(f"controller {name!r} has no compiled twin (kernel_spec)")
         specs.append(spec)
-    crit = ConvergenceCriterion() if criterion is None else criterion
+    return cfg, int(seed), names, specs
 
+
+def _run_blocks(cases: list[_Case], params, specs, starts, cfg, seed, n, crit, workers,
+                progress, precision) -> dict[str, np.ndarray]:  # fmt: skip
+    """Every case's rows (controller-major: row ``c S + s``, case after case) through the
+    perturbed kernel, in blocks of about ``BLOCK_STEPS`` trajectory-steps (Ctrl-C between two
+    blocks, noise drawn per block: the working memory stays bounded whatever ``n_starts``);
+    the kernel's outputs, one entry per run."""
     dt = cfg.dt
-    n = int(round(cfg.t_final / dt))
     t_final = n * dt
-    starts = robustness_starts(seed, cfg.n_starts, cfg.start_deg)
-    S, C = cfg.n_starts, len(names)
-    # rows of a case, controller-major: row j = c S + s (built per block, not all at once)
+    S = cfg.n_starts
     nominal = params.plant_array()[None, :]
     limit = math.inf if cfg.torque_limit is None else float(cfg.torque_limit)
     g_scale = gravity_torque_scale(params)
-    cases = _cases(cfg, params, dt)
-    skipped = [c for c in ("Ip", "Ia") if "model" in cfg.categories and getattr(params, c) == 0]
-
-    rows = C * S  # per case, controller-major: row c S + s
+    rows = len(specs) * S  # per case
     total = len(cases) * rows
-    k_fail = np.empty(total, dtype=np.int64)
-    last_out = np.empty(total, dtype=np.int64)
-    max_dev = np.empty(total)
-    max_abs_torque = np.empty(total)
-    effort = np.empty(total)
-    # rows per compiled call: about BLOCK_STEPS trajectory-steps (Ctrl-C between calls,
-    # noise drawn per block: the working memory stays bounded whatever n_starts)
+    res = {
+        "k_fail": np.empty(total, dtype=np.int64),
+        "last_out": np.empty(total, dtype=np.int64),
+        "max_dev": np.empty(total),
+        "max_abs_torque": np.empty(total),
+        "effort": np.empty(total),
+    }
     block = max(1, min(BLOCK_ROWS, BLOCK_STEPS // (n + 1)))
-    t0 = time.perf_counter()
     bar = _progress_bar(progress, total * n, "robustness")
     try:
         for ci, case in enumerate(cases):
@@ -156,24 +188,29 @@ def robustness_benchmark(
                                       n, dt, t_final, crit, limit, workers,
                                       precision)  # fmt: skip
                 at = slice(ci * rows + j0, ci * rows + j1)
-                k_fail[at] = out["k_fail"]
-                last_out[at] = out["last_out"]
-                max_dev[at] = out["max_dev"]
-                max_abs_torque[at] = out["max_abs_torque"]
-                effort[at] = out["effort"]
+                for key, col in res.items():
+                    col[at] = out[key]
                 bar.update((j1 - j0) * n)
     finally:
         bar.close()
-    elapsed = time.perf_counter() - t0
+    return res
+
+
+def _runs_table(out, cases: list[_Case], names, cfg, n, crit) -> dict[str, np.ndarray]:
+    """:attr:`RobustnessResult.runs` from the kernel's outputs ``out`` of :func:`_run_blocks`:
+    the run's case, controller and start, and its outcome (held, diverged, converged)."""
+    S, C = cfg.n_starts, len(names)
+    rows = C * S
 
     def per_case(values, dtype=None) -> np.ndarray:
         return np.repeat(np.array(values, dtype=dtype), rows)
 
-    t = np.arange(n + 1) * dt
+    t = np.arange(n + 1) * cfg.dt
+    k_fail, last_out, max_dev = out["k_fail"], out["last_out"], out["max_dev"]
     diverged = k_fail >= 0
     settle = t[np.clip(last_out + 1, 0, n)]
     converged = ~diverged & (last_out != n) & (t[-1] - settle >= crit.hold - 1e-12)
-    runs = {
+    return {
         "controller": np.tile(np.repeat(np.array(names, dtype=object), S), len(cases)),
         "category": per_case([c.category for c in cases], object),
         "case": per_case([c.case for c in cases], object),
@@ -186,26 +223,9 @@ def robustness_benchmark(
         "diverged": diverged,
         "converged": converged,
         "max_dev_deg": np.degrees(max_dev),
-        "max_abs_torque": max_abs_torque,
-        "effort": effort,
+        "max_abs_torque": out["max_abs_torque"],
+        "effort": out["effort"],
     }
-    lab = {k: (labels or {}).get(k, repr(controllers[k])) for k in names}
-    return RobustnessResult(
-        names=names,
-        runs=runs,
-        starts=starts,
-        params=params,
-        config=cfg,
-        seed=seed,
-        labels=lab,
-        info={
-            "elapsed": elapsed,
-            "gravity_torque_scale": g_scale,
-            "skipped": skipped,
-            "steps": len(k_fail) * n,
-            "precision": precision,
-        },  # fmt: skip
-    )
 
 
 def _run_case_block(case: _Case, p_rows, specs, x0s, c_idx, s_idx, cfg, seed, n, dt,
