@@ -354,6 +354,29 @@ def run_perturbed(
     x0s = np.ascontiguousarray(x0s, dtype=np.float64)
     rows = x0s.shape[0]
     n = int(n)
+    delays, lags, vnoise, tnoise, pulses = _perturbations(rows, n, delays, lags, vnoise,
+                                                          tnoise, pulses)  # fmt: skip
+    p_idx = _index(p_idx, rows, "p_idx")
+    c_idx = _index(c_idx, rows, "c_idx")
+    v_idx = _index(v_idx, rows, "v_idx")
+    t_idx = _index(t_idx, rows, "t_idx")
+    q_idx = _index(q_idx, rows, "q_idx")
+    for idx, top, what in ((p_idx, len(p_rows), "p_idx"), (c_idx, len(specs), "c_idx"),
+                           (v_idx, vnoise.shape[0], "v_idx"), (t_idx, tnoise.shape[0], "t_idx"),
+                           (q_idx, pulses.shape[0], "q_idx")):  # fmt: skip
+        if rows and (idx.min() < 0 or idx.max() >= top):
+            raise ValueError(f"{what} out of range [0, {top})")
+    args = (p_rows, specs, x0s, n, dt, p_idx, c_idx, delays, lags, vnoise, v_idx, tnoise,
+            t_idx, pulses, q_idx, runaway, ang_tol, rate_tol, torque_limit)  # fmt: skip
+    if precision == "fast":
+        return _run_fast(*args, workers)
+    return _run_exact(*args, int(record_every), workers)
+
+
+def _perturbations(rows: int, n: int, delays, lags, vnoise, tnoise, pulses):
+    """:func:`run_perturbed`'s perturbation arguments checked and made contiguous:
+    ``(delays, lags, vnoise, tnoise, pulses)``, per-row delays and lags of length ``rows``,
+    an empty noise or pulse array for ``None``."""
     delays = np.broadcast_to(np.asarray(delays, dtype=np.int64), (rows,)).copy()
     lags = np.broadcast_to(np.asarray(lags, dtype=np.float64), (rows,)).copy()
     if np.any(delays < 0):
@@ -377,22 +400,16 @@ def run_perturbed(
         raise ValueError(f"pulses must have shape (Q, m, 4), got {pulses.shape}")
     if pulses.size and not np.all(pulses[:, :, 1] > 0):
         raise ValueError("pulse widths sigma must be positive")
-    p_idx = _index(p_idx, rows, "p_idx")
-    c_idx = _index(c_idx, rows, "c_idx")
-    v_idx = _index(v_idx, rows, "v_idx")
-    t_idx = _index(t_idx, rows, "t_idx")
-    q_idx = _index(q_idx, rows, "q_idx")
-    for idx, top, what in ((p_idx, len(p_rows), "p_idx"), (c_idx, len(specs), "c_idx"),
-                           (v_idx, vnoise.shape[0], "v_idx"), (t_idx, tnoise.shape[0], "t_idx"),
-                           (q_idx, pulses.shape[0], "q_idx")):  # fmt: skip
-        if rows and (idx.min() < 0 or idx.max() >= top):
-            raise ValueError(f"{what} out of range [0, {top})")
-    if precision == "fast":
-        return _run_fast(p_rows, specs, x0s, n, dt, p_idx, c_idx, delays, lags, vnoise, v_idx,
-                         tnoise, t_idx, pulses, q_idx, runaway, ang_tol, rate_tol,
-                         torque_limit, workers)  # fmt: skip
+    return delays, lags, vnoise, tnoise, pulses
+
+
+def _run_exact(p_rows, specs, x0s, n, dt, p_idx, c_idx, delays, lags, vnoise, v_idx, tnoise,
+               t_idx, pulses, q_idx, runaway, ang_tol, rate_tol, torque_limit, rec,
+               workers) -> dict[str, np.ndarray]:  # fmt: skip
+    """:func:`run_perturbed` with ``precision="exact"`` (validated arguments): this module's
+    scalar kernel, recording every ``rec``-th sample (0: none)."""
+    rows = x0s.shape[0]
     kinds, data, lims = pack_specs(specs, torque_limit)
-    rec = int(record_every)
     n_rec = n // rec + 1 if rec > 0 else 0
     xrec = np.empty((rows, n_rec, 4))
     urec = np.empty((rows, n_rec))
