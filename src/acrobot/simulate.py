@@ -358,63 +358,15 @@ def simulate(
         u = float(controller(t, x))
         return min(max(u, -lim), lim)
 
-    def rhs(t: float, x: np.ndarray, u: float):
-        fx, fy = (0.0, 0.0) if push is None else push.force(t)
-        ddp, dda = _accel(p, x[0], x[1], x[2], x[3], u, fx, fy)
-        return np.array([x[2], x[3], ddp, dda])
-
     t = np.arange(n + 1) * dt
-    xs = np.empty((n + 1, 4))
-    us = np.empty(n + 1)
-    xs[0] = x0
     if spec is not None:
         xs, us, k_fail, x_bad = simulate_row(p, spec, x0, n, dt, push, lim, RUNAWAY_RATE)
         if k_fail >= 0:
             _check_state(float(t[k_fail]), x_bad)  # raises the reference path's error
     elif method == "rk4":
-        x = x0.copy()
-        for k in range(n):
-            tk = t[k]
-            fx, fy = (0.0, 0.0) if push is None else push.force(tk)  # held over the step
-            u = torque(tk, x)
-            if zoh:
-                x = np.array(rk4_hold_step(p, x[0], x[1], x[2], x[3], 0.0, u, fx, fy, dt))
-            else:
-                x = rk4_step_reevaluated(p, x, tk, dt, u, torque, fx, fy)
-            us[k] = u
-            _check_state(t[k + 1], x)
-            xs[k + 1] = x
-        us[n] = torque(t[n], xs[n])
+        xs, us = _rk4_loop(p, torque, x0, t, dt, push, zoh)
     else:
-        from scipy.integrate import solve_ivp  # lazily: keeps `import acrobot` fast
-
-        edges = [0.0, float(t[-1])]
-        if push is not None:
-            edges += [e for e in (push.t_start, push.t_end) if 0.0 < e < t[-1]]
-        edges = sorted(set(edges))
-        x = x0.copy()
-
-        def fun(tt, xx):
-            _check_state(tt, xx)  # stop a blow-up at once, not after the segment
-            return rhs(tt, xx, torque(tt, xx))
-
-        for a, b in zip(edges[:-1], edges[1:], strict=True):
-            # samples in (a, b]; the one at a is already set. Sample times within rounding
-            # of an edge are clipped into the span, and the edge itself is always evaluated
-            # so that the next segment starts from the state at b.
-            sel = np.flatnonzero((t > a + 1e-9 * dt) & (t <= b + 1e-9 * dt))
-            t_eval = np.clip(t[sel], a, b)
-            if t_eval.size == 0 or t_eval[-1] < b:
-                t_eval = np.append(t_eval, b)
-            sol = solve_ivp(fun, (a, b), x, method="DOP853", t_eval=t_eval,
-                            rtol=rtol, atol=atol)  # fmt: skip
-            if sol.status != 0:
-                t_fail = float(sol.t[-1]) if sol.t.size else a
-                raise SimulationError(f"integrator failed ({sol.message})", t_fail, x)
-            xs[sel] = sol.y.T[: sel.size]
-            x = sol.y[:, -1].copy()
-        for k in range(n + 1):
-            us[k] = torque(t[k], xs[k])
+        xs, us = _adaptive_loop(p, torque, x0, t, dt, push, rtol, atol)
     info = {
         "controller": repr(controller),
         "method": method,
@@ -424,3 +376,72 @@ def simulate(
         "torque_limit": None if torque_limit is None else lim,
     }
     return Trajectory(t=t, x=xs, u=us, params=params, info=info)
+
+
+def _rk4_loop(p, torque, x0, t, dt, push, zoh) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`simulate`'s reference RK4 loop: states (n + 1, 4) and torques (n + 1,) at the
+    samples ``t``; the torque and the push held over each step (``zoh``) or the torque
+    re-evaluated at every stage."""
+    n = t.size - 1
+    xs = np.empty((n + 1, 4))
+    us = np.empty(n + 1)
+    xs[0] = x0
+    x = x0.copy()
+    for k in range(n):
+        tk = t[k]
+        fx, fy = (0.0, 0.0) if push is None else push.force(tk)  # held over the step
+        u = torque(tk, x)
+        if zoh:
+            x = np.array(rk4_hold_step(p, x[0], x[1], x[2], x[3], 0.0, u, fx, fy, dt))
+        else:
+            x = rk4_step_reevaluated(p, x, tk, dt, u, torque, fx, fy)
+        us[k] = u
+        _check_state(t[k + 1], x)
+        xs[k + 1] = x
+    us[n] = torque(t[n], xs[n])
+    return xs, us
+
+
+def _adaptive_loop(p, torque, x0, t, dt, push, rtol, atol) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`simulate`'s ``adaptive`` method: ``solve_ivp`` (DOP853) segment by segment
+    between the push's edges, sampled at ``t``; states (n + 1, 4) and torques (n + 1,)."""
+    from scipy.integrate import solve_ivp  # lazily: keeps `import acrobot` fast
+
+    n = t.size - 1
+    xs = np.empty((n + 1, 4))
+    us = np.empty(n + 1)
+    xs[0] = x0
+
+    def rhs(t: float, x: np.ndarray, u: float):
+        fx, fy = (0.0, 0.0) if push is None else push.force(t)
+        ddp, dda = _accel(p, x[0], x[1], x[2], x[3], u, fx, fy)
+        return np.array([x[2], x[3], ddp, dda])
+
+    edges = [0.0, float(t[-1])]
+    if push is not None:
+        edges += [e for e in (push.t_start, push.t_end) if 0.0 < e < t[-1]]
+    edges = sorted(set(edges))
+    x = x0.copy()
+
+    def fun(tt, xx):
+        _check_state(tt, xx)  # stop a blow-up at once, not after the segment
+        return rhs(tt, xx, torque(tt, xx))
+
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        # samples in (a, b]; the one at a is already set. Sample times within rounding
+        # of an edge are clipped into the span, and the edge itself is always evaluated
+        # so that the next segment starts from the state at b.
+        sel = np.flatnonzero((t > a + 1e-9 * dt) & (t <= b + 1e-9 * dt))
+        t_eval = np.clip(t[sel], a, b)
+        if t_eval.size == 0 or t_eval[-1] < b:
+            t_eval = np.append(t_eval, b)
+        sol = solve_ivp(fun, (a, b), x, method="DOP853", t_eval=t_eval,
+                        rtol=rtol, atol=atol)  # fmt: skip
+        if sol.status != 0:
+            t_fail = float(sol.t[-1]) if sol.t.size else a
+            raise SimulationError(f"integrator failed ({sol.message})", t_fail, x)
+        xs[sel] = sol.y.T[: sel.size]
+        x = sol.y[:, -1].copy()
+    for k in range(n + 1):
+        us[k] = torque(t[k], xs[k])
+    return xs, us
