@@ -179,6 +179,30 @@ def mjcf(params: AcrobotParams, *, timestep: float = 1e-4, coulomb: str = "raise
 """  # noqa: E501
 
 
+def _check_run(x0, t_final, dt, record_every, torque_limit):
+    """:func:`simulate`'s run arguments checked: ``(x0, dt, n, record_every, lim)``, the
+    start as floats, the step [s], the number of steps, the recording stride and the torque
+    limit [N m] (``inf``: none); ValueError on a bad one."""
+    x0 = np.asarray(x0, dtype=float)
+    if x0.shape != (4,) or not np.all(np.isfinite(x0)):
+        raise ValueError(f"x0 must be 4 finite numbers (θp, θa, θ̇p, θ̇a), got {x0}")
+    t_final, dt = float(t_final), float(dt)
+    if not (math.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"t_final must be positive, got {t_final}")
+    if not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be positive, got {dt}")
+    n = int(round(t_final / dt))
+    if n < 1:
+        raise ValueError(f"t_final = {t_final} is shorter than one step dt = {dt}")
+    if isinstance(record_every, bool) or int(record_every) != record_every or record_every < 1:
+        raise ValueError(f"record_every must be a positive integer, got {record_every}")
+    record_every = int(record_every)
+    if torque_limit is not None and not (float(torque_limit) > 0):
+        raise ValueError(f"torque limit must be positive, got {torque_limit}")
+    lim = math.inf if torque_limit is None else float(torque_limit)
+    return x0, dt, n, record_every, lim
+
+
 def simulate(
     params: AcrobotParams,
     controller: Controller | None,
@@ -236,23 +260,7 @@ def simulate(
     SimulationError
         Non-finite or runaway state, or a MuJoCo instability warning.
     """
-    x0 = np.asarray(x0, dtype=float)
-    if x0.shape != (4,) or not np.all(np.isfinite(x0)):
-        raise ValueError(f"x0 must be 4 finite numbers (θp, θa, θ̇p, θ̇a), got {x0}")
-    t_final, dt = float(t_final), float(dt)
-    if not (math.isfinite(t_final) and t_final > 0):
-        raise ValueError(f"t_final must be positive, got {t_final}")
-    if not (math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be positive, got {dt}")
-    n = int(round(t_final / dt))
-    if n < 1:
-        raise ValueError(f"t_final = {t_final} is shorter than one step dt = {dt}")
-    if isinstance(record_every, bool) or int(record_every) != record_every or record_every < 1:
-        raise ValueError(f"record_every must be a positive integer, got {record_every}")
-    record_every = int(record_every)
-    if torque_limit is not None and not (float(torque_limit) > 0):
-        raise ValueError(f"torque limit must be positive, got {torque_limit}")
-    lim = math.inf if torque_limit is None else float(torque_limit)
+    x0, dt, n, record_every, lim = _check_run(x0, t_final, dt, record_every, torque_limit)
     push = Push.coerce(push)
     xml = mjcf(params, timestep=dt, coulomb=coulomb)  # checks coulomb before the import
     mujoco = _import_mujoco()
