@@ -45,9 +45,13 @@ from ..kernels import (
     _control,
     _inside,
     _nan_from,
+    _put_state,
     _record,
-    pack_specs,
+    _store,
+    kernel_rows,
     raise_failures,
+    step_args,
+    unpack_table,
     worker_threads,
 )
 
@@ -116,10 +120,7 @@ def _perturbed_row(
     dtha = x0[3]
     hist = np.empty((delay + 1, 4))  # ring buffer of the last delay + 1 samples
     for j in range(delay + 1):
-        hist[j, 0] = thp
-        hist[j, 1] = tha
-        hist[j, 2] = dthp
-        hist[j, 3] = dtha
+        _put_state(hist[j], thp, tha, dthp, dtha)
     use_v = vnoise.shape[0] > 1
     use_t = tnoise.shape[0] > 1
     has_pulses = pulses.shape[0] > 0
@@ -137,11 +138,7 @@ def _perturbed_row(
         if not _inside(thp, tha, dthp, dtha, ang_tol, rate_tol):
             last_out = k
         # 1. measurement: delayed, noisy rates
-        slot = k % (delay + 1)
-        hist[slot, 0] = thp
-        hist[slot, 1] = tha
-        hist[slot, 2] = dthp
-        hist[slot, 3] = dtha
+        _put_state(hist[k % (delay + 1)], thp, tha, dthp, dtha)
         if k >= delay:  # sample k - delay, written delay steps ago, not yet overwritten
             old = (k - delay) % (delay + 1)
             mp_ = hist[old, 0]
@@ -188,10 +185,7 @@ def _perturbed_row(
         if d > dev:
             dev = d
     _nan_from(xrec, urec, jrec)
-    xf[0] = thp
-    xf[1] = tha
-    xf[2] = dthp
-    xf[3] = dtha
+    _put_state(xf, thp, tha, dthp, dtha)
     return k_fail, last_out, umax, dev, effort
 
 
@@ -250,11 +244,7 @@ def _perturbed_kernel(
             urec[i],
             xf[i],
         )
-        out[i, 0] = r[0]
-        out[i, 1] = r[1]
-        out[i, 2] = r[2]
-        out[i, 3] = r[3]
-        out[i, 4] = r[4]
+        _store(out[i], r)
 
 
 # --------------------------------------------------------------------- Python side
@@ -409,45 +399,18 @@ def _run_exact(p_rows, specs, x0s, n, dt, p_idx, c_idx, delays, lags, vnoise, v_
     """:func:`run_perturbed` with ``precision="exact"`` (validated arguments): this module's
     scalar kernel, recording every ``rec``-th sample (0: none)."""
     rows = x0s.shape[0]
-    kinds, data, lims = pack_specs(specs, torque_limit)
+    args = kernel_rows(p_rows, p_idx, specs, c_idx, x0s, torque_limit)
     n_rec = n // rec + 1 if rec > 0 else 0
     xrec = np.empty((rows, n_rec, 4))
     urec = np.empty((rows, n_rec))
     xf = np.empty((rows, 4))
     out = np.empty((rows, len(PERTURBED_OUTPUTS)))
     with worker_threads(rows, workers):
-        _perturbed_kernel(
-            np.ascontiguousarray(p_rows, dtype=np.float64),
-            p_idx,
-            kinds,
-            data,
-            lims,
-            c_idx,
-            x0s,
-            n,
-            float(dt),
-            float(runaway),
-            float(ang_tol),
-            float(rate_tol),
-            delays,
-            lags,
-            vnoise,
-            v_idx,
-            tnoise,
-            t_idx,
-            pulses,
-            q_idx,
-            rec,
-            xrec,
-            urec,
-            xf,
-            out,
-        )
-    raise_failures(specs, data)  # a user function's non-finite torque or exception
-    res: dict[str, np.ndarray] = {"x_final": xf}
-    for j, name in enumerate(PERTURBED_OUTPUTS):
-        col = out[:, j]
-        res[name] = col.astype(np.int64) if name in ("k_fail", "last_out") else col.copy()
+        _perturbed_kernel(*args, *step_args(n, dt, runaway, ang_tol, rate_tol), delays, lags,
+                          vnoise, v_idx, tnoise, t_idx, pulses, q_idx, rec, xrec, urec, xf,
+                          out)  # fmt: skip
+    raise_failures(specs, args.data)  # a user function's non-finite torque or exception
+    res: dict[str, np.ndarray] = {"x_final": xf, **unpack_table(out, PERTURBED_OUTPUTS)}
     if rec > 0:
         res["x"] = xrec
         res["u"] = urec
