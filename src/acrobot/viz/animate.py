@@ -63,6 +63,20 @@ def frame_indices(t: np.ndarray, fps: float, speed: float = 1.0, max_frames: int
     return idx, fps_out
 
 
+def _check_animation(path, fps, speed, max_frames) -> Path:
+    """:func:`animate_trajectory`'s output arguments checked; the path as a ``Path``."""
+    path = Path(path)
+    if path.suffix.lower() != ".gif":
+        raise ValueError(f"animation must be a .gif file, got {str(path)!r}")
+    if not (1 <= int(fps) <= MAX_FPS) or int(fps) != fps:
+        raise ValueError(f"fps must be an integer from 1 to {MAX_FPS}, got {fps}")
+    if not (math.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed must be positive, got {speed}")
+    if int(max_frames) < 1:
+        raise ValueError(f"max_frames must be at least 1, got {max_frames}")
+    return path
+
+
 def animate_trajectory(
     traj: Trajectory,
     path: str | Path,
@@ -106,15 +120,7 @@ def animate_trajectory(
     """
     from matplotlib.animation import FuncAnimation
 
-    path = Path(path)
-    if path.suffix.lower() != ".gif":
-        raise ValueError(f"animation must be a .gif file, got {str(path)!r}")
-    if not (1 <= int(fps) <= MAX_FPS) or int(fps) != fps:
-        raise ValueError(f"fps must be an integer from 1 to {MAX_FPS}, got {fps}")
-    if not (math.isfinite(speed) and speed > 0):
-        raise ValueError(f"speed must be positive, got {speed}")
-    if int(max_frames) < 1:
-        raise ValueError(f"max_frames must be at least 1, got {max_frames}")
+    path = _check_animation(path, fps, speed, max_frames)
 
     t = np.asarray(traj.t, dtype=float)
     x = np.asarray(traj.x, dtype=float)
