@@ -146,6 +146,30 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         action="store_true",
         help="do not make the paper's gains trial 0 (needed if the ranges exclude them)",
     )
+    _add_family_search(se)
+    se.add_argument(
+        "--study-name",
+        metavar="NAME",
+        default="acrobot-tune",
+        help="study name inside the file (default: acrobot-tune)",
+    )
+    add_criterion(p)
+    out = p.add_argument_group("output")
+    add_output(out, "--study", "study", "SQLite file of the study: created, or continued if "
+               "it exists (default: in memory)", metavar="PATH.db")  # fmt: skip
+    add_output(
+        out,
+        "--plot",
+        "plot",
+        "search history: fraction per trial, best so far, the paper's gains marked",
+    )
+    add_output(out, "--write-design", "design", "the best design as a design file "
+               "(a family search)", metavar="FILE.json")  # fmt: skip
+    return p
+
+
+def _add_family_search(se: Any) -> None:
+    """The options of a family search (:func:`~acrobot.analysis.tune.tune_design`)."""
     se.add_argument("--sampler", choices=SAMPLERS, default=None,
                     help="tpe or cmaes (default: tpe); a family search")  # fmt: skip
     se.add_argument("--objective", choices=OBJECTIVES, default=None,
@@ -174,25 +198,6 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     se.add_argument("--validate-n", type=positive_int, default=24, metavar="N",
                     help="points per angle of the validation sets (random: N² states; "
                     "default: 24)")  # fmt: skip
-    se.add_argument(
-        "--study-name",
-        metavar="NAME",
-        default="acrobot-tune",
-        help="study name inside the file (default: acrobot-tune)",
-    )
-    add_criterion(p)
-    out = p.add_argument_group("output")
-    add_output(out, "--study", "study", "SQLite file of the study: created, or continued if "
-               "it exists (default: in memory)", metavar="PATH.db")  # fmt: skip
-    add_output(
-        out,
-        "--plot",
-        "plot",
-        "search history: fraction per trial, best so far, the paper's gains marked",
-    )
-    add_output(out, "--write-design", "design", "the best design as a design file "
-               "(a family search)", metavar="FILE.json")  # fmt: skip
-    return p
 
 
 def _names(text: str) -> tuple[str, ...]:
