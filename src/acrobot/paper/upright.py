@@ -232,7 +232,9 @@ def _moonshot(cfg: ReproConfig, params: AcrobotParams, designs: list[Design]) ->
     return {"family": best[0], "fraction": best[1], "met": best[1] >= 0.99}
 
 
-def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict) -> str:
+def _table_rows(designs: list[Design], data: dict) -> dict[str, Any]:
+    """The cells of the section's tables: designs, the best design's sets, its failures,
+    the Pareto front and every design's verification."""
     rows = []
     for d in designs:
         f = d.found_for
@@ -266,6 +268,21 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
          md.g(r["robustness"], 3), r["kernel"]]
         for r in data["design_rows"]
     ]  # fmt: skip
+    return {
+        "rows": rows,
+        "t_rows": t_rows,
+        "f_rows": f_rows,
+        "n_fail": n_fail,
+        "p_rows": p_rows,
+        "lims": lims,
+        "d_rows": d_rows,
+    }
+
+
+def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict) -> str:
+    cells = _table_rows(designs, data)
+    rows, t_rows, f_rows, n_fail = cells["rows"], cells["t_rows"], cells["f_rows"], cells["n_fail"]
+    p_rows, lims, d_rows = cells["p_rows"], cells["lims"], cells["d_rows"]
     sw = data["switches"]
     mj = data["mujoco"]
     ms = data["moonshot"]
