@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from acrobot.cli import main
@@ -97,3 +99,32 @@ def test_robustness_fast_counts_a_delay_buffer_per_lane(capsys):
     code, out, err = cli(capsys, *args, "--fast")
     assert code == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and "--delay-ms" in err and "buffers" in err, err
+
+
+def test_basin_stop_keeps_the_outcomes_and_saves_steps(tmp_path, capsys):
+    """``basin --fast --stop``: the same converged map and settle times as ``--fast`` alone,
+    a ``t_stopped`` variable, the steps saved in the summary; refused without ``--fast`` or
+    for a controller with no LQR catch (one line, exit 2)."""
+    import numpy as np
+    import xarray as xr
+
+    from acrobot.cli import main
+
+    design = str(Path(__file__).resolve().parents[1] / "designs/paper/comsip_then_lqr_500.json")
+    base = ["basin", "--design", design, "--thp", "-30,30,4", "--tha", "-30,30,4", "--t-final",
+            "15", "--fast"]  # fmt: skip
+    a, b = tmp_path / "a.zarr", tmp_path / "b.zarr"
+    assert main([*base, "--store", str(a)]) == 0
+    capsys.readouterr()
+    assert main([*base, "--stop", "--store", str(b)]) == 0
+    assert "trajectory-steps saved" in capsys.readouterr().out
+    full, cut = xr.open_zarr(a), xr.open_zarr(b)
+    assert "t_stopped" in cut and "t_stopped" not in full
+    np.testing.assert_array_equal(full.converged.values, cut.converged.values)
+    np.testing.assert_array_equal(full.settle_time.values, cut.settle_time.values)
+    assert full.converged.values.sum() >= 12 and np.isfinite(cut.t_stopped.values).any()
+    assert main(["basin", "--thp", "-10,10,2", "--tha", "-10,10,2", "--stop"]) == 2
+    assert "needs --fast" in capsys.readouterr().err
+    assert main(["basin", "--thp", "-10,10,2", "--tha", "-10,10,2", "--stop", "--fast"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "LQR catch" in err[0]

@@ -69,6 +69,15 @@ OUTPUTS = (
     Output("theta_a_range", "float64"),
 )
 
+#: The extra array of an early-stopped basin (``stop=True``).
+T_STOPPED = Output("t_stopped", "float64")
+
+
+def sweep_outputs(config: Mapping[str, Any]) -> tuple[Output, ...]:
+    """The arrays of a basin's rows: :data:`OUTPUTS`, and ``t_stopped`` if it stops early."""
+    return OUTPUTS + ((T_STOPPED,) if "stop" in config else ())
+
+
 _VARIABLE_ATTRS = {
     "converged": {"long_name": "converged to upright (criterion in the dataset attrs)"},
     "settle_time": {"units": "s", "long_name": "settle time (NaN if not converged)"},
@@ -78,6 +87,12 @@ _VARIABLE_ATTRS = {
     "t_diverged": {"units": "s", "long_name": "time of divergence (NaN if none)"},
     "helicopter": {"long_name": "unwrapped elbow angle swept more than 2 pi"},
     "theta_a_range": {"units": "rad", "long_name": "max theta_a - min theta_a (unwrapped)"},
+    "t_stopped": {
+        "units": "s",
+        "long_name": "time the row stopped early, inside the "
+        "certified region (NaN: ran to t_final or diverged); x_final is its state "
+        "there",
+    },
 }
 
 
@@ -282,8 +297,15 @@ def basin_sweep(
     dt: float = 1e-3,
     criterion: ConvergenceCriterion | None = None,
     precision: str = "exact",
+    stop: bool = False,
 ) -> Sweep:
     """The :class:`~acrobot.analysis.sweep.Sweep` of a basin map (arguments: :func:`basin_map`).
+
+    ``stop=True`` (with ``precision="fast"``): rows that enter the certified region of the
+    controller's catch LQR stop there (:func:`acrobot.analysis.roa.box_stop_certificate`,
+    checked once here under the controller's own torque limit): the same outcomes and
+    settle times, fewer steps; the configuration holds the certificate (its level, gain and
+    ``S``) and the rows an extra ``t_stopped``.
 
     The configuration (and so the store's hash) holds ``"precision": "fast"`` for the SIMD
     kernel, and no such key for the exact one (the stores written before the key existed
@@ -330,9 +352,27 @@ def basin_sweep(
     }
     if precision != "exact":  # the SIMD kernel: its own stores (docstring)
         config["precision"] = precision
+    if stop:
+        config["stop"] = _stop_config(params, controller, config, crit, precision)
     n_rows = len(vel) * axes["theta_p_deg"]["n"] * axes["theta_a_deg"]["n"]
-    return Sweep(config=config, n_rows=n_rows, outputs=OUTPUTS, compute=basin_rows, label="basin",
-                 dataset=basin_dataset)  # fmt: skip
+    return Sweep(config=config, n_rows=n_rows, outputs=sweep_outputs(config), compute=basin_rows,
+                 label="basin", dataset=basin_dataset)  # fmt: skip
+
+
+def _stop_config(params, controller, config, crit, precision) -> dict[str, Any]:
+    """The early-stop certificate of a basin as configuration values (``stop=True``)."""
+    from .roa import box_stop_certificate
+
+    if precision != "fast":
+        raise ValueError("early stopping runs on the SIMD kernel: it needs precision='fast'")
+    limit = config["controller"]["kernel_spec"]["limit"]
+    cert = box_stop_certificate(params, controller, limit, config["dt"], crit)
+    if cert is None:
+        raise ValueError("early stopping needs a controller with an LQR catch (lqr, "
+                         "comsip_then_lqr, spong, energy_lqr) whose level checks out")  # fmt: skip
+    k = cert.catch.kernel_spec().data
+    return {"rho": cert.rho, "K": [float(v) for v in k], "S": cert.S.ravel().tolist(),
+            "torque_limit": limit}  # fmt: skip
 
 
 # ------------------------------------------------------------------------ the chunk task
@@ -399,8 +439,25 @@ def basin_rows(
         criterion=ConvergenceCriterion(crit["angle_tol_deg"], crit["rate_tol"], crit["hold"]),
         workers=workers,
         precision=precision,
+        stop=_certificate(config),
     )
-    return {o.name: getattr(res, o.name) for o in OUTPUTS}
+    out = {o.name: getattr(res, o.name) for o in OUTPUTS}
+    if "stop" in config:
+        out["t_stopped"] = res.info["t_stopped"]
+    return out
+
+
+def _certificate(config: Mapping[str, Any]):
+    """The :class:`~acrobot.batch.StopCertificate` of ``config["stop"]``, or None."""
+    st = config.get("stop")
+    if st is None:
+        return None
+    from ..batch import StopCertificate
+
+    catch = _KernelController(2, st["K"], None)
+    return StopCertificate(AcrobotParams(**config["params"]), catch,
+                           np.array(st["S"], dtype=np.float64).reshape(4, 4), st["rho"],
+                           st["torque_limit"])  # fmt: skip
 
 
 # ------------------------------------------------------------------------ the dataset
@@ -433,7 +490,7 @@ def basin_dataset(sweep: Sweep, data: Mapping[str, np.ndarray] | None):
 
     if data is None:
         data = {o.name: np.full((sweep.n_rows, *o.shape), o.fill, dtype=o.dtype)
-                for o in OUTPUTS}  # fmt: skip
+                for o in sweep.outputs}  # fmt: skip
         summary = False
     else:
         summary = True
@@ -446,7 +503,7 @@ def basin_dataset(sweep: Sweep, data: Mapping[str, np.ndarray] | None):
     shape = (vel.shape[0], thp.size, tha.size)
     dims = ("velocity", "theta_p", "theta_a")
     variables = {}
-    for o in OUTPUTS:
+    for o in sweep.outputs:
         values = np.asarray(data[o.name]).reshape(shape + o.shape)
         variables[o.name] = (dims + o.dims, values, dict(_VARIABLE_ATTRS[o.name]))
     coords = {
@@ -487,6 +544,7 @@ def basin_map(
     workers: int | None = None,
     lock_timeout: float | None = 0.0,
     precision: str = "exact",
+    stop: bool = False,
 ):
     """Basin of attraction of ``controller`` on a grid of initial angles.
 
@@ -522,6 +580,10 @@ def basin_map(
         The batch kernel (:func:`acrobot.batch.simulate_many`): ``"exact"`` (default) or
         ``"fast"``, the SIMD one (equal to rounding; a chaotic row's outcome may differ).
         Part of the configuration: the dataset's ``precision`` attribute (absent: exact).
+    stop : bool
+        Early stopping inside the certified region of the controller's catch LQR (with
+        ``precision="fast"``; :func:`basin_sweep`): a ``t_stopped`` variable, and ``x_final``
+        is a stopped row's state where it stopped.
 
     Returns
     -------
@@ -536,7 +598,7 @@ def basin_map(
         Ctrl-C (finished chunks stay in the store).
     """
     sweep = basin_sweep(params, controller, thp_deg, tha_deg, velocities, t_final, dt, criterion,
-                        precision)  # fmt: skip
+                        precision, stop)  # fmt: skip
     result = run_basin(sweep, store=store, chunk_rows=chunk_rows, scheduler=scheduler,
                        progress=progress, workers=workers, lock_timeout=lock_timeout)  # fmt: skip
     return basin_dataset(sweep, result.data)

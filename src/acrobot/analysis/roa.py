@@ -40,7 +40,9 @@ from ..params import AcrobotParams
 
 __all__ = [
     "RoaEstimate",
+    "STOP_CHECK",
     "box_level",
+    "box_stop_certificate",
     "catch_lqr",
     "cost_to_go",
     "estimate_lqr_roa",
@@ -233,6 +235,30 @@ def mode_switches(x: np.ndarray, S: np.ndarray, threshold: float) -> np.ndarray:
     inside = (cost_to_go(S, np.where(ok[..., None], x, 0.0)) < threshold) & ok
     change = (inside[:, 1:] != inside[:, :-1]) & ok[:, 1:] & ok[:, :-1]
     return change.sum(axis=1).astype(np.int64)
+
+
+#: The sampled check of an early-stop level at the convergence box's level
+#: (:func:`box_stop_certificate`): states per round, clean rounds, run length [s].
+STOP_CHECK: dict[str, float] = {"n_samples": 100, "confirm": 1, "t_final": 3.0}
+
+
+def box_stop_certificate(
+    params: AcrobotParams,
+    controller: Any,
+    torque_limit: float | None = None,
+    dt: float = 1e-3,
+    criterion: ConvergenceCriterion | None = None,
+) -> StopCertificate | None:
+    """:func:`stop_certificate` at the convergence box's level (:func:`box_level`), checked by
+    :data:`STOP_CHECK` (cheap: 100 short LQR runs); the level an early stop needs, since a
+    row stops at ``min(ρ, box level)`` anyway. None without an LQR catch."""
+    lqr = catch_lqr(controller)
+    if lqr is None:
+        return None
+    crit = ConvergenceCriterion() if criterion is None else criterion
+    cert, _ = stop_certificate(params, controller, torque_limit, dt=dt, criterion=crit,
+                               rho_max=box_level(lqr.S, crit), **STOP_CHECK)  # fmt: skip
+    return cert
 
 
 def box_level(S: np.ndarray, criterion: ConvergenceCriterion | None = None) -> float:

@@ -105,7 +105,12 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         metavar="DTHP,DTHA",
         help="one initial-rate slice [deg/s]; repeat for more",
     )
-    add_precision(add_run(p, t_final=30.0), "a --store keeps the kernel's own results")
+    run = add_run(p, t_final=30.0)
+    add_precision(run, "a --store keeps the kernel's own results")
+    run.add_argument("--stop", action="store_true",
+                     help="with --fast: rows that enter the verified region of the "
+                     "controller's catch LQR stop there (same outcomes and settle times, "
+                     "fewer steps; a t_stopped variable in --save/--store)")  # fmt: skip
     add_criterion(p)
     ex = p.add_argument_group("execution")
     ex.add_argument(
@@ -153,6 +158,8 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--workers applies to local runs; Dask workers use their own threads")
     if args.store is not None and not args.store.strip():
         raise ValueError("--store must not be empty")
+    if args.stop and not args.fast:
+        raise ValueError("--stop runs on the SIMD kernel: it needs --fast")
     if args.velocity is not None:
         velocities_deg = [tuple(v) for v in args.velocity]
     elif args.velocities is not None:
@@ -173,7 +180,8 @@ def run(args: argparse.Namespace) -> int:
     crit = criterion_from_args(args)
     precision = precision_from_args(args)
     sweep = basin_sweep(params, ctrl, library_axis(args.thp), library_axis(args.tha),
-                        velocities, args.t_final, args.dt, crit, precision)  # fmt: skip
+                        velocities, args.t_final, args.dt, crit, precision,
+                        args.stop)  # fmt: skip
     n_steps = sweep.config["n_steps"]
     t0 = time.perf_counter()
     try:
@@ -234,6 +242,13 @@ def run(args: argparse.Namespace) -> int:
     steps = rep.rows_computed * n_steps
     rate = f", {steps / rep.elapsed:.3g} steps/s" if steps and rep.elapsed > 0 else ""
     print(f"wall time:   {wall:.2f} s ({steps:.3g} steps computed{rate})")
+    if "t_stopped" in ds:
+        import numpy as np
+
+        t = ds.t_stopped.values
+        run = np.where(np.isfinite(t), t, args.t_final).mean() / args.t_final
+        print(f"early stop:  {_pct(np.isfinite(t).mean())} of the rows stopped in the "
+              f"certified region; {_pct(1.0 - run)} of the trajectory-steps saved")
     if args.plot is not None:
         from ..viz.basin import plot_basin  # matplotlib only when asked for
 

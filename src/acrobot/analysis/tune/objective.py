@@ -34,9 +34,6 @@ CLOSENESS_SCALE: tuple[float, float, float, float] = (
     2.0,
     2.0,
 )
-#: The sampled check of an early-stop level in :func:`evaluate` (``stop=True``): states per
-#: round, clean rounds, run length [s] (:func:`acrobot.analysis.roa.estimate_lqr_roa`).
-STOP_CHECK: dict[str, float] = {"n_samples": 100, "confirm": 1, "t_final": 3.0}
 #: Sampling interval of the states that :func:`closeness` averages [s].
 RECORD_EVERY_S = 0.05
 
@@ -325,9 +322,9 @@ def evaluate(
     stop : bool
         Early stopping (with ``precision="fast"``): rows that enter the certified region of
         the controller's catch LQR stop there, with the outcome and settle time of the full
-        run (:func:`acrobot.analysis.roa.stop_certificate`, its level checked by sampling
-        at the convergence box's level, :func:`acrobot.analysis.roa.box_level`); a
-        controller without an LQR catch runs in full.
+        run (:func:`acrobot.analysis.roa.box_stop_certificate`: the level of the
+        convergence box, checked by sampling); a controller without an LQR catch runs in
+        full.
 
     Returns
     -------
@@ -339,13 +336,9 @@ def evaluate(
     if stop:
         if precision != "fast":
             raise ValueError("early stopping runs on the SIMD kernel: it needs precision='fast'")
-        from ..roa import box_level, catch_lqr, stop_certificate
+        from ..roa import box_stop_certificate
 
-        lqr = catch_lqr(ctrl)
-        if lqr is not None:
-            crit = ConvergenceCriterion() if criterion is None else criterion
-            cert, _ = stop_certificate(params, ctrl, torque_limit, dt=dt, criterion=crit,
-                                       rho_max=box_level(lqr.S, crit), **STOP_CHECK)  # fmt: skip
+        cert = box_stop_certificate(params, ctrl, torque_limit, dt, criterion)
     res = simulate_many(
         params,
         ctrl,
