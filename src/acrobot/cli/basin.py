@@ -247,8 +247,10 @@ def run(args: argparse.Namespace) -> int:
 
         t = ds.t_stopped.values
         run = np.where(np.isfinite(t), t, args.t_final).mean() / args.t_final
-        print(f"early stop:  {_pct(np.isfinite(t).mean())} of the rows stopped in the "
-              f"certified region; {_pct(1.0 - run)} of the trajectory-steps saved")
+        print(
+            f"early stop:  {_pct(np.isfinite(t).mean())} of the rows stopped in the "
+            f"certified region; {_pct(1.0 - run)} of the trajectory-steps saved"
+        )
     if args.plot is not None:
         from ..viz.basin import plot_basin  # matplotlib only when asked for
 
