@@ -272,6 +272,16 @@ def test_cli_rejects_an_output_that_is_a_file(tmp_path, capsys):
     assert "Traceback" not in err
 
 
+def test_cli_only_computes_the_named_sections_and_refuses_unknown_ones(tmp_path, capsys):
+    out = tmp_path / "r"
+    assert main(["reproduce", "--quick", "--out", str(out), "--quiet", "--only", "fig3"]) == 0
+    text = (out / REPORT_NAME).read_text(encoding="utf-8")
+    assert "Fig. 3" in text and "Kapitza" not in text.split("## Configuration")[0]
+    assert main(["reproduce", "--quick", "--out", str(out), "--only", "fig9"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "unknown section fig9" in err[0]
+
+
 def test_cli_help_names_the_options(capsys):
     code = main(["reproduce", "--help"])
     out, _ = capsys.readouterr()

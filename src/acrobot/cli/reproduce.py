@@ -45,8 +45,21 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         action="store_true",
         help="coarse grids and short horizons (the CI run, a few minutes)",
     )
+    p.add_argument(
+        "--only",
+        metavar="KEY,...",
+        default=None,
+        help="compute only these sections (with those they need), e.g. upright; "
+        "the report then holds only them (keys: " + ", ".join(_keys()) + ")",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     return p
+
+
+def _keys() -> list[str]:
+    from ..paper.report import ORDER
+
+    return [s.key for s in ORDER]
 
 
 def run(args: argparse.Namespace) -> int:
@@ -55,7 +68,15 @@ def run(args: argparse.Namespace) -> int:
     def say(msg: str) -> None:
         print(f"acrobot reproduce: {msg}", file=sys.stderr, flush=True)
 
-    result = reproduce(args.out, quick=args.quick, progress=None if args.quiet else say)
+    only = None
+    if args.only is not None:
+        only = [k.strip() for k in args.only.split(",") if k.strip()]
+        bad = [k for k in only if k not in _keys()]
+        if not only or bad:
+            raise ValueError(f"--only: unknown section {', '.join(bad) or repr(args.only)} "
+                             f"(choose from {', '.join(_keys())})")  # fmt: skip
+    result = reproduce(args.out, quick=args.quick, progress=None if args.quiet else say,
+                       only=only)  # fmt: skip
     print(f"report: {result.report} ({len(result.sections)} sections, "
           f"{result.elapsed:.0f} s)")  # fmt: skip
     return 0
