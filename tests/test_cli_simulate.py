@@ -94,6 +94,8 @@ def test_ctrl_c_exits_130_with_one_line():
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # as from a terminal, also when the test runner inherited an ignored SIGINT (nohup)
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
         time.sleep(5.0)  # past the imports (~1-3 s on a loaded machine), inside the run

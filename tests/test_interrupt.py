@@ -23,7 +23,10 @@ import pytest
 
 #: Starts ``main()`` as the program would, after saying so on stderr.
 _PROGRAM = textwrap.dedent("""
-    import sys
+    import signal, sys
+    # as from a terminal: a parent that ignores SIGINT (a background job's shell, nohup)
+    # passes the ignoring on, and the program would never see the signal sent below
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     from acrobot.cli import main
     sys.argv = ["acrobot", *sys.argv[1:]]
     sys.stderr.write("READY\\n")
@@ -121,7 +124,8 @@ def _count(done: Path) -> int:
 
 
 _LONG_CALL = textwrap.dedent("""
-    import sys, math
+    import sys, math, signal
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # as in _PROGRAM
     import numpy as np
     from acrobot import AcrobotParams, LQR
     from acrobot._interrupt import prompt_interrupt

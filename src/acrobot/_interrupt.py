@@ -8,7 +8,9 @@ fraction of a second and the command stops cleanly (finished chunks kept in thei
 exit code 130). :func:`prompt_interrupt` is the safety net for a call that cannot be cut
 into blocks (one very long run in a kernel without time blocks): a watchdog thread learns
 of the signal at once (``signal.set_wakeup_fd``); if the main thread has not started
-handling it after ``grace`` seconds, the watchdog runs the registered hard-exit callbacks
+handling it after ``grace`` seconds, or has not left the block ``grace`` seconds after the
+handler ran (the exception was swallowed, e.g. inside numba's compiler during a first
+compile), the watchdog runs the registered hard-exit callbacks
 (:func:`on_hard_exit`: e.g. a store lock removes its file), prints the one-line message and
 ends the process with the exit code (``os._exit``). What an abrupt exit leaves is what a
 SIGKILL leaves, which every store of the package survives (a rerun resumes it).
@@ -112,6 +114,11 @@ def prompt_interrupt(
             if signal.SIGINT not in data:
                 continue
             if not handled.wait(grace) and not done.is_set():
+                exit_now(code, message)
+            # handled, but the block must also end: a KeyboardInterrupt raised where a
+            # library catches it (numba's compiler does, during a first compile) is lost,
+            # and the command would go on working
+            if not done.wait(grace) and handled.is_set():
                 exit_now(code, message)
             handled.clear()
 

@@ -98,12 +98,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     # the prefix of every error line, also for Ctrl-C before the parser has finished
     prog = f"{PROG} {argv[0]}" if argv and argv[0] in COMMANDS else PROG
     try:
-        try:
-            args = build_parser().parse_args(argv)
-        except SystemExit as e:  # --help, --version, or a usage error already printed
-            return 0 if e.code is None else e.code if isinstance(e.code, int) else EXIT_ERROR
-        check_args(args)
+        # armed before the parser: building it imports the commands, and a first import
+        # compiles kernels, inside which numba's compiler may swallow a KeyboardInterrupt
         with prompt_interrupt(f"{prog}: error: interrupted", EXIT_INTERRUPTED):
+            try:
+                args = build_parser().parse_args(argv)
+            except SystemExit as e:  # --help, --version, or a usage error already printed
+                return 0 if e.code is None else e.code if isinstance(e.code, int) else EXIT_ERROR
+            check_args(args)
             return int(args._run(args))  # Ctrl-C within ~1 s even inside compiled code
     except KeyboardInterrupt:
         print_error(prog, "interrupted")
