@@ -72,7 +72,8 @@ def _best(designs: list[Design]) -> Design | None:
 
 def _verify_all(cfg: ReproConfig, params: AcrobotParams, designs: list[Design], best: Design,
                 best_ver) -> list[dict[str, Any]]:  # fmt: skip
-    """Every design on the full sets at its own torque limit, and its robustness score.
+    """Every design (at a limit of ``cfg.upright_limits``) on the full sets at its own torque
+    limit, and its robustness score.
 
     The best design's verification is ``best_ver`` (exact kernel); the others run on the
     SIMD kernel with early stopping inside their catch LQR's verified region (outcomes agree
@@ -80,7 +81,8 @@ def _verify_all(cfg: ReproConfig, params: AcrobotParams, designs: list[Design], 
     """
     rows = []
     rob_cfg = RobustnessConfig.quick() if cfg.quick else RobustnessConfig()
-    for d in designs:
+    # the designs at the run's limits (all of them in the full run; 500 and 150 N m quick)
+    for d in [d for d in designs if d is best or d.torque_limit in cfg.upright_limits]:
         if d is best:
             ver, kernel = best_ver, "exact"
         else:
