@@ -57,6 +57,10 @@ _RECORD_S = 0.05
 _NEAR_DEG = 10.0
 
 
+#: Rates (θ̇p, θ̇a) of the four velocity slices of a verification [rad/s].
+SLICE_RATES: tuple[tuple[float, float], ...] = ((1.0, 0.0), (3.0, 0.0), (0.0, 1.0), (0.0, 3.0))
+
+
 def torus_states(n: int, rates: Sequence[float] = (0.0, 0.0)) -> np.ndarray:
     """The ``n × n`` torus of ``(θp, θa)`` at ``−180° + 360° k/n`` (θp slowest, computed in
     degrees and converted, so that every design set and map of the project has the same
@@ -242,7 +246,7 @@ def verify_design(
     *,
     torque_limit: float | None = None,
     n_torus: int = 73,
-    slices: Sequence[tuple[float, float]] = ((1.0, 0.0), (3.0, 0.0), (0.0, 1.0), (0.0, 3.0)),
+    slices: Sequence[tuple[float, float]] = SLICE_RATES,
     n_slice: int | None = None,
     n_random: int = 2000,
     rate_max: float = 3.0,

@@ -31,15 +31,13 @@ import numpy as np
 
 from ..criteria import ConvergenceCriterion
 from ..params import AcrobotParams
-from .almost_global import random_states, torus_states
+from .almost_global import SLICE_RATES, random_states, torus_states
 from .tune import Score, TuneResult, evaluate
 
 __all__ = ["SLICE_RATES", "VALIDATION_KINDS", "combine", "select_design", "validation_states"]
 
 #: The kinds of validation set of :func:`validation_states`.
 VALIDATION_KINDS: tuple[str, ...] = ("slices", "random")
-#: Rates (θ̇p, θ̇a) of the velocity slices [rad/s], those of the verification.
-SLICE_RATES: tuple[tuple[float, float], ...] = ((1.0, 0.0), (3.0, 0.0), (0.0, 1.0), (0.0, 3.0))
 #: Seed of the random validation sample (the verification's random set uses seed 0).
 VALIDATION_SEED = 1
 

@@ -34,7 +34,7 @@ from ..analysis.almost_global import (
     torus_states,
     verify_design,
 )
-from ..analysis.roa import estimate_lqr_roa, mode_switches, stop_certificate
+from ..analysis.roa import box_stop_certificate, estimate_lqr_roa, mode_switches
 from ..analysis.robustness import RobustnessConfig, robustness_benchmark
 from ..batch import simulate_many
 from ..controllers import make_controller
@@ -86,9 +86,8 @@ def _verify_all(cfg: ReproConfig, params: AcrobotParams, designs: list[Design], 
         if d is best:
             ver, kernel = best_ver, "exact"
         else:
-            stop, _ = stop_certificate(params, d.controller, d.torque_limit, rho_max=100.0,
-                                       n_samples=cfg.upright_roa_samples, t_final=10.0,
-                                       dt=cfg.dt, seed=0)  # fmt: skip
+            # a row stops at min(ρ, box level) anyway: the box level's cheap check suffices
+            stop = box_stop_certificate(params, d.controller, d.torque_limit, cfg.dt)
             ver = verify_design(params, d.controller, torque_limit=d.torque_limit,
                                 n_torus=cfg.upright_n, n_slice=cfg.upright_slice_n,
                                 n_random=cfg.upright_random, t_final=cfg.upright_t, dt=cfg.dt,
