@@ -37,7 +37,7 @@ import math
 import numpy as np
 
 from ._jit import jit
-from .dynamics import _accel_tq
+from .dynamics import _accel_tq, _mass
 from .integrate import rk4_hold_step
 from .params import AcrobotParams
 
@@ -61,11 +61,7 @@ def _accel_jac(p, thp, tha, dthp, dtha, tau, jac):
     hd = hlc * ca
     k1g = (p[_MP] * p[_LCP] + p[_MA] * p[_LP]) * p[_G]
     k2g = p[_MA] * p[_LCA] * p[_G]
-    mpp = p[_IP] + p[_IA] + p[_MP] * p[_LCP] ** 2 + p[_MA] * (
-        p[_LP] ** 2 + p[_LCA] ** 2 + 2.0 * p[_LP] * p[_LCA] * ca
-    )  # (1)
-    mpa = p[_IA] + p[_MA] * (p[_LCA] ** 2 + p[_LP] * p[_LCA] * ca)  # (1)
-    maa = p[_IA] + p[_MA] * p[_LCA] ** 2  # (1)
+    mpp, mpa, maa = _mass(p, thp, tha)  # (1)
     det = mpp * maa - mpa * mpa
     # ∂r/∂z, r = (-bp - fp, τa - ba - fa)
     rp0 = k1g * c1 + k2g * c12
