@@ -4,7 +4,7 @@ Usage::
 
     python bench/bench_realaigym.py [--quick]
 
-One episode is their ``simulation_v3`` run (:func:`acrobot.analysis.realaigym_protocols.
+One episode is their ``simulation_v3`` run (:func:`acrobot.analysis.realaigym.
 global_policy`): 60 s from hanging at 2 ms steps (30 000 RK4 steps), 15 PID resets, on
 ``AcrobotParams.realaigym("v2")`` under the Spong swing-up (Drake's gains, limit 6 N m).
 The compiled engine runs seeded episodes in parallel (numba threads, 1 and all); the
@@ -20,7 +20,7 @@ import time
 
 import numba
 
-from acrobot.analysis.realaigym_protocols import global_policy
+from acrobot.analysis.realaigym import global_policy
 from acrobot.controllers.spong import SpongSwingUp
 from acrobot.params import AcrobotParams
 

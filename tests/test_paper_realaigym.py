@@ -7,7 +7,6 @@ from dataclasses import replace
 import pytest
 
 from acrobot.analysis import realaigym as rg
-from acrobot.analysis import realaigym_protocols as rp
 from acrobot.design import Design
 from acrobot.paper import ORDER, ReproConfig
 from acrobot.paper.realaigym import DESIGN_DIR, committed_designs, section_realaigym
@@ -24,19 +23,19 @@ def test_committed_designs_reproduce_their_scores():
     for name, d in designs.items():
         assert d.params == P2, name
         sc = d.scores["global_policy"]
-        res = rp.global_policy(P2, d.controller, sc["episodes"], sc["seed"])
+        res = rg.global_policy(P2, d.controller, sc["episodes"], sc["seed"])
         assert res.mean == pytest.approx(sc["mean"], abs=1e-12), name
         assert res.std == pytest.approx(sc["std"], abs=1e-12), name
     # the committed spong design is the v3 entry of the CLI: the two cannot drift apart
-    v3 = {("r" if k == "R" else k): v for k, v in rp.TUNED_SPONG["v3"].items()}
+    v3 = {("r" if k == "R" else k): v for k, v in rg.TUNED_SPONG["v3"].items()}
     assert {k: designs["global_spong"].values[k] for k in v3} == v3
 
 
 def test_section_tables_put_ours_beside_theirs():
     cfg = replace(ReproConfig.quick_run(), realaigym_episodes=2, realaigym_seed=3)
-    spong = rp.make_entry("spong", P2, "v3")
-    res = rp.global_policy(P2, spong, 2, 3)
-    values = {("r" if k == "R" else k): v for k, v in rp.TUNED_SPONG["v3"].items()}
+    spong = rg.make_entry("spong", P2, "v3")
+    res = rg.global_policy(P2, spong, 2, 3)
+    values = {("r" if k == "R" else k): v for k, v in rg.TUNED_SPONG["v3"].items()}
     d = Design("spong", values, P2, 6.0,
                scores={"global_policy": {"seed": 3, "episodes": 2, "mean": res.mean,
                                          "std": res.std}})  # fmt: skip

@@ -85,7 +85,7 @@ def test_errors_are_one_line(capsys, tmp_path):
 
 
 def test_global_takes_design_files(capsys, tmp_path):
-    from acrobot.analysis.realaigym_protocols import TUNED_SPONG
+    from acrobot.analysis.realaigym import TUNED_SPONG
     from acrobot.design import Design, save
 
     values = {("r" if k == "R" else k): v for k, v in TUNED_SPONG["v3"].items()}

@@ -12,8 +12,7 @@ Subcommands (all on :meth:`acrobot.params.AcrobotParams.realaigym`, their plant)
 - ``global``: their global-policy test (60 s, 15 random PID resets, score = uptime / 60 s)
   over ``--episodes`` seeded episodes per entry, mean and spread beside their ICRA 2025 rows.
 
-The definitions are in :mod:`acrobot.analysis.realaigym` and
-:mod:`acrobot.analysis.realaigym_protocols`.
+The definitions are in :mod:`acrobot.analysis.realaigym`.
 """
 
 from __future__ import annotations
@@ -33,7 +32,7 @@ _FORMATS = ("text", "md", "csv")
 
 
 def _entry_list(text: str) -> tuple[str, ...]:
-    from ..analysis.realaigym_protocols import ENTRIES
+    from ..analysis.realaigym import ENTRIES
 
     names = tuple(s.strip() for s in text.split(","))
     bad = [n for n in names if n not in ENTRIES]
@@ -148,7 +147,7 @@ def _score(args: argparse.Namespace) -> int:
 
 def _leaderboard(args: argparse.Namespace) -> int:
     from ..analysis import realaigym as rg
-    from ..analysis.realaigym_protocols import (
+    from ..analysis.realaigym import (
         ENTRIES,
         leaderboard_run,
         leaderboard_table,
@@ -190,7 +189,7 @@ def _leaderboard(args: argparse.Namespace) -> int:
 
 def _global(args: argparse.Namespace) -> int:
     from ..analysis import realaigym as rg
-    from ..analysis.realaigym_protocols import ENTRIES, global_policy, global_table, make_entry
+    from ..analysis.realaigym import ENTRIES, global_policy, global_table, make_entry
     from ..design import load as load_design
     from ..params import AcrobotParams
 

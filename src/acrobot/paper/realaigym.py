@@ -2,8 +2,7 @@
 published rows.
 
 Not a claim of the paper: a check of this package's controllers and engine on someone else's
-plant and protocols (:mod:`acrobot.analysis.realaigym`,
-:mod:`acrobot.analysis.realaigym_protocols`). The section reruns the two simulation
+plant and protocols (:mod:`acrobot.analysis.realaigym`). The section reruns the two simulation
 leaderboards (one 10 s run per entry; the ``ilqr`` entry's plan only when
 ``cfg.realaigym_ilqr``) and the global-policy test on ``cfg.realaigym_episodes`` seeded
 episodes, and reads the committed designs of ``designs/realaigym/*.json`` (found by searches
@@ -16,7 +15,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..analysis import realaigym as rg
-from ..analysis import realaigym_protocols as rp
 from ..design import Design, load
 from ..params import AcrobotParams
 from . import markdown as md
@@ -61,8 +59,8 @@ def section_realaigym(cfg: ReproConfig, designs: dict[str, Design] | None = None
     for v in ("v1", "v2"):
         params = AcrobotParams.realaigym(v)
         names = [n for n in _LEADERBOARD if cfg.realaigym_ilqr or n != "ilqr"]
-        runs = {n: rp.leaderboard_run(params, rp.make_entry(n, params, v), v) for n in names}
-        header, rows, source = rp.leaderboard_table(v, runs)
+        runs = {n: rg.leaderboard_run(params, rg.make_entry(n, params, v), v) for n in names}
+        header, rows, source = rg.leaderboard_table(v, runs)
         data["leaderboard"][v] = {n: r.score for n, r in runs.items()}
         body += [
             f"**Simulation leaderboard {v}** (hanging start, 10 s, RK4 2 ms with the torque "
@@ -74,10 +72,10 @@ def section_realaigym(cfg: ReproConfig, designs: dict[str, Design] | None = None
         ]
     p2 = AcrobotParams.realaigym("v2")
     n_ep, seed = cfg.realaigym_episodes, cfg.realaigym_seed
-    ctrls = {n: rp.make_entry(n, p2, "v3") for n in _GLOBAL}
+    ctrls = {n: rg.make_entry(n, p2, "v3") for n in _GLOBAL}
     ctrls |= {f"design {k}": d.controller for k, d in designs.items()}
-    results = {n: rp.global_policy(p2, c, n_ep, seed) for n, c in ctrls.items()}
-    header, rows, source = rp.global_table(p2, results)
+    results = {n: rg.global_policy(p2, c, n_ep, seed) for n, c in ctrls.items()}
+    header, rows, source = rg.global_table(p2, results)
     data["global"] = {n: {"mean": r.mean, "std": r.std} for n, r in results.items()}
     body += [
         f"**Global-policy test** (their ICRA 2025 protocol on the v2 plant: 60 s from hanging, "
@@ -93,7 +91,7 @@ def section_realaigym(cfg: ReproConfig, designs: dict[str, Design] | None = None
         drows = []
         for k, d in designs.items():
             sc = dict(d.scores.get("global_policy", {}))
-            res = rp.global_policy(p2, d.controller, n_ep, int(sc.get("seed", seed)))
+            res = rg.global_policy(p2, d.controller, n_ep, int(sc.get("seed", seed)))
             same = int(sc.get("episodes", -1)) == n_ep
             data["designs"][k] = {"committed": sc, "recomputed": res.mean, "same_episodes": same}
             drows.append([

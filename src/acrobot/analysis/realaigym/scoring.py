@@ -51,9 +51,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..params import AcrobotParams
+from ...params import AcrobotParams
 
 __all__ = [
+    "HEIGHT",
+    "T_FINAL",
     "CRITERIA",
     "SCORES",
     "ScoreSpec",
@@ -453,8 +455,8 @@ def replay(
     the step that *ends* there); for those the start is ``x0`` (their protocol's hanging
     rest, here ``θp = −π``) and the pairing ``"end"``.
     """
-    from ..conventions import wrap_angle
-    from ..simulate import simulate
+    from ...conventions import wrap_angle
+    from ...simulate import simulate
 
     dt = float(traj.t[1] - traj.t[0])
     if traj.t[0] > 0.5 * dt:

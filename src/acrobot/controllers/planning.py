@@ -26,11 +26,72 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..batch.realaigym import _linearize, _rollout
-from ..controllers.lqr import LQR
+from .._jit import jit
+from ..integrate import rk4_hold_step
 from ..params import AcrobotParams
+from .lqr import LQR
 
 __all__ = ["PlannedSwingUp", "plan_ilqr", "tvlqr_gains", "planned_swingup"]
+
+
+# ------------------------------------------------------------ compiled rollout and Jacobians
+@jit
+def _linearize(p, xs, us, dt, eps, a_out, b_out):
+    """Jacobians of one held-torque RK4 step ``F(x, u)``
+    (:func:`acrobot.integrate.rk4_hold_step`, elbow torque ``u``) along ``xs`` (N + 1, 4),
+    ``us`` (N,) by central differences of width ``eps``: ``a_out[k] = ∂F/∂x`` (4, 4),
+    ``b_out[k] = ∂F/∂u`` (4,)."""
+    for k in range(us.shape[0]):
+        u = us[k]
+        for j in range(4):
+            xp0, xp1, xp2, xp3 = xs[k, 0], xs[k, 1], xs[k, 2], xs[k, 3]
+            xm0, xm1, xm2, xm3 = xp0, xp1, xp2, xp3
+            if j == 0:
+                xp0 += eps
+                xm0 -= eps
+            elif j == 1:
+                xp1 += eps
+                xm1 -= eps
+            elif j == 2:
+                xp2 += eps
+                xm2 -= eps
+            else:
+                xp3 += eps
+                xm3 -= eps
+            fp = rk4_hold_step(p, xp0, xp1, xp2, xp3, 0.0, u, 0.0, 0.0, dt)
+            fm = rk4_hold_step(p, xm0, xm1, xm2, xm3, 0.0, u, 0.0, 0.0, dt)
+            for i in range(4):
+                a_out[k, i, j] = (fp[i] - fm[i]) / (2.0 * eps)
+        fp = rk4_hold_step(p, xs[k, 0], xs[k, 1], xs[k, 2], xs[k, 3], 0.0, u + eps, 0.0, 0.0, dt)
+        fm = rk4_hold_step(p, xs[k, 0], xs[k, 1], xs[k, 2], xs[k, 3], 0.0, u - eps, 0.0, 0.0, dt)
+        for i in range(4):
+            b_out[k, i] = (fp[i] - fm[i]) / (2.0 * eps)
+
+
+@jit
+def _rollout(p, x0, xs_ref, us_ref, kff, gain, alpha, dt, lim, xs_out, us_out):
+    """Closed-loop rollout ``u_k = clip(ū_k + α k_k + K_k (x_k − x̄_k), ±lim)`` of the
+    held-torque RK4 step from ``x0``; writes ``xs_out`` (N + 1, 4) and ``us_out`` (N,)."""
+    thp, tha, dthp, dtha = x0[0], x0[1], x0[2], x0[3]
+    for k in range(us_ref.shape[0]):
+        u = us_ref[k] + alpha * kff[k]
+        u += gain[k, 0] * (thp - xs_ref[k, 0]) + gain[k, 1] * (tha - xs_ref[k, 1])
+        u += gain[k, 2] * (dthp - xs_ref[k, 2]) + gain[k, 3] * (dtha - xs_ref[k, 3])
+        if u > lim:  # clip to ±lim; NaN stays NaN
+            u = lim
+        elif u < -lim:
+            u = -lim
+        xs_out[k, 0] = thp
+        xs_out[k, 1] = tha
+        xs_out[k, 2] = dthp
+        xs_out[k, 3] = dtha
+        us_out[k] = u
+        thp, tha, dthp, dtha = rk4_hold_step(p, thp, tha, dthp, dtha, 0.0, u, 0.0, 0.0, dt)
+    n = us_ref.shape[0]
+    xs_out[n, 0] = thp
+    xs_out[n, 1] = tha
+    xs_out[n, 2] = dthp
+    xs_out[n, 3] = dtha
 
 
 def _cost(xs, us, q, r, qf, dt, goal) -> float:
