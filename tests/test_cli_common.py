@@ -175,8 +175,10 @@ def test_param_reaches_any_family_parameter_and_overrides_the_shorthands():
     args = p.parse_args(["--controller", "spong", "--param", "k_e=3", "--param", "threshold=99"])
     ctrl = controller_from_args(args, PAPER)
     assert (ctrl.k_e, ctrl.threshold) == (3.0, 99.0)
-    args = p.parse_args(["--gains", "1,2,3,4", "--param", "Kdr=-7"])
-    assert controller_from_args(args, PAPER).gains == (1.0, 2.0, 3.0, 4.0)  # --gains is last
+    for both in (["--gains", "1,2,3,4", "--param", "Kdr=-7"],
+                 ["--param", "Kdr=-7", "--gains", "1,2,3,4"]):  # fmt: skip
+        with pytest.raises(ValueError, match="both set Kdr: set each parameter once"):
+            controller_from_args(p.parse_args(both), PAPER)  # never one silently dropped
     for bad in (["--param", "k_p"], ["--param", "=3"], ["--param", "k_p=x"]):
         with pytest.raises(SystemExit):
             p.parse_args(bad)
@@ -196,7 +198,8 @@ def test_design_file_gives_controller_plant_and_torque_limit(tmp_path, monkeypat
 
     def load(path):
         seen.append(path)
-        return types.SimpleNamespace(controller=designed, params=spong, torque_limit=12.0)
+        return types.SimpleNamespace(controller=designed, unclipped=designed, params=spong,
+                                     torque_limit=12.0)  # fmt: skip
 
     monkeypatch.setitem(sys.modules, "acrobot.design", types.SimpleNamespace(load=load))
     monkeypatch.setattr("acrobot.design", sys.modules["acrobot.design"], raising=False)
@@ -206,9 +209,11 @@ def test_design_file_gives_controller_plant_and_torque_limit(tmp_path, monkeypat
     assert plant_from_args(args) == spong and "d.toml" in plant_label(args)
     assert controller_from_args(args, spong) is designed
     assert torque_limit_from_args(args) == 12.0 and seen == ["d.toml"]  # loaded once
-    args = p.parse_args(["--design", "d.toml", "--preset", "paper", "--torque-limit", "3"])
-    assert plant_from_args(args) == PAPER and torque_limit_from_args(args) == 3.0
-    with pytest.raises(ValueError, match="comes from --design"):
+    args = p.parse_args(["--design", "d.toml", "--preset", "spong", "--torque-limit", "3"])
+    assert plant_from_args(args) == spong and torque_limit_from_args(args) == 3.0
+    with pytest.raises(ValueError, match="designed for another plant than --preset paper"):
+        plant_from_args(p.parse_args(["--design", "d.toml", "--preset", "paper"]))
+    with pytest.raises(ValueError, match="comes from one source, here the design file"):
         controller_from_args(p.parse_args(["--design", "d.toml", "--gains", "1,2,3,4"]), PAPER)
 
 
@@ -227,8 +232,7 @@ def test_design_file_on_the_command_line(tmp_path, capsys):
                                      torque_limit=12.0), tmp_path / "d.json")  # fmt: skip
     assert main(["simulate", "--design", str(path), "--t-final", "0.1"]) == 0
     head = capsys.readouterr().out.splitlines()[:2]
-    assert head[0] == (f"acrobot simulate: params {path} (design), ncpfl (k_p = 40, k_d = 9), "
-                       "|τa| <= 12 N m")  # fmt: skip
-    assert head[1].endswith("|τa| <= 12 N m")
+    assert head[0] == f"acrobot simulate: params {path} (design), ncpfl (k_p = 40, k_d = 9)"
+    assert head[1].endswith("|τa| <= 12 N m")  # the limit that applies, printed once
     assert main(["simulate", "--design", str(path), "--gains", "1,2,3,4"]) == 2
-    assert "comes from --design" in capsys.readouterr().err
+    assert "comes from one source, here the design file" in capsys.readouterr().err

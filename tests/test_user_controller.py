@@ -316,7 +316,7 @@ def test_cli_controller_module_function(tmp_path):
         (["--controller", "usermod_cli:nope"], "usermod_cli has no 'nope'"),
         (["--controller", "usermod_cli:lqr", "--controller-data", "1,x"], "expected numbers"),
         (["--controller", "lqr", "--controller-data", "1"], "--controller-data applies to"),
-        (["--controller", "usermod_cli:lqr", "--gains", "1,2,3,4"], "do not apply"),
+        (["--controller", "usermod_cli:lqr", "--gains", "1,2,3,4"], "apply to a controller family"),
         (["--controller", "nosuch"], "or module:function"),
     ],
 )

@@ -195,7 +195,7 @@ def test_memory_estimate_bounds_the_growth(tmp_path, argv):
     from acrobot.cli import basin, simulate, tune
 
     bound = 24 * 2**20
-    t = 0.9 * bound / simulate.BYTES_PER_STEP * 1e-3
+    t = round(0.9 * bound / simulate.BYTES_PER_STEP * 1e-3, 3)  # whole steps of --dt
     k = int(math.sqrt(0.9 * bound / basin.BYTES_PER_RUN))
     n = int(0.9 * bound / tune.BYTES_PER_STATE)
     args = [a.format(t=f"{t:.6g}", k=k, n=n) for a in argv]

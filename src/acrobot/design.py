@@ -9,8 +9,10 @@ file is a complete, citable result. :func:`load` returns a :class:`Design`, whos
 
 File format: JSON, ``{"format": "acrobot-design/1", "family", "values", "options", "plant",
 "torque_limit", "found_for", "scores"}``; ``torque_limit`` is a number [N m] or ``null`` for
-none, ``plant`` the fields of :class:`~acrobot.params.AcrobotParams`. Unknown top-level keys
-are refused, so a typo cannot silently drop a setting.
+none, ``plant`` the fields of :class:`~acrobot.params.AcrobotParams`. A design file is a
+result, so it is read strictly: unknown keys are refused (a typo cannot drop a setting), and a
+value, option or plant field it lacks is an error, never a family default (defaults belong to
+families, not to saved designs); ``torque_limit`` must be present (``null`` for none).
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from typing import Any
 
 from .controllers.base import Controller, Saturated
 from .controllers.registry import family as _family
-from .params import AcrobotParams
+from .params import ALL_FIELDS, AcrobotParams
 
 __all__ = ["FORMAT", "Design", "load", "save"]
 
@@ -81,8 +83,14 @@ class Design:
     @cached_property
     def controller(self) -> Controller:
         """The controller, saturated at :attr:`torque_limit` if there is one."""
-        ctrl = _family(self.family).build(self.params, self.values, **self.options)
+        ctrl = self.unclipped
         return ctrl if self.torque_limit is None else Saturated(ctrl, self.torque_limit)
+
+    @cached_property
+    def unclipped(self) -> Controller:
+        """The controller without the saturation at :attr:`torque_limit` (for a caller that
+        applies a limit itself, e.g. an explicit override)."""
+        return _family(self.family).build(self.params, self.values, **self.options)
 
     @property
     def vector(self):
@@ -112,10 +120,11 @@ class Design:
             raise ValueError(f"{source}: unknown key(s) {', '.join(unknown)}")
         if data.get("format") != FORMAT:
             raise ValueError(f"{source}: not a design file (format must be {FORMAT!r})")
-        missing = [k for k in ("family", "values", "plant") if k not in data]
+        missing = [k for k in ("family", "values", "plant", "torque_limit") if k not in data]
         if missing:
             raise ValueError(f"{source}: missing {', '.join(missing)}")
         try:
+            _check_complete(data, source)
             plant = AcrobotParams.from_dict(dict(data["plant"]), source=f"{source}: plant")
             return cls(
                 family=str(data["family"]),
@@ -129,6 +138,30 @@ class Design:
         except (TypeError, ValueError) as e:
             msg = str(e)
             raise ValueError(msg if msg.startswith(source) else f"{source}: {msg}") from None
+
+
+def _check_complete(data: Mapping[str, Any], source: str) -> None:
+    """Every parameter and option of the family is in the file (none taken from defaults)."""
+    fam = _family(str(data["family"]))
+    values, options = data["values"], data.get("options") or {}
+    if not isinstance(values, Mapping) or not isinstance(options, Mapping):
+        raise ValueError("values and options are JSON objects")
+    lacking = [n for n in fam.names if n not in values]
+    if lacking:
+        raise ValueError(
+            f"values lack {', '.join(lacking)} (a {fam.name} design gives every one of "
+            f"{', '.join(fam.names)}; a saved design takes no defaults)"
+        )
+    lacking = [n for n in fam.options if n not in options]
+    if lacking:
+        raise ValueError(f"options lack {', '.join(lacking)} (a {fam.name} design gives each)")
+    plant = data["plant"]
+    lacking = [n for n in ALL_FIELDS if isinstance(plant, Mapping) and n not in plant]
+    if lacking:
+        raise ValueError(f"plant lacks {', '.join(lacking)} (a saved design gives every field)")
+    nulls = [n for n in fam.names if values[n] is None]
+    if nulls:
+        raise ValueError(f"values {', '.join(nulls)} are null (not finite when saved?)")
 
 
 def _jsonable(obj: Any) -> Any:

@@ -46,6 +46,7 @@ __all__ = [
     "output_path",
     "output_dir",
     "check_writable_dir",
+    "given",
     "one_line",
     "print_error",
 ]
@@ -72,7 +73,9 @@ _NEGATIVE_VALUE = re.compile(r"^-\s*(\.?\d|inf|nan)", re.IGNORECASE)
 class Parser(argparse.ArgumentParser):
     """ArgumentParser with one-line usage errors (exit 2) and negative-list values.
 
-    Subparsers made from it with ``add_subparsers`` are of this class too.
+    Subparsers made from it with ``add_subparsers`` are of this class too. The parsed
+    namespace records in ``_given`` the dests of the options the command line names
+    (:func:`given`), so that a check can tell an option given from its default.
     """
 
     def __init__(self, *args, **kwargs) -> None:
@@ -80,9 +83,31 @@ class Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE_VALUE
 
+    def parse_known_args(self, args=None, namespace=None):  # noqa: D102 (argparse's)
+        namespace, extras = super().parse_known_args(args, namespace)
+        argv = sys.argv[1:] if args is None else list(args)
+        given = set(getattr(namespace, "_given", ()))
+        for token in argv:
+            if token == "--":
+                break
+            action = self._option_string_actions.get(token.split("=", 1)[0])
+            if action is not None and action.dest is not argparse.SUPPRESS:
+                given.add(action.dest)
+        namespace._given = frozenset(given)
+        return namespace, extras
+
     def error(self, message: str) -> NoReturn:
         """Print one line ``<prog>: error: <message>`` on stderr and exit with code 2."""
         self.exit(EXIT_ERROR, f"{self.prog}: error: {one_line(message)} (see '{self.prog} -h')\n")
+
+
+def given(args: argparse.Namespace, dest: str) -> bool:
+    """Whether the command line named the option of ``dest`` (not just its default); for a
+    namespace not made by :class:`Parser`, whether its value is not None."""
+    recorded = getattr(args, "_given", None)
+    if recorded is None:
+        return getattr(args, dest, None) is not None
+    return dest in recorded
 
 
 def one_line(message: object) -> str:

@@ -174,8 +174,8 @@ def run(args: argparse.Namespace) -> int:
     source = plant_label(args)
     ctrl = controller_from_args(args, params)
     limit = torque_limit_from_args(args)
-    if limit is not None and not (isinstance(ctrl, Saturated) and ctrl.limit <= limit):
-        ctrl = Saturated(ctrl, limit)  # a --design controller is already clipped
+    if limit is not None:  # --torque-limit, else the --design file's
+        ctrl = Saturated(ctrl, limit)
     velocities = [tuple(math.radians(v) for v in vel) for vel in velocities_deg]
     crit = criterion_from_args(args)
     precision = precision_from_args(args)

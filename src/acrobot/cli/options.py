@@ -44,6 +44,7 @@ from ._common import (
     positive_int,
 )
 from ._user import add_controller_data, controller_choice, user_controller
+from .validate import CONTROLLER_RULE, check_controller_options
 
 __all__ = [
     "CONTROLLER_NAMES",
@@ -135,13 +136,42 @@ def _design(args: argparse.Namespace) -> Any:
 
 def plant_from_args(args: argparse.Namespace) -> AcrobotParams:
     """The plant: ``--params`` file, else ``--preset``, else the ``--design`` file's plant,
-    else the command's default preset."""
+    else the command's default preset.
+
+    Raises
+    ------
+    ValueError
+        ``--preset``/``--params`` naming another plant than the ``--design`` file's (a design
+        runs on its own plant, :data:`~acrobot.cli.validate.CONTROLLER_RULE`).
+    """
+    d = _design(args)
     if args.params is not None:
-        return AcrobotParams.from_toml(args.params)
-    d = _design(args) if args.preset is None else None
-    if d is not None:
+        params = AcrobotParams.from_toml(args.params)
+    elif args.preset is not None:
+        params = AcrobotParams.preset(args.preset)
+    elif d is not None:
         return d.params
-    return AcrobotParams.preset(plant_label(args))
+    else:
+        return AcrobotParams.preset(plant_label(args))
+    if d is not None:
+        opt = f"--params {args.params}" if args.params is not None else f"--preset {args.preset}"
+        check_design_plant(d, params, args.design, opt, drop=opt.split()[0])
+    return params
+
+
+def check_design_plant(
+    d: Any, params: AcrobotParams, path: Any, what: str, drop: str | None = None
+) -> None:
+    """Refuse design ``d`` (file ``path``) on a plant ``params`` other than its own (``what``
+    names where that plant came from, ``drop`` the option to drop): a design's controller
+    holds its plant's model, so it runs on that plant only."""
+    if d.params != params:
+        diff = [k for k, v in params.to_dict().items() if d.params.to_dict().get(k) != v]
+        raise ValueError(
+            f"{path} was designed for another plant than {what} (they differ in "
+            f"{', '.join(diff)}): a design runs on its own plant"
+            + (f" (drop {drop})" if drop else "")
+        )
 
 
 def plant_label(args: argparse.Namespace) -> str:
@@ -214,7 +244,7 @@ def add_controller(
     unknown = [c for c in (*choices, *defaults) if c not in FAMILIES]
     if unknown or not set(defaults) <= set(choices):
         raise ValueError(f"unknown controller choices {unknown} or default {default!r}")
-    group = parser.add_argument_group(title)
+    group = parser.add_argument_group(title, description=CONTROLLER_RULE)
     parser.set_defaults(_default_gains=tuple(default_gains), _choices=choices, _many=many)
     if many:
         group.add_argument(
@@ -253,8 +283,9 @@ def add_controller(
     if design:
         group.add_argument(
             "--design", metavar="FILE",
-            help="a saved controller design (acrobot.design.load): its controller, and its "
-            "plant and torque limit unless --preset/--params/--torque-limit are given",
+            help="a saved controller design (acrobot.design.load): its controller, plant and "
+            "torque limit (an explicit --torque-limit replaces the limit); not with the "
+            "family options above",
         )  # fmt: skip
     return group
 
@@ -327,21 +358,6 @@ def _build(name: str, args, params: AcrobotParams, values, *, strict: bool) -> A
     return make_controller(name, params, variant=variant or "literal", values=mine)
 
 
-def _refuse_with_design(args: argparse.Namespace) -> None:
-    given = [
-        o
-        for o, d in (
-            ("--param", "param"),
-            ("--gains", "gains"),
-            ("--variant", "variant"),
-            ("--lqr-threshold", "lqr_threshold"),
-        )  # fmt: skip
-        if getattr(args, d, None) is not None
-    ]
-    if given:
-        raise ValueError(f"{', '.join(given)}: the controller comes from --design")
-
-
 def controller_from_args(args: argparse.Namespace, params: AcrobotParams) -> Any:
     """The controller of :func:`add_controller` (one controller), on the model ``params``.
 
@@ -351,17 +367,12 @@ def controller_from_args(args: argparse.Namespace, params: AcrobotParams) -> Any
         A parameter (``--param``, ``--gains``, ``--lqr-threshold``) or ``--variant`` the
         family does not have; controller options together with ``--design``.
     """
+    check_controller_options(args)  # the one rule (acrobot.cli.validate.CONTROLLER_RULE)
     d = _design(args)
     if d is not None:
-        _refuse_with_design(args)
-        return d.controller
+        return d.unclipped  # the limit that applies is torque_limit_from_args's
     user = user_controller(args) if "controller_data" in args else None  # module:function
     if user is not None:
-        given = [o for o, k in (("--param", "param"), ("--gains", "gains"),
-                                ("--variant", "variant"), ("--lqr-threshold", "lqr_threshold"))
-                 if getattr(args, k, None) is not None]  # fmt: skip
-        if given:
-            raise ValueError(f"{', '.join(given)}: do not apply to --controller module:function")
         return user
     values, _ = _values_given(args)
     return _build(args.controller, args, params, values, strict=True)
@@ -376,6 +387,7 @@ def controllers_from_args(args: argparse.Namespace, params: AcrobotParams) -> di
     ValueError
         A parameter or ``--variant`` that none of the named controllers has.
     """
+    check_controller_options(args)
     values, source = _values_given(args)
     names = args.controllers
     have = {k for n in names for k in family(n).names}
@@ -392,7 +404,7 @@ def controllers_from_args(args: argparse.Namespace, params: AcrobotParams) -> di
     out = {n: _build(n, args, params, values, strict=False) for n in names}
     d = _design(args)
     if d is not None:
-        out["design"] = d.controller
+        out["design"] = d.unclipped  # the limit that applies is torque_limit_from_args's
     return out
 
 

@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from ._common import positive_int
+from .options import check_design_plant
 
 __all__ = ["register", "run"]
 
@@ -199,8 +200,7 @@ def _global(args: argparse.Namespace) -> int:
     ctrls = {name: make_entry(name, params, "v3") for name in args.entries}
     for path in args.design:
         design = load_design(path)
-        if design.params != params:
-            raise ValueError(f"{path}: designed for another plant, not RealAIGym's v2")
+        check_design_plant(design, params, path, "RealAIGym's v2 plant")
         if Path(path).stem in ctrls:
             raise ValueError(f"{path}: entry name {Path(path).stem!r} given twice")
         ctrls[Path(path).stem] = design.controller

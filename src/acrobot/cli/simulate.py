@@ -169,9 +169,11 @@ def run(args: argparse.Namespace) -> int:
                         push=push, torque_limit=limit)  # fmt: skip
     extras = []
     if push is not None:
+        cut = push.t_end > args.t_final  # check_args refused a push after the run
         extras.append(
             f"push ({push.fx:g}, {push.fy:g}) N at the tip for "
-            f"{push.t_start:g} <= t < {push.t_end:g} s"
+            f"{push.t_start:g} <= t < {min(push.t_end, args.t_final):g} s"
+            + (f" (cut at the run's end; --push asked for {push.t_end:g} s)" if cut else "")
         )
     if limit is not None:
         extras.append(f"|τa| <= {limit:g} N m")

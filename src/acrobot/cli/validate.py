@@ -2,8 +2,10 @@
 bound, and outputs written atomically.
 
 - :func:`check_args` runs in :func:`acrobot.cli.main` on every parsed command line, before the
-  command starts: ``--dt`` not longer than ``--t-final``, ``--hold`` shorter than the run, no
-  two outputs naming the same file. Single options are already checked by their argument
+  command starts: ``--dt`` not longer than ``--t-final`` and dividing it, ``--hold`` shorter
+  than the run, a ``--push`` that starts inside the run, no two outputs naming the same file,
+  and the one rule of the controller options, :data:`CONTROLLER_RULE`
+  (:func:`check_controller_options`). Single options are already checked by their argument
   types at parse time (:mod:`acrobot.cli._common`: finite numbers, positive durations,
   output paths not empty, not a directory, known suffix, writable directory).
 - :func:`check_request` is called by each command once it knows the size of what it was
@@ -18,12 +20,101 @@ bound, and outputs written atomically.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import shutil
 from pathlib import Path
 from types import TracebackType
 
-__all__ = ["check_args", "check_request", "fmt_bytes", "Outputs"]
+__all__ = [
+    "CONTROLLER_RULE",
+    "check_args",
+    "check_controller_options",
+    "check_request",
+    "fmt_bytes",
+    "Outputs",
+]
+
+#: The one rule of the controller options of every command, as ``--help`` and the README
+#: state it; enforced by :func:`check_controller_options`.
+CONTROLLER_RULE = (
+    "A controller comes from one source: a family (--controller NAME with its parameters "
+    "--param, --gains, --lqr-threshold, --variant), your own function (--controller "
+    "MODULE:FUNCTION with --controller-data), or a saved design (--design FILE; in compare "
+    "and robustness one more controller beside --controllers). Options of two sources are "
+    "refused, and each parameter is set once (--gains with --param Kpt=... is refused). "
+    "An explicit --torque-limit replaces a design's limit (the header prints the limit that "
+    "applies); a design runs on its own plant (--preset or --params naming another is refused)."
+)
+
+#: The options of each controller source (dest, option), for the messages.
+_FAMILY_OPTIONS = (("param", "--param"), ("gains", "--gains"),
+                   ("lqr_threshold", "--lqr-threshold"), ("variant", "--variant"))  # fmt: skip
+
+
+def _given(args: argparse.Namespace, dest: str) -> bool:
+    from ._common import given
+
+    return dest in vars(args) and given(args, dest)
+
+
+def check_controller_options(args: argparse.Namespace) -> None:
+    """:data:`CONTROLLER_RULE` on one command line (before any file is read).
+
+    Raises
+    ------
+    ValueError
+        Options of two controller sources, or a parameter set twice, naming the options.
+    """
+    if "controller" not in vars(args) and "controllers" not in vars(args):
+        return
+    family_opts = [o for d, o in _FAMILY_OPTIONS if _given(args, d)]
+    many = bool(getattr(args, "_many", False))
+    controller = getattr(args, "controller", None)
+    user = isinstance(controller, str) and ":" in controller
+    if _given(args, "design") and not many:
+        others = (["--controller"] if _given(args, "controller") else []) + family_opts
+        others += ["--controller-data"] if _given(args, "controller_data") else []
+        if others:
+            raise ValueError(
+                f"--design and {', '.join(others)}: the controller comes from one source, "
+                "here the design file (drop the others, or --design)"
+            )
+    if user and family_opts:
+        raise ValueError(
+            f"{', '.join(family_opts)}: apply to a controller family, not to --controller "
+            f"{controller} (give its data with --controller-data)"
+        )
+    if _given(args, "controller_data") and not user:
+        raise ValueError(
+            f"--controller-data applies to --controller module:function, not {controller}"
+        )
+    seen: dict[str, str] = {}
+    for d in getattr(args, "param", None) or ():
+        for k in d:
+            if k in seen:
+                raise ValueError(f"--param: {k} is set twice")
+            seen[k] = "--param"
+    sets = []
+    if getattr(args, "gains", None) is not None:
+        sets.append(("--gains", ("Kpt", "Kdt", "Kpr", "Kdr")))
+    if getattr(args, "lqr_threshold", None) is not None:
+        sets.append(("--lqr-threshold", ("threshold",)))
+    for opt, names in sets:
+        for k in names:
+            if k in seen:
+                raise ValueError(f"{seen[k]} and {opt} both set {k}: set each parameter once")
+            seen[k] = opt
+
+
+def _dividing_dt(t_final: float, dt: float) -> float:
+    """The longest short-written step below ``dt`` that divides ``t_final``, for messages."""
+    k = math.ceil(t_final / dt)
+    for m in range(k, 100 * k + 1):
+        cand = t_final / m
+        if abs(float(f"{cand:.2g}") - cand) <= 1e-12 * cand:
+            return float(f"{cand:.2g}")
+    return t_final / k
 
 
 def fmt_bytes(n: float) -> str:
@@ -45,6 +136,21 @@ def check_args(args: argparse.Namespace) -> None:
         raise ValueError(
             f"--dt ({dt:g} s) is longer than --t-final ({t_final:g} s): not even one step"
         )
+    if t_final is not None and dt is not None:
+        steps = t_final / dt
+        if abs(steps - round(steps)) > 1e-9 * steps:
+            good = _dividing_dt(t_final, dt)
+            raise ValueError(
+                f"--dt {dt:g} s does not divide --t-final {t_final:g} s ({steps:.6g} steps): "
+                f"the run would not end at t_final; use e.g. --dt {good:g}, or --t-final "
+                f"{math.floor(steps) * dt:.6g}"
+            )
+    push = getattr(args, "push", None)
+    if push is not None and t_final is not None and not push[2] < t_final:
+        raise ValueError(
+            f"--push starts at {push[2]:g} s, not before the run ends (--t-final {t_final:g} s)"
+        )
+    check_controller_options(args)
     hold = getattr(args, "hold", None)
     if t_final is not None and hold is not None and not hold < t_final:
         raise ValueError(

@@ -1,0 +1,192 @@
+"""Every option does what it says (issue 20): the options that were silently ignored or
+unchecked, each through the command line as a user types it (``acrobot.cli.main`` in-process,
+its stderr captured): a refusal is ONE line ``acrobot CMD: error: ...``, exit 2, no traceback,
+before any work; an accepted option shows in the printed run header.
+
+The one rule of the controller options (:data:`acrobot.cli.validate.CONTROLLER_RULE`) is
+checked by a Hypothesis test that generates option combinations.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from acrobot.cli import main
+from acrobot.cli.validate import CONTROLLER_RULE
+
+ROOT = Path(__file__).resolve().parents[1]
+D500 = ROOT / "designs" / "paper" / "comsip_then_lqr_500.json"
+SPONG_RAG = ROOT / "designs" / "realaigym" / "global_spong.json"
+
+
+def _refused(capsys, argv: list[str], match: str) -> str:
+    """``argv`` exits 2 with one line ``acrobot CMD: error: ...`` matching ``match``."""
+    assert main(argv) == 2
+    cap = capsys.readouterr()
+    lines = cap.err.splitlines()
+    assert len(lines) == 1, cap.err
+    assert lines[0].startswith(f"acrobot {argv[0]}: error: "), lines[0]
+    assert "Traceback" not in cap.err and re.search(match, lines[0]), lines[0]
+    assert cap.out == ""  # refused before any work (nothing printed)
+    return lines[0]
+
+
+def _design_file(tmp_path: Path, drop: tuple[str, ...] = (), plant_drop: str | None = None):
+    data = json.loads(D500.read_text(encoding="utf-8"))
+    for key in drop:
+        if key in data["values"]:
+            del data["values"][key]
+        else:
+            del data[key]
+    if plant_drop is not None:
+        del data["plant"][plant_drop]
+    path = tmp_path / "d.json"
+    path.write_text(json.dumps(data), encoding="utf-8")
+    return path
+
+
+# --------------------------------------------------------------------- design files
+@pytest.mark.parametrize(
+    "drop, plant_drop, match",
+    [
+        (("Kpt",), None, r"values lack Kpt .*takes no defaults"),
+        (("q_da", "r"), None, r"values lack q_da, r"),
+        (("torque_limit",), None, r"missing torque_limit"),
+        (("options",), None, r"options lack variant"),
+        ((), "damping_a", r"plant lacks damping_a"),
+    ],
+)
+def test_design_file_missing_a_value_is_refused(tmp_path, capsys, drop, plant_drop, match):
+    path = _design_file(tmp_path, drop, plant_drop)
+    _refused(capsys, ["simulate", "--design", str(path)], match)
+
+
+# ----------------------------------------------------------- the one controller rule
+@pytest.mark.parametrize(
+    "extra, match",
+    [
+        (["--design", str(D500), "--controller", "lqr"], r"--design and --controller: .*source"),
+        (["--controller", "lqr", "--design", str(D500)], r"--design and --controller"),
+        (["--design", str(D500), "--param", "Kpt=5"], r"--design and --param"),
+        (["--gains", "1,2,3,4", "--param", "Kpt=5"], r"--param and --gains both set Kpt"),
+        (["--param", "Kpt=5", "--gains", "1,2,3,4"], r"--param and --gains both set Kpt"),
+        (["--param", "Kpt=5", "--param", "Kpt=6"], r"Kpt is set twice"),
+        (["--controller", "comsip_then_lqr", "--param", "threshold=3", "--lqr-threshold", "4"],
+         r"--param and --lqr-threshold both set threshold"),
+        (["--controller", "lqr", "--controller-data", "1"], r"--controller-data applies to"),
+    ],
+)  # fmt: skip
+def test_conflicting_controller_options_are_refused(capsys, extra, match):
+    _refused(capsys, ["simulate", "--t-final", "0.01", *extra], match)
+
+
+def test_the_rule_is_stated_in_help_and_readme(capsys):
+    assert main(["simulate", "--help"]) == 0
+    assert " ".join(capsys.readouterr().out.split()).count(CONTROLLER_RULE) == 1
+    readme = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    assert CONTROLLER_RULE in readme
+
+
+def test_design_torque_limit_override_applies_and_is_printed(capsys):
+    """An explicit --torque-limit replaces the design's 500 N m: printed and applied."""
+    base = ["simulate", "--design", str(D500), "--x0", "170,0,0,0", "--t-final", "1"]
+    for extra, limit in (([], 500), (["--torque-limit", "1000"], 1000),
+                         (["--torque-limit", "200"], 200)):  # fmt: skip
+        assert main([*base, *extra]) == 0
+        out = capsys.readouterr().out
+        head, run = out.splitlines()[:2]
+        assert "<=" not in head  # the limit is printed once, where it applies
+        assert run.endswith(f"|τa| <= {limit} N m")
+        peak = float(re.search(r"max \|τa\|:\s+(\S+) N m", out).group(1))
+        assert peak == pytest.approx(limit)  # a hanging start saturates at the limit
+
+
+def test_design_for_another_plant_is_refused(capsys):
+    _refused(capsys, ["simulate", "--design", str(SPONG_RAG), "--preset", "paper"],
+             r"another plant than --preset paper .*own plant \(drop --preset\)")  # fmt: skip
+    # the same rule in compare (a design beside the families) and realaigym global
+    _refused(capsys, ["compare", "--design", str(D500), "--preset", "spong"], "another plant")
+    _refused(capsys, ["realaigym", "global", "--design", str(D500)], "another plant")
+    assert main(["simulate", "--design", str(D500), "--preset", "paper", "--t-final", "0.01"]) == 0
+    capsys.readouterr()
+
+
+# ---------------------------------------------------------------- the run's duration
+def test_dt_that_does_not_divide_the_run_is_refused_naming_one_that_does(capsys):
+    line = _refused(capsys, ["simulate", "--dt", "0.003"], r"does not divide --t-final 10 s")
+    assert "--dt 0.0025" in line and "--t-final 9.999" in line
+    _refused(capsys, ["basin", "--t-final", "1", "--dt", "0.3", "--hold", "0.5"], "--dt 0.25")
+
+
+def test_push_after_the_run_is_refused_and_a_cut_push_is_said(capsys):
+    _refused(capsys, ["simulate", "--push", "5,0,20,30"], r"--push starts at 20 s, not before")
+    assert main(["simulate", "--push", "5,0,0.5,3", "--t-final", "1"]) == 0
+    run = capsys.readouterr().out.splitlines()[1]
+    assert "0.5 <= t < 1 s (cut at the run's end" in run
+
+
+# --------------------------------------------- the header reflects every accepted option
+_FAMILIES = ("comsip", "comsip_then_lqr", "lqr", "ncpfl", "spong")
+_OPTION = st.sampled_from(
+    [
+        ("--design", str(D500)),
+        ("--controller", None),
+        ("--gains", "1,2,3,4"),
+        ("--param", "Kpt=5"),
+        ("--param", "k_p=30"),
+        ("--lqr-threshold", "77"),
+        ("--variant", "consistent"),
+        ("--torque-limit", "321"),
+        ("--preset", "paper"),
+        ("--preset", "spong"),
+    ]
+)
+
+
+@settings(max_examples=60, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])  # fmt: skip
+@given(
+    options=st.lists(_OPTION, min_size=1, max_size=4, unique=True),
+    family=st.sampled_from(_FAMILIES),
+)
+def test_every_accepted_combination_shows_in_the_header(capsys, options, family):
+    argv = ["simulate", "--t-final", "0.002", "--dt", "0.001"]
+    for opt, value in options:
+        argv += [opt, family if value is None else value]
+    code = main(argv)
+    cap = capsys.readouterr()
+    if code != 0:
+        assert code == 2 and len(cap.err.splitlines()) == 1 and cap.out == "", cap.err
+        assert cap.err.startswith("acrobot simulate: error: ")
+        return
+    head, run = cap.out.splitlines()[:2]
+    given_ = dict(options)
+    if "--design" in given_:
+        assert "comsip_then_lqr (literal, gains Kpθ,Kdθ,Kpr,Kdr = 1645" in head
+        assert not ({"--controller", "--gains", "--param", "--variant"} & set(given_))
+    else:
+        name = family if "--controller" in given_ else "comsip"
+        assert head.split(", ", 1)[1].startswith(f"{name} (")
+    if "--gains" in given_:
+        assert "Kpθ,Kdθ,Kpr,Kdr = 1, 2, 3, 4" in head
+    for opt, value in options:
+        if opt == "--param":
+            k, v = value.split("=")
+            shown = {"Kpt": f"Kpθ,Kdθ,Kpr,Kdr = {v},", "k_p": f"k_p = {v}"}[k]
+            assert shown in head
+    if "--lqr-threshold" in given_:
+        assert "x̃ᵀ S x̃ < 77" in head
+    if "--variant" in given_:
+        assert "(consistent, gains" in head
+    if "--torque-limit" in given_:
+        assert run.endswith("|τa| <= 321 N m")
+    elif "--design" in given_:
+        assert run.endswith("|τa| <= 500 N m")
+    if "--preset" in given_:
+        assert head.startswith(f"acrobot simulate: params {given_['--preset']},")
