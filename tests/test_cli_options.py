@@ -190,3 +190,80 @@ def test_every_accepted_combination_shows_in_the_header(capsys, options, family)
         assert run.endswith("|τa| <= 500 N m")
     if "--preset" in given_:
         assert head.startswith(f"acrobot simulate: params {given_['--preset']},")
+
+
+# ------------------------------------------------------------------------------ tune
+def test_tune_plot_is_written_by_a_family_search_too(tmp_path, capsys):
+    pytest.importorskip("optuna")
+    plot = tmp_path / "t.png"
+    argv = ["tune", "--controller", "comsip_then_lqr", "--budget", "2", "--n", "2",
+            "--t-final", "0.2", "--hold", "0.1", "--plot", str(plot)]  # fmt: skip
+    assert main(argv) == 0
+    assert f"wrote {plot}" in capsys.readouterr().out
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# ------------------------------------------------------------------------- realaigym
+def _their_csv(tmp_path: Path, name: str, edit) -> Path:
+    import gzip
+
+    src = ROOT / "tests" / "data" / "realaigym" / "simulation_ilqr_tvlqr_sim_swingup.csv.gz"
+    lines = gzip.decompress(src.read_bytes()).decode("utf-8").splitlines()
+    path = tmp_path / f"{name}.csv"
+    path.write_text("\n".join(edit(lines)) + "\n", encoding="utf-8")
+    return path
+
+
+def _set(lines: list[str], row: int, col: int, value: str) -> list[str]:
+    fields = lines[row].split(",")
+    fields[col] = value
+    return [*lines[:row], ",".join(fields), *lines[row + 1 :]]
+
+
+@pytest.mark.parametrize(
+    "name, edit, match",
+    [
+        ("reversed", lambda ls: [ls[0], *ls[:0:-1]], r"time must increase: line 3"),
+        ("nan", lambda ls: _set(ls, 5, 3, "nan"), r"line 6: vel_meas1 is not finite \(nan\)"),
+        ("inf", lambda ls: _set(ls, 9, 6, "inf"), r"line 10: tau_con2 is not finite"),
+        ("gap", lambda ls: [*ls[:10], *ls[11:]], r"time must be uniformly sampled"),
+        ("repeat", lambda ls: [*ls[:10], ls[9], *ls[10:]], r"time must increase"),
+        ("fields", lambda ls: [*ls[:7], ls[7] + ",1", *ls[8:]], r"line 8 has 8 fields"),
+        ("twice", lambda ls: [ls[0].replace("vel_meas2", "vel_meas1"), *ls[1:]], "named twice"),
+    ],
+)  # fmt: skip
+def test_realaigym_score_refuses_what_their_scoring_cannot_read(tmp_path, capsys, name, edit,
+                                                                  match):  # fmt: skip
+    path = _their_csv(tmp_path, name, edit)
+    _refused(capsys, ["realaigym", "score", str(path)], match)
+
+
+def test_realaigym_score_of_their_file_runs_and_velocity_cost_is_one_unit(tmp_path, capsys):
+    from acrobot.analysis.realaigym import CRITERIA
+
+    path = _their_csv(tmp_path, "good", lambda ls: ls)
+    assert main(["realaigym", "score", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert re.search(r"velocity_cost\s+\S+\s+rad²/s", out)
+    # their tables' title (kept, it is theirs) is explained where a table is printed
+    assert "m²/s²" in CRITERIA["velocity_cost"]
+    assert main(["realaigym", "leaderboard", "--entries", "spong"]) == 0
+    assert "units: Velocity Cost is Σ q̇ᵀq̇ Δt in rad²/s" in capsys.readouterr().out
+
+
+def test_realaigym_global_is_bounded_before_work(capsys):
+    _refused(capsys, ["realaigym", "global", "--episodes", "100000000"],
+             r"2e\+08 episodes.*more than --max-memory")  # fmt: skip
+    _refused(capsys, ["realaigym", "global", "--episodes", "200000", "--max-memory", "8G"],
+             r"trajectory-steps\) is more than 5e\+09")  # fmt: skip
+
+
+def test_realaigym_subcommands_have_descriptions(capsys):
+    for action in ("score", "leaderboard", "global"):
+        assert main(["realaigym", action, "--help"]) == 0
+        usage, _, rest = capsys.readouterr().out.partition("\n\n")
+        assert (
+            rest.split("\n\n")[0].strip()
+            and not rest.startswith("positional")
+            and not (rest.startswith("options"))
+        ), action

@@ -24,8 +24,18 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ._common import positive_int
-from .options import check_design_plant
+from ._common import byte_size, positive_float, positive_int
+from .options import DEFAULT_MAX_MEMORY, add_output, check_design_plant
+from .validate import Outputs, check_request
+
+#: Refuse ``global`` requests of more trajectory-steps than this (tens of minutes on 2 cores,
+#: the bound of compare and robustness).
+MAX_TOTAL_STEPS = 5e9
+#: Working memory per episode [bytes]: its reset draws and outcomes (the recorded episode 0
+#: is :data:`RECORD_BYTES`).
+BYTES_PER_EPISODE = 1000
+#: Working memory of the recorded episode 0 (60 s at 2 ms: t, x, u) and its CSV [bytes].
+RECORD_BYTES = 30_001 * 6 * 8 * 4
 
 __all__ = ["register", "run"]
 
@@ -57,7 +67,10 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         "acrobot realaigym global --episodes 100",
     )
     sub = p.add_subparsers(dest="action", metavar="ACTION", required=True)
-    s = sub.add_parser("score", help="criteria and scores of a trajectory CSV (their format)")
+    s = sub.add_parser("score", help="criteria and scores of a trajectory CSV (their format)",
+                       description="Every criterion and the Real AI Scores v1 and v2 of a "
+                       "trajectory in their CSV format (time strictly increasing at a fixed "
+                       "step, every entry finite).")  # fmt: skip
     s.add_argument("file", metavar="FILE.csv", help="trajectory in their CSV format")
     s.add_argument(
         "--plant",
@@ -65,12 +78,12 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         default="v1",
         help="plant for the tip height (same link lengths in both; default v1)",
     )
-    s.add_argument("--t-final", type=float, default=10.0, metavar="S",
+    s.add_argument("--t-final", type=positive_float, default=10.0, metavar="S",
                    help="record length the swing-up time assumes [s] (10)")  # fmt: skip
-    s.add_argument("--plot", metavar="FILE.png", help="write their time-series figure")
+    add_output(s, "--plot", "plot", "their time-series figure")
     for name, helptext in (("leaderboard", "simulation leaderboard (swing-up, 10 s)"),
                            ("global", "global-policy test (random resets, 60 s)")):  # fmt: skip
-        q = sub.add_parser(name, help=helptext)
+        q = sub.add_parser(name, help=helptext, description=_DESCRIPTIONS[name])
         default = (
             ("ilqr", "spong", "spong-drake") if name == "leaderboard" else ("spong", "spong-drake")
         )
@@ -90,6 +103,11 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
             q.add_argument("--episodes", type=positive_int, default=100, metavar="N",
                            help="seeded episodes per entry (100)")  # fmt: skip
             q.add_argument("--seed", type=int, default=0, help="seed of the reset draws (0)")
+            q.add_argument(
+                "--max-memory", type=byte_size, default=DEFAULT_MAX_MEMORY, metavar="SIZE",
+                help="refuse requests whose estimated memory is above SIZE, before any work "
+                f"(default: {DEFAULT_MAX_MEMORY / 2**30:.3g}G)",
+            )  # fmt: skip
             q.add_argument("--legacy-seed", action="store_true",
                            help="draw as their code after np.random.seed(seed + i)")  # fmt: skip
             q.add_argument("--design", action="append", default=[], metavar="FILE.json",
@@ -97,6 +115,16 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
                            "an entry named after the file (repeatable; e.g. "
                            "designs/realaigym/*.json)")  # fmt: skip
     return p
+
+
+_DESCRIPTIONS = {
+    "leaderboard": "Their simulation-leaderboard protocol (hanging start, 10 s, RK4 at 2 ms, "
+    "|τa| <= 6 N m) for our entries, in their table layout, their published rows (cited) "
+    "below ours.",
+    "global": "Their global-policy test (60 s from hanging, 15 random PID resets, score = "
+    "uptime / 60 s) over --episodes seeded episodes per entry, mean and spread beside their "
+    "ICRA 2025 rows; bounded by --max-memory and the trajectory-steps of compare.",
+}
 
 
 def _table(header: list[str], rows: list[list[str]], fmt: str) -> str:
@@ -141,8 +169,9 @@ def _score(args: argparse.Namespace) -> int:
     if args.plot:
         from ..viz.realaigym import plot_timeseries
 
-        plot_timeseries(traj, title=Path(args.file).name).savefig(args.plot, dpi=110)
-        print(f"wrote {args.plot}")
+        with Outputs() as out:
+            plot_timeseries(traj, title=Path(args.file).name).savefig(out.path(args.plot), dpi=110)
+            print(f"wrote {out.commit()[0]}")
     return 0
 
 
@@ -170,6 +199,7 @@ def _leaderboard(args: argparse.Namespace) -> int:
     print(table, end="")
     if args.format == "text":
         print(f"published rows: {source}")
+        print("units: " + rg.UNIT_NOTES["velocity_cost"])
         for name in args.entries:
             print(f"  {name}: {ENTRIES[name]}")
     if out is not None:
@@ -196,6 +226,14 @@ def _global(args: argparse.Namespace) -> int:
 
     if args.seed < 0:
         raise ValueError(f"--seed must be >= 0, got {args.seed}")
+    from ..analysis.realaigym import GlobalPolicyConfig
+
+    cfg = GlobalPolicyConfig()
+    n_entries = len(args.entries) + len(args.design)
+    check_request(args, states=args.episodes * n_entries, bytes_per_state=BYTES_PER_EPISODE,
+                  fixed_bytes=RECORD_BYTES * n_entries,
+                  steps_per_state=round(cfg.t_final / cfg.dt), max_steps=MAX_TOTAL_STEPS,
+                  what="episodes")  # fmt: skip
     params = AcrobotParams.realaigym("v2")
     ctrls = {name: make_entry(name, params, "v3") for name in args.entries}
     for path in args.design:
@@ -221,6 +259,7 @@ def _global(args: argparse.Namespace) -> int:
     print(_table(header, rows, args.format), end="")
     if args.format == "text":
         print(f"published rows (one episode each, np.random.seed(777)): {source}")
+        print("units: " + rg.UNIT_NOTES["velocity_cost"])
         for name, res in results.items():
             steps = float(args.episodes * len(res.record.t))  # episode 0's length
             what = ENTRIES.get(name, "design file")

@@ -68,8 +68,9 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     """Add the ``tune`` parser to ``subparsers`` and return it."""
     p = subparsers.add_parser(
         "tune",
-        help="search the comsip gains over a design set of initial states",
-        description="Search the CoM-SIP gains Kpθ,Kdθ,Kpr,Kdr (Optuna TPE) that converge from "
+        help="search a controller's parameters over a design set of initial states",
+        description="Search a controller's parameters (any family with --controller; by "
+        "default the CoM-SIP gains Kpθ,Kdθ,Kpr,Kdr, Optuna TPE) that converge from "
         "the largest fraction of a design set of initial states (ties: shorter mean settle "
         "time, then lower peak torque). The paper's gains 900,900,350,-900 are trial 0. "
         "Defaults: paper parameters, literal variant, a 7x7 grid of θp, θa in [-30, 30]° at "
@@ -469,6 +470,13 @@ def _run_family(args: argparse.Namespace) -> int:
         print(f"  {r['rank']:>3}. trial {r['trial']:>4}: {r['converged']}/{r['n']} converged, "
               f"closeness {r['closeness']:.3f}, settle {_fmt_settle(r['mean_settle'])} s; {vals}"
               + ("  (reference)" if r["reference"] else ""))  # fmt: skip
+    if args.plot is not None:
+        from ..viz.tune import plot_history
+
+        with Outputs() as out:
+            ref = "warm start" if warm else "family defaults"
+            plot_history(res, reference_label=ref).savefig(out.path(args.plot), dpi=120)
+            print(f"wrote {out.commit()[0]}")
     if args.write_design is not None:
         rates = [math.radians(axes["dthp"][0]), math.radians(axes["dtha"][0])]
         info = {"kind": args.kind, "n": n, "thp": axes["thp"], "tha": axes["tha"],

@@ -22,7 +22,9 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["plot_history", "plot_histories"]
 
 
-def plot_history(result: TuneResult, ax: Axes | None = None) -> Figure:
+def plot_history(
+    result: TuneResult, ax: Axes | None = None, reference_label: str | None = None
+) -> Figure:
     """Converged fraction of every trial and the best so far, the reference trial marked.
 
     Parameters
@@ -34,6 +36,9 @@ def plot_history(result: TuneResult, ax: Axes | None = None) -> Figure:
         the reference trial (the paper's printed gains) as a star. Fractions in percent.
     ax : Axes, optional
         Draw into these axes; default a new 8 x 4.5 in figure.
+    reference_label : str, optional
+        Legend of the reference trial (default: the paper's gains, with their values, for a
+        CoM-SIP gain search; "reference trial" otherwise).
 
     Returns
     -------
@@ -52,8 +57,13 @@ def plot_history(result: TuneResult, ax: Axes | None = None) -> Figure:
     ax.plot(trial[~ref], frac[~ref], "o", ms=4, color="C0", alpha=0.7, label="trial")
     ax.step(trial, best, where="post", color="C1", lw=2, label="best so far")
     if ref.any():
-        g = result.reference["gains"] if result.reference is not None else None
-        label = "paper's gains" + ("" if g is None else " (" + ", ".join(f"{v:g}" for v in g) + ")")
+        g = None if result.reference is None else result.reference.get("gains")
+        if reference_label is not None:
+            label = reference_label
+        elif result.family == "comsip" and g is not None:
+            label = "paper's gains (" + ", ".join(f"{v:g}" for v in g) + ")"
+        else:
+            label = "reference trial"
         ax.plot(trial[ref], frac[ref], "*", ms=14, color="C3", mec="k", zorder=3, label=label)
     ax.plot(
         [result.trial],
@@ -66,13 +76,16 @@ def plot_history(result: TuneResult, ax: Axes | None = None) -> Figure:
         zorder=4,
         label=f"best: trial {result.trial}",
     )
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # trials are whole numbers
     ax.set_xlabel("trial")
     ax.set_ylabel(f"converged [% of {result.n_states} states]")
     ax.set_ylim(-3.0, 103.0)
     ax.set_xlim(-0.5, max(float(trial.max()) if trial.size else 0.0, 1.0) + 0.5)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="small")
-    ax.set_title("gain search: converged fraction per trial")
+    ax.set_title(f"{result.family} search: converged fraction per trial")
     return fig
 
 

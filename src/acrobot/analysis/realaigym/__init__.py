@@ -36,6 +36,7 @@ from .scoring import (
     PUBLISHED,
     SCORES,
     T_FINAL,
+    UNIT_NOTES,
     Criteria,
     Replay,
     ScoreSpec,
@@ -64,6 +65,7 @@ from .scoring import (
 
 __all__ = [
     "CRITERIA",
+    "UNIT_NOTES",
     "SCORES",
     "ScoreSpec",
     "Trajectory",

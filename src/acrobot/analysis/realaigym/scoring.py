@@ -57,6 +57,7 @@ __all__ = [
     "HEIGHT",
     "T_FINAL",
     "CRITERIA",
+    "UNIT_NOTES",
     "SCORES",
     "ScoreSpec",
     "Trajectory",
@@ -98,7 +99,11 @@ CRITERIA: dict[str, str] = {
     "integ_tau": "Integrated Torque [Nms]",
     "tau_cost": "Torque Cost[N²m²]",
     "tau_smoothness": "Torque Smoothness [Nm]",
-    "velocity_cost": "Velocity Cost [m²/s²]",
+    "velocity_cost": "Velocity Cost [m²/s²]",  # their title; the quantity is in rad²/s
+}
+#: What their column titles' units are, where the title is not (printed below the tables).
+UNIT_NOTES: dict[str, str] = {
+    "velocity_cost": "Velocity Cost is Σ q̇ᵀq̇ Δt in rad²/s (their column title says m²/s²)",
 }
 #: Decimals their tables print (``str(round(c, d))``).
 _DIGITS = {k: 2 for k in CRITERIA} | {"tau_smoothness": 3}
@@ -179,6 +184,9 @@ def read_csv_text(text: str, source: str = "CSV") -> Trajectory:
         raise ValueError(f"{source}: empty file")
     head = [h.strip() for h in rows[0]]
     col = {h: i for i, h in enumerate(head)}
+    twice = sorted({h for h in head if head.count(h) > 1})
+    if twice:
+        raise ValueError(f"{source}: column {', '.join(twice)} named twice")
 
     def pick(options: Sequence[Sequence[str]], what: str) -> list[int]:
         for names in options:
@@ -189,15 +197,47 @@ def read_csv_text(text: str, source: str = "CSV") -> Trajectory:
     if "time" not in col:
         raise ValueError(f"{source}: no 'time' column")
     ix, iu = pick(_X_COLS, "state"), pick(_U_COLS, "torque")
+    body = [(k + 2, r) for k, r in enumerate(rows[1:]) if r]
+    for line, r in body:
+        if len(r) != len(head):
+            raise ValueError(f"{source}: line {line} has {len(r)} fields, the header {len(head)}")
     try:
-        data = np.array([[float(r[i]) for i in range(len(head))] for r in rows[1:] if r])
-    except (ValueError, IndexError) as e:
+        data = np.array([[float(v) for v in r] for _, r in body])
+    except ValueError as e:
         raise ValueError(f"{source}: malformed row ({e})") from None
     if data.ndim != 2 or data.shape[0] < 3:
         raise ValueError(f"{source}: fewer than 3 samples")
+    used = [col["time"], *ix, *iu]
+    bad = ~np.isfinite(data[:, used])
+    if bad.any():
+        r, c = np.argwhere(bad)[0]
+        raise ValueError(f"{source}: line {body[r][0]}: {head[used[c]]} is not finite "
+                         f"({float(data[r, used[c]])!r}); every entry must be")  # fmt: skip
+    _check_time(data[:, col["time"]], source, [line for line, _ in body])
     x = data[:, ix].copy()
     x[:, 0] -= math.pi  # their q1 = 0 hangs down; ours θp = 0 is upright
     return Trajectory(t=data[:, col["time"]].copy(), x=x, u=data[:, iu].copy())
+
+
+#: Largest deviation of a time step from the median step, relative to it, that still counts
+#: as the uniform sampling their scoring assumes (their records: a fixed dt, printed %.18e).
+UNIFORM_TOL = 1e-3
+
+
+def _check_time(t: np.ndarray, source: str, lines: Sequence[int]) -> None:
+    """Their scores assume time strictly increasing at a fixed step (``Δt`` of the sums)."""
+    dt = np.diff(t)
+    if not (dt > 0).all():
+        k = int(np.flatnonzero(~(dt > 0))[0])
+        raise ValueError(f"{source}: time must increase: line {lines[k + 1]} has t = "
+                         f"{t[k + 1]:g} s after {t[k]:g} s")  # fmt: skip
+    step = float(np.median(dt))
+    off = np.abs(dt - step) > UNIFORM_TOL * step
+    if off.any():
+        k = int(np.flatnonzero(off)[0])
+        raise ValueError(f"{source}: time must be uniformly sampled (their scores sum with a "
+                         f"fixed step, here {step:g} s): line {lines[k + 1]} is {dt[k]:g} s "
+                         "after the previous one")  # fmt: skip
 
 
 def read_csv(path: str | Path) -> Trajectory:
