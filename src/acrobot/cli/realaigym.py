@@ -259,7 +259,6 @@ def _global(args: argparse.Namespace) -> int:
     print(_table(header, rows, args.format), end="")
     if args.format == "text":
         print(f"published rows (one episode each, np.random.seed(777)): {source}")
-        print("units: " + rg.UNIT_NOTES["velocity_cost"])
         for name, res in results.items():
             steps = float(args.episodes * len(res.record.t))  # episode 0's length
             what = ENTRIES.get(name, "design file")
