@@ -18,8 +18,8 @@ true value to ~2⁻¹¹ ulp):
   are seconds to minutes long, so ``|θ| ≲`` 1e6 in the worst case and below 1e4 in practice).
   Cody-Waite reduction by π/2 with the three-part constant of Cephes (the first two parts
   have 27 and 22 significant bits, so ``x - k DP1`` and the next difference are exact for
-  ``|k| < 2²⁶``; the fused multiply-add that LLVM forms under ``contract`` makes each step a
-  single rounding) plus a fourth part: the three parts sum to π/2 only to 8.5e-32, which
+  ``|k| < 2²⁶``; each step is an explicit fused multiply-add, :func:`fma`, so a single
+  rounding) plus a fourth part: the three parts sum to π/2 only to 8.5e-32, which
   for ``x`` within 1e-13 of ``k π/2`` (``k`` ~ 1e4) alone is an error of tens of ulp of the
   small result; then the Cephes ``sin.c`` polynomials on [-π/4, π/4] (degree 13 for sin, 14
   for cos).
@@ -37,20 +37,48 @@ true value to ~2⁻¹¹ ulp):
   swing-ups) would otherwise start those rows with the opposite torque.
 
 Rounding to an integer is done in float by the ``1.5 · 2⁵²`` trick (``(x + RND) - RND``),
-which needs IEEE addition (no ``reassoc`` fast-math flag; the kernel uses only
-``contract`` and ``arcp``).
+which needs IEEE addition (no ``reassoc`` fast-math flag; the kernel uses none,
+:data:`FASTMATH`).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import intrinsic
 
-__all__ = ["FASTMATH", "sincos", "atan2", "wrap"]
+__all__ = ["FASTMATH", "fma", "sincos", "atan2", "wrap"]
 
-#: Fast-math flags of the SIMD kernel: fused multiply-add and reciprocal allowed; no
-#: ``reassoc`` (the rounding trick), no ``nnan``/``ninf`` (divergence is detected by NaN/inf).
-FASTMATH = frozenset({"contract", "arcp"})
+#: Fast-math flags of the SIMD kernel: none. Every flag that lets LLVM change a result
+#: (``contract``: fuse ``a * b + c``; ``arcp``: ``a / b`` as ``a * (1 / b)``) leaves the
+#: choice to the optimiser, and numba optimises the same code twice in different contexts:
+#: the parallel loop's gufunc as its own library (what runs in the process that compiled it)
+#: and again linked into its caller's module (the copy written to the cache and run by every
+#: later process). The two copies fused different pairs, and the fast kernel's results
+#: depended on whether it had been compiled or loaded (6.7e-7 on ComSip's 5 s torus runs).
+#: Without flags every optimisation preserves IEEE results, so both copies agree bit for
+#: bit (``tests/test_fast_determinism.py``); the fused multiply-adds the trigonometry needs
+#: are written out (:func:`fma`), which is exact and the same in every copy. Also no
+#: ``reassoc`` (the rounding trick) and no ``nnan``/``ninf`` (divergence is detected by NaN/inf).
+FASTMATH: frozenset[str] = frozenset()
+
+
+@intrinsic
+def fma(typingctx, a, b, c):
+    """``a * b + c`` with one rounding (LLVM's ``llvm.fma.f64``: the FMA instruction, packed in
+    a vectorised loop), for float64 ``a, b, c``."""
+    if not all(isinstance(v, types.Float) for v in (a, b, c)):
+        return None
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):
+        a, b, c = (
+            context.cast(builder, v, t, types.float64)
+            for v, t in zip(args, signature.args, strict=True)
+        )
+        return builder.fma(a, b, c)
+
+    return sig, codegen
 
 
 def vjit(func):
@@ -105,10 +133,12 @@ def sincos(x):
     """``(sin x, cos x)`` of a float ``x`` [rad]; ≤ 2 ulp for ``|x| ≤ 2²⁰ π/2`` (module
     docstring). NaN and ±inf give NaN."""
     k = (x * TWO_OVER_PI + RND) - RND  # nearest integer to x / (π/2), in float
-    r = (((x - k * DP1) - k * DP2) - k * DP3) - k * DP4  # Cody-Waite: r = x - k π/2
+    r = fma(-k, DP4, fma(-k, DP3, fma(-k, DP2, fma(-k, DP1, x))))  # Cody-Waite: x - k π/2
     z = r * r
-    s = r + r * z * (((((S0 * z + S1) * z + S2) * z + S3) * z + S4) * z + S5)
-    c = 1.0 - 0.5 * z + z * z * (((((C0 * z + C1) * z + C2) * z + C3) * z + C4) * z + C5)
+    ps = fma(fma(fma(fma(fma(S0, z, S1), z, S2), z, S3), z, S4), z, S5)
+    pc = fma(fma(fma(fma(fma(C0, z, C1), z, C2), z, C3), z, C4), z, C5)
+    s = fma(r * z, ps, r)
+    c = fma(z * z, pc, fma(-0.5, z, 1.0))
     # quadrant q = k mod 4 without integers: h = frac(k/2) is 0 or 1/2 (k odd), f = frac(k/4)
     h = k * 0.5 - np.floor(k * 0.5)
     f = k * 0.25 - np.floor(k * 0.25)
@@ -133,9 +163,9 @@ def atan2(y, x):
     more = MOREBITS if big else (0.5 * MOREBITS if mid else 0.0)
     t = num / den
     z = t * t
-    pz = (((P0 * z + P1) * z + P2) * z + P3) * z + P4
-    qz = ((((z + Q0) * z + Q1) * z + Q2) * z + Q3) * z + Q4
-    r = base + ((t + t * (z * pz / qz)) + more)  # atan(a / b) in [0, π/2]
+    pz = fma(fma(fma(fma(P0, z, P1), z, P2), z, P3), z, P4)
+    qz = fma(fma(fma(fma(z + Q0, z, Q1), z, Q2), z, Q3), z, Q4)
+    r = base + (fma(t, z * pz / qz, t) + more)  # atan(a / b) in [0, π/2]
     r = (PI - r) + PI_LO if x < 0.0 else r  # left half-plane
     return -r if y < 0.0 else r
 
@@ -144,5 +174,5 @@ def atan2(y, x):
 def wrap(a):
     """Angle ``a`` [rad] wrapped to (-π, π] (module docstring)."""
     k = (a * INV_TWO_PI + RND) - RND  # nearest integer to a / 2π (ties to even: -π stays)
-    r = (((a - k * (4.0 * DP1)) - k * (4.0 * DP2)) - k * (4.0 * DP3)) - k * (4.0 * DP4)
+    r = fma(-k, 4.0 * DP4, fma(-k, 4.0 * DP3, fma(-k, 4.0 * DP2, fma(-k, 4.0 * DP1, a))))
     return -r if r <= -PI else r  # the scalar kernels' half-open (-π, π]: -π is π
