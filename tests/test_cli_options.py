@@ -18,7 +18,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from acrobot.cli import main
+from acrobot.cli.design import rows
 from acrobot.cli.validate import CONTROLLER_RULE
+from acrobot.design import load
 
 ROOT = Path(__file__).resolve().parents[1]
 D500 = ROOT / "designs" / "paper" / "comsip_then_lqr_500.json"
@@ -267,3 +269,110 @@ def test_realaigym_subcommands_have_descriptions(capsys):
             and not rest.startswith("positional")
             and not (rest.startswith("options"))
         ), action
+
+
+# --------------------------------------------------------- --controller module:function
+def test_user_function_reading_past_its_data_is_refused_and_cwd_is_importable(
+    tmp_path, monkeypatch, capsys
+):
+    """``myctrl_issue20.py`` in the current directory, imported as ``python -m`` would; a
+    law that reads two values refused with fewer, run with two."""
+    import sys
+
+    (tmp_path / "myctrl_issue20.py").write_text(
+        "import numba\n\n@numba.njit\ndef pd(data, t, thp, tha, dthp, dtha):\n"
+        "    return -(data[0] * tha + data[1] * dtha)\n",
+        encoding="utf-8",
+    )
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "path", list(sys.path))  # restored after the test
+    base = ["simulate", "--controller", "myctrl_issue20:pd", "--t-final", "0.01"]
+    _refused(capsys, base, r"reads past its data \(0 values from --controller-data\)")
+    _refused(capsys, [*base, "--controller-data", "3"], r"reads past its data \(1 value ")
+    assert main([*base, "--controller-data", "10,1"]) == 0
+    assert "myctrl_issue20:pd, data=[10, 1]" in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------------------ basin
+def test_basin_plot_and_html_are_all_or_none_when_interrupted(tmp_path, monkeypatch, capsys):
+    import acrobot.viz.html as html
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt  # Ctrl-C during the page step
+
+    monkeypatch.setattr(html, "basin_page", interrupted)
+    plot, page = tmp_path / "p.png", tmp_path / "p.html"
+    argv = ["basin", "--thp", "0,10,2", "--tha", "0,10,2", "--t-final", "0.2", "--hold", "0.1",
+            "--plot", str(plot), "--html", str(page)]  # fmt: skip
+    assert main(argv) == 130
+    assert "interrupted" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []  # neither file, nor a temporary
+
+
+# ----------------------------------------------------------------------- design files
+def test_design_show_is_a_table_of_everything_in_the_file(capsys):
+    assert main(["design", "show", str(D500)]) == 0
+    out = capsys.readouterr().out
+    table = {tuple(line.split(None, 2)[:2]): line.split(None, 2)[2] for line in
+             out.splitlines()[2:] if len(line.split(None, 2)) == 3}  # fmt: skip
+    data = json.loads(D500.read_text(encoding="utf-8"))
+    assert table[("design", "family")] == "comsip_then_lqr (variant = literal)"
+    assert re.search(r"design\s+torque limit\s+500 N m\n", out)
+    for k, v in data["values"].items():
+        assert table[("values", k)].startswith(f"{v:.6g} ")  # every value, with its unit
+    assert table[("plant", "preset")] == "paper" and table[("plant", "mp")] == "7 kg"
+    assert re.search(r"found for\s+criterion.hold_s\s+2\n", out)
+    assert re.search(r"found for\s+t_final\s+30 s\n", out)
+    assert "design_set.thp" not in out  # a torus: the unused ranges of old files are not shown
+    assert table[("scores", "converged")] == str(data["scores"]["converged"])
+
+
+def test_design_diff_lists_the_entries_that_differ(capsys):
+    other = ROOT / "designs" / "paper" / "comsip_then_lqr_1000.json"
+    assert main(["design", "diff", str(D500), str(other)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert re.match(r"acrobot design: A = .*, B = .*: \d+ of \d+ entries differ", out[0])
+    limit = next(line for line in out if "torque limit" in line)
+    assert re.search(r"torque limit\s+500 N m\s+1000 N m$", limit)
+    assert not any(line.split()[0] == "plant" for line in out[2:])  # same plant: not listed
+    assert main(["design", "diff", str(D500), str(D500)]) == 0
+    n = len(rows(load(D500), docs=False))
+    assert capsys.readouterr().out.splitlines() == [
+        f"acrobot design: A = {D500}, B = {D500}: 0 of {n} entries differ"
+    ]
+
+
+def test_write_design_is_mode_0644_and_records_names_and_units(tmp_path, capsys):
+    pytest.importorskip("optuna")
+    import os
+    import stat
+
+    out = tmp_path / "best.json"
+    argv = ["tune", "--controller", "ncpfl", "--set", "torus", "--n", "2", "--budget", "1",
+            "--t-final", "0.2", "--hold", "0.1", "--write-design", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    capsys.readouterr()
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o666 & ~umask  # as every other output
+    found = json.loads(out.read_text(encoding="utf-8"))["found_for"]
+    assert found["criterion"] == {"angle_tol_deg": 2.0, "rate_tol_rad_s": 0.05, "hold_s": 0.1}
+    assert "thp" not in found["design_set"] and "from -180°" in found["design_set"]["angles"]
+    assert main(["design", "show", str(out)]) == 0  # and it reads back
+    assert "criterion.hold_s" in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------------------ kapitza
+def test_kapitza_prediction_names_the_reason_it_decided(capsys):
+    """The default case (the paper's Fig. 2) has its tangential minimum far from upright, at
+    the edge of the visited range: the verdict says that, not "within 2° of upright"."""
+    assert main(["kapitza"]) == 0
+    out = capsys.readouterr().out
+    tang = re.search(r"tangential:\s+U_eff min at θs = (\S+)°", out)
+    pred = next(line for line in out.splitlines() if line.startswith("prediction:"))
+    where = f"minimum at θs = {tang.group(1)}°"
+    if pred.startswith("prediction:     stable"):
+        assert abs(float(tang.group(1))) < 2.0 and where in pred
+    else:
+        assert where in pred or "no fast forcing" in pred
+        assert "within 2° of upright)" not in pred

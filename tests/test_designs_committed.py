@@ -30,7 +30,8 @@ def test_design_reproduces_its_recorded_score(path):
         pytest.skip(f"{path.name}: its design set is not a torus grid")
     n = int(f["design_set"]["n"])
     rates = f["design_set"].get("rates_rad_s", f["design_set"].get("rates", (0.0, 0.0)))
-    crit = ConvergenceCriterion(*f["criterion"])
+    c = f["criterion"]  # named (angle_tol_deg, rate_tol_rad_s, hold_s) or, older, a list
+    crit = ConvergenceCriterion(*(c.values() if isinstance(c, dict) else c))
     res = simulate_many(d.params, d.controller, torus_states(n, rates), f["t_final"],
                         dt=f["dt"], criterion=crit, torque_limit=d.torque_limit)  # fmt: skip
     assert int(res.converged.sum()) == d.scores["converged"]

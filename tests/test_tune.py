@@ -351,7 +351,8 @@ BAD = [
     ["--tha", "10"],
     ["--n", "1"],
     ["--t-final", "1.5"],  # shorter than the 2 s hold
-    ["--workers", "2"],  # without --study
+    ["--processes", "2"],  # without --study
+    ["--workers", "2"],  # tune runs processes: --processes (--workers is threads elsewhere)
     ["--study", "/no/such/dir/s.db"],
     ["--study", "STUDY.txt"],
     ["--plot", "h.jpg"],

@@ -201,11 +201,15 @@ def load(path: str | os.PathLike) -> Design:
 
 
 def save(design: Design, path: str | os.PathLike) -> Path:
-    """Write ``design`` to ``path`` atomically (a temporary file, then a rename)."""
+    """Write ``design`` to ``path`` atomically (a temporary file, then a rename); the file's
+    mode is that of any new file (0644 under the usual umask 022)."""
     p = Path(path)
     text = json.dumps(design.to_dict(), indent=2, ensure_ascii=False) + "\n"
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", dir=p.parent or ".")
     try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.fchmod(fd, 0o666 & ~umask)  # mkstemp makes 0600: a design is a shared result
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)
         os.replace(tmp, p)

@@ -40,6 +40,7 @@ COMMANDS: tuple[str, ...] = (
     "robustness",
     "reproduce",
     "realaigym",
+    "design",
 )
 
 PROG = "acrobot"

@@ -251,21 +251,19 @@ def run(args: argparse.Namespace) -> int:
             f"early stop:  {_pct(np.isfinite(t).mean())} of the rows stopped in the "
             f"certified region; {_pct(1.0 - run)} of the trajectory-steps saved"
         )
-    if args.plot is not None:
-        from ..viz.basin import plot_basin  # matplotlib only when asked for
+    with Outputs() as out:  # --plot and --html: all or none, also when interrupted
+        if args.plot is not None:
+            from ..viz.basin import plot_basin  # matplotlib only when asked for
 
-        with Outputs() as out:
             plot_basin(ds).savefig(out.path(args.plot), dpi=120)
-            print(f"wrote {out.commit()[0]}")
-    if args.html is not None:
-        from ..analysis.replay import basin_replays
-        from ..viz.html import basin_page
+        if args.html is not None:
+            from ..analysis.replay import basin_replays
+            from ..viz.html import basin_page
 
-        replays = basin_replays(ds, ctrl, frame_dt=args.html_frame_dt,
-                                max_cells=args.html_cells, workers=args.workers)  # fmt: skip
-        with Outputs() as out:
-            write_html(
-                out, args.html, basin_page(ds, replays, title=f"Basin of attraction, {source}")
-            )
-            print(f"wrote {out.commit()[0]}")
+            replays = basin_replays(ds, ctrl, frame_dt=args.html_frame_dt,
+                                    max_cells=args.html_cells, workers=args.workers)  # fmt: skip
+            page = basin_page(ds, replays, title=f"Basin of attraction, {source}")
+            write_html(out, args.html, page)
+        for path in out.commit():
+            print(f"wrote {path}")
     return 0

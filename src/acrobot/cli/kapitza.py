@@ -193,12 +193,24 @@ def report(data: Fig2Data, criterion: ConvergenceCriterion | None = None) -> lis
         f"radial:         U_eff min at rs = {_num(rd.X_min, '.4f', ' m')}"
         + ("" if rd.interior else " (edge of the visited range)")
         + f", simulated slow equilibrium {_num(rd.X_sim, '.4f', ' m')}",
-        f"prediction:     {'stable' if r.predicted_stable else 'not stable'} "
-        f"(tangential U_eff minimum within {_deg(r.tolerance)} of upright)",
+        f"prediction:     {_prediction(r, tg)}",
         f"converged:      {'yes, at t = ' + format(settle, '.3f') + ' s' if converged else 'no'}"
         f" ({crit.describe()})",
     ]
     return lines
+
+
+def _prediction(r: Any, tg: Any) -> str:
+    """The prediction with the reason that decided it (the rule: fast forcing and an interior
+    tangential U_eff minimum within the tolerance of upright)."""
+    where = f"tangential U_eff minimum at θs = {_deg(tg.X_min)}"
+    if r.predicted_stable:
+        return f"stable ({where}, within {_deg(r.tolerance)} of upright, with fast forcing)"
+    if not r.fast_forcing:
+        return "not stable (no fast forcing)"
+    if not (tg.interior and math.isfinite(tg.X_min)):
+        return f"not stable ({where} is the edge of the visited range, no interior minimum)"
+    return f"not stable ({where}, not within {_deg(r.tolerance)} of upright)"
 
 
 def run(args: argparse.Namespace) -> int:

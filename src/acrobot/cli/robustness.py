@@ -85,8 +85,9 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         "noise, torque noise, torque response lag, measurement delay and random pulses on "
         "both joints; one score per category (fraction of runs held: not diverged, |θp|, "
         "|θa| < 30° throughout) and their mean. Seeded: the same --seed gives the same "
-        "scores. Defaults: all five controllers, the paper's plant, 20 starts within ±2°, "
-        "10 s. G is the plant's gravity torque scale g (mp lcp + ma (lp + lca)).",
+        f"scores. Defaults: all {len(CONTROLLER_NAMES)} controllers "
+        f"({', '.join(CONTROLLER_NAMES)}), the paper's plant, 20 starts within ±2°, 10 s. "
+        "G is the plant's gravity torque scale g (mp lcp + ma (lp + lca)).",
         epilog="Example: acrobot robustness --preset spong --seed 3 --out rob/",
     )
     add_plant(p)

@@ -4,8 +4,9 @@
 ``comsip``) with ``--sampler tpe|cmaes``, ``--torque-limit``, ``--search NAMES``,
 ``--range NAME=LO,HI``, ``--objective``, ``--fast`` and ``--write-design FILE.json`` runs
 :func:`acrobot.analysis.tune.tune_design` and writes the best design as a design file (read
-by ``--design FILE`` of every command). Without any of them the command is the CoM-SIP gain
-search described below (:func:`~acrobot.analysis.tune.tune_gains`).
+by ``--design FILE`` of simulate, basin, compare and robustness, and ``--warm-start`` here).
+Without any of them the command is the CoM-SIP gain search described below
+(:func:`~acrobot.analysis.tune.tune_gains`).
 
 The paper's "controller design problem" (end of sec. III): choose the initial states to design
 for (``--set``, ``--thp``, ``--tha``, ``--dthp``, ``--dtha``, ``--n``), then search the gains
@@ -79,7 +80,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
             "acrobot tune --budget 80 --study design.db --plot history.png (run it again to "
             "continue; a larger --budget extends the study). An axis LO,HI takes N from --n; "
             "LO = HI fixes it. One process with a seed is reproducible bit for bit, also "
-            "across a resume; --workers > 1 is not."
+            "across a resume; --processes > 1 is not."
         ),
     )
     add_plant(p)
@@ -111,9 +112,11 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         "--set-seed", type=int, default=0, metavar="SEED", help="seed of --set random (default: 0)"
     )
     se = add_run(p, t_final=20.0, torque_limit=True, seed="seed of the search (default: 0)",
-                 workers="processes running trials at once, sharing --study (default: 1, "
-                 "reproducible)", title="search and runs")  # fmt: skip
-    p.set_defaults(workers=1)
+                 workers=None, title="search and runs")  # fmt: skip
+    # processes, not numba threads (--workers of the other commands): its own name
+    se.add_argument("--processes", dest="workers", type=positive_int, default=1, metavar="N",
+                    help="processes running trials at once, sharing --study (default: 1, "
+                    "reproducible)")  # fmt: skip
     se.add_argument(
         "--budget",
         type=positive_int,
@@ -323,7 +326,7 @@ def run(args: argparse.Namespace) -> int:
         return _run_family(args)
     ranges = _ranges(args)
     if args.workers > 1 and args.study is None:
-        raise ValueError("--workers > 1 needs --study (the processes share it)")
+        raise ValueError("--processes > 1 needs --study (the processes share it)")
     n_states, n, axes = _design_size(args)
     check_request(args, states=n_states, bytes_per_state=BYTES_PER_STATE,
                   steps_per_state=args.t_final / args.dt, max_steps=MAX_TRIAL_STEPS,
@@ -414,7 +417,7 @@ def _run_family(args: argparse.Namespace) -> int:
     from ..design import Design, save
 
     if args.workers > 1 and args.study is None:
-        raise ValueError("--workers > 1 needs --study (the processes share it)")
+        raise ValueError("--processes > 1 needs --study (the processes share it)")
     if args.stop and not args.fast:
         raise ValueError("--stop runs on the SIMD kernel: it needs --fast")
     if args.gain_range != (-2000.0, 2000.0) or any(getattr(args, o) for o in _GAIN_OPTIONS):
@@ -478,9 +481,7 @@ def _run_family(args: argparse.Namespace) -> int:
             plot_history(res, reference_label=ref).savefig(out.path(args.plot), dpi=120)
             print(f"wrote {out.commit()[0]}")
     if args.write_design is not None:
-        rates = [math.radians(axes["dthp"][0]), math.radians(axes["dtha"][0])]
-        info = {"kind": args.kind, "n": n, "thp": axes["thp"], "tha": axes["tha"],
-                "rates_rad_s": rates, "seed": args.set_seed}  # fmt: skip
+        info = _design_set_info(args, n, axes)
         d = result_design(res, params, info)
         scores = dict(d.scores)
         if args.fast and args.validate is None:  # the file records the exact kernel's outcome
@@ -497,6 +498,20 @@ def _run_family(args: argparse.Namespace) -> int:
             save(d, out.path(args.write_design))
             print(f"wrote {out.commit()[0]}")
     return 0
+
+
+def _design_set_info(args: argparse.Namespace, n: int, axes: dict) -> dict[str, Any]:
+    """What the design set was, with names and units, for the design file's provenance."""
+    info: dict[str, Any] = {"kind": args.kind, "n": n}
+    if args.kind == "torus":
+        info["angles"] = f"θp, θa: {n} points each from -180° (180° excluded), {n * n} states"
+        info["rates_rad_s"] = [math.radians(axes["dthp"][0]), math.radians(axes["dtha"][0])]
+        return info
+    for a, unit in (("thp", "deg"), ("tha", "deg"), ("dthp", "deg_s"), ("dtha", "deg_s")):
+        info[f"{a}_{unit}"] = list(axes[a])
+    if args.kind == "random":
+        info["seed"] = args.set_seed
+    return info
 
 
 def _warm_start(args: argparse.Namespace, options: dict[str, str]) -> dict[str, float] | None:

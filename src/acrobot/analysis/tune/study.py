@@ -165,7 +165,9 @@ def result_design(
             "design_set": dict(design_set_info),
             "t_final": p["t_final"],
             "dt": p["dt"],
-            "criterion": p["criterion"],
+            "criterion": dict(
+                zip(("angle_tol_deg", "rate_tol_rad_s", "hold_s"), p["criterion"], strict=True)
+            ),  # fmt: skip
             "search": f"acrobot tune: {p['sampler']} seed {p['seed']}, objective "
             f"{p['objective']}, {result.n_trials} trials ("
             + ("chosen on validation sets" if "selection" in result.info else "best")
