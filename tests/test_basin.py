@@ -309,18 +309,25 @@ def test_dask_worker_processes_give_the_same_bits(small_ref):
 
 
 def test_unreachable_scheduler_fails_fast_with_one_line():
+    """It gives up after the connect timeout: no slower than the same command without a
+    scheduler (interpreter start, imports, the run: measured beside it, under the same
+    load) plus that timeout and a margin."""
+    from acrobot.analysis.sweep import CONNECT_TIMEOUT
+
+    cmd = [*CLI, "basin", "--thp", "0,10,2", "--tha", "0,10,2", "--t-final", "3"]
     t0 = time.perf_counter()
-    r = subprocess.run(
-        [*CLI, "basin", "--thp", "0,10,2", "--tha", "0,10,2", "--t-final", "3",
-         "--scheduler", "tcp://127.0.0.1:9"],
-        capture_output=True, text=True, timeout=60,
-    )  # fmt: skip
+    local = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    baseline = time.perf_counter() - t0
+    assert local.returncode == 0, local.stderr
+    t0 = time.perf_counter()
+    r = subprocess.run([*cmd, "--scheduler", "tcp://127.0.0.1:9"], capture_output=True,
+                       text=True, timeout=120)  # fmt: skip
     elapsed = time.perf_counter() - t0
     assert r.returncode == 2 and r.stdout == ""
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "cannot connect to the Dask scheduler" in lines[0], r.stderr
-    # 5 s connect timeout + interpreter start (~2-3 s, more on a loaded machine)
-    assert elapsed < 30.0  # 20.8 s seen in the full suite on a machine loaded 6x
+    assert f"within {CONNECT_TIMEOUT:g} s" in lines[0]
+    assert elapsed < 2 * baseline + 2 * CONNECT_TIMEOUT, (elapsed, baseline)
 
 
 # ------------------------------------------------------------------------------ CLI

@@ -12,7 +12,6 @@ import re
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +19,8 @@ import pytest
 
 from acrobot import ConvergenceCriterion, Trajectory
 from acrobot.cli import main
+
+from . import _at_work
 
 _SCRIPT = Path(sys.executable).with_name("acrobot")
 #: The installed console script if it sits next to this interpreter, else the same entry
@@ -89,22 +90,16 @@ def test_script_failures_are_one_line_without_traceback(args):
 
 
 def test_ctrl_c_exits_130_with_one_line():
-    proc = subprocess.Popen(
-        [*CLI, "simulate", "--t-final", "2000"],  # minutes of work: still running when hit
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        # as from a terminal, also when the test runner inherited an ignored SIGINT (nohup)
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+    # minutes of work: still running when hit, once it says it is at work (past its imports)
+    proc, before = _at_work.start(["simulate", "--t-final", "2000"], stdout=subprocess.PIPE)
     try:
-        time.sleep(5.0)  # past the imports (~1-3 s on a loaded machine), inside the run
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+    assert before == []
     assert proc.returncode == 130, err
     assert err.splitlines() == ["acrobot simulate: error: interrupted"]  # one prefix everywhere
 

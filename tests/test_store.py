@@ -224,33 +224,43 @@ def test_a_waiting_writer_gets_the_lock_when_the_holder_releases_it(tmp_path):
 
 def test_two_concurrent_cli_basins_do_the_work_once(tmp_path, long_ref):
     """The second is refused naming the first; a third with --wait waits and computes
-    nothing; the store is that of a single run."""
+    nothing; the store is that of a single run. The first is held (SIGSTOP) while it holds
+    the lock, until the second has been refused and the third says it waits: no outcome
+    rests on how fast the first runs."""
     store = tmp_path / "b.zarr"
     first = subprocess.Popen([*CLI, *LONG, "--store", str(store)], stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)  # fmt: skip
+    third = None
     try:
-        _wait_for(lambda: _done(store) >= 1 or first.poll() is not None)
+        _wait_for(lambda: StoreLock(store).holder().get("pid") == first.pid
+                  or first.poll() is not None)  # fmt: skip
+        first.send_signal(signal.SIGSTOP)  # alive, holding the lock, at work no more
         assert first.poll() is None, first.stderr.read()
-        # a third one, started with the second, waits for the first (or, should the first
-        # be done by the time it looks, finds the store finished): it computes nothing
+        assert StoreLock(store).holder()["pid"] == first.pid
         third = subprocess.Popen([*CLI, *LONG, "--store", str(store), "--wait", "inf"],
                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                  text=True)  # fmt: skip
+        waiting = third.stderr.readline()  # its readiness: it found the lock held
+        assert f"waiting for {store}: being written by pid {first.pid} on " in waiting
         second = subprocess.run([*CLI, *LONG, "--store", str(store)], capture_output=True,
                                 text=True, timeout=120)  # fmt: skip
+        first.send_signal(signal.SIGCONT)
         out1, err1 = first.communicate(timeout=300)
+        out3, err3 = third.communicate(timeout=300)
     finally:
-        if first.poll() is None:
-            first.kill()
+        for proc in (first, third):
+            if proc is not None and proc.poll() is None:
+                proc.send_signal(signal.SIGCONT)
+                proc.kill()
+                proc.wait()
     assert first.returncode == 0, err1
     assert "100 computed (local), 0 found done" in out1
     assert second.returncode == 2 and second.stdout == ""
     lines = second.stderr.strip().splitlines()
     assert len(lines) == 1 and f"being written by pid {first.pid} on " in lines[0], lines
-    out3, err3 = third.communicate(timeout=300)
     assert third.returncode == 0, err3
     assert "0 computed (local), 100 found done" in out3
-    assert err3 == "" or f"being written by pid {first.pid}" in err3  # "waiting for ..."
+    assert err3 == ""  # nothing after its one "waiting for" line
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         stored = xr.open_zarr(store).load()

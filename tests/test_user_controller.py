@@ -15,6 +15,7 @@ import re
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -376,9 +377,20 @@ def test_a_second_process_compiles_the_user_function_at_most_once(tmp_path, cach
     assert second["engine_misses"] == 0  # the kernel came from the package's cache
     for run in runs:
         assert run["user_overloads"] == 1  # one specialisation, also for the Python path
+    # numba's cache of a module: beside it in __pycache__, or under NUMBA_CACHE_DIR (where
+    # containers and CI often put it) in a directory named by numba from the module's
+    from numba.core.caching import _CacheLocator
+
+    user_dir = os.environ.get("NUMBA_CACHE_DIR")
+    module = str(tmp_path / "usermod.py")
+    where = (
+        Path(user_dir, _CacheLocator.get_suitable_cache_subpath(module))
+        if user_dir
+        else tmp_path / "__pycache__"
+    )
     if cache:
         assert first["user_misses"] == 1
         assert second["user_misses"] == 0 and second["user_hits"] == 1
-        assert list(tmp_path.glob("__pycache__/usermod.lqr-*.nbi"))
+        assert list(where.glob("usermod.lqr-*.nbi"))
     else:
-        assert not list(tmp_path.glob("__pycache__/usermod.lqr-*.nbi"))
+        assert not list(where.glob("usermod.lqr-*.nbi"))
