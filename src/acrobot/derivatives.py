@@ -107,17 +107,18 @@ def _stage(jac, dx, dk):
 
 
 @jit
-def _step_jac(p, thp, tha, dthp, dtha, tau, h, ab):
-    """One RK4 step of ``h`` [s] with ``τa`` held (:func:`acrobot.integrate.rk4_hold_step`)
-    and its Jacobian, written into ``ab`` (4, 5): ``[A | B]``. Returns the new state."""
-    jac = np.empty((2, 5))
-    dx = np.zeros((4, 5))
-    dk1 = np.empty((4, 5))
-    dk2 = np.empty((4, 5))
-    dk3 = np.empty((4, 5))
-    dk4 = np.empty((4, 5))
+def _jac_into(p, thp, tha, dthp, dtha, tau, h, ab, work):
+    """The Jacobian ``[A | B]`` (4, 5) of one RK4 step of ``h`` [s] with ``τa`` held from
+    ``x``, written into ``ab``, without the step itself; ``work`` (6, 4, 5) is scratch."""
+    jac = work[0, :2, :]
+    dx = work[1]
+    dk1 = work[2]
+    dk2 = work[3]
+    dk3 = work[4]
+    dk4 = work[5]
     for i in range(4):
-        dx[i, i] = 1.0
+        for j in range(5):
+            dx[i, j] = 1.0 if i == j else 0.0
     hh = 0.5 * h
     a1p, a1a = _accel_jac(p, thp, tha, dthp, dtha, tau, jac)
     _stage(jac, dx, dk1)
@@ -144,6 +145,14 @@ def _step_jac(p, thp, tha, dthp, dtha, tau, h, ab):
             ab[i, j] = (1.0 if i == j else 0.0) + (h / 6.0) * (
                 dk1[i, j] + 2.0 * dk2[i, j] + 2.0 * dk3[i, j] + dk4[i, j]
             )
+
+
+@jit
+def _step_jac(p, thp, tha, dthp, dtha, tau, h, ab):
+    """One RK4 step of ``h`` [s] with ``τa`` held (:func:`acrobot.integrate.rk4_hold_step`,
+    bit for bit) and its Jacobian, written into ``ab`` (4, 5): ``[A | B]``. Returns the new
+    state."""
+    _jac_into(p, thp, tha, dthp, dtha, tau, h, ab, np.empty((6, 4, 5)))
     return rk4_hold_step(p, thp, tha, dthp, dtha, 0.0, tau, 0.0, 0.0, h)
 
 

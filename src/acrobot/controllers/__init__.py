@@ -5,6 +5,7 @@ from .com_sip import PAPER_GAINS, VARIANTS, ComSip
 from .compiled import Compiled, ControllerError, compiled_family, resolve
 from .energy import EnergyLQR, gain_bounds
 from .lqr import LQR, lqr_gain
+from .mpc import MPC
 from .pfl import NonCollocatedPFL
 from .registry import (
     COMSIP_NAMES,
@@ -34,6 +35,7 @@ __all__ = [
     "PAPER_GAINS",
     "LQR",
     "lqr_gain",
+    "MPC",
     "SpongSwingUp",
     "NonCollocatedPFL",
     "ComSipThenLQR",

@@ -1,0 +1,89 @@
+"""Compute per control update of the receding-horizon iLQR controller (``MPC``).
+
+Usage::
+
+    python bench/bench_mpc.py [--plant paper|realaigym] [--limit L] [--rows N] [--t-final S]
+                              [--horizon H] [--dt-plan S] [--iterations K] [--elbow-bound RAD]
+
+Closed loop on the chosen plant (RK4 at 1 ms, the Python path: ``ctrl(t, x)`` once a step),
+from ``N`` seeded random states at rest on the torus; every call that re-plans (a knot of
+the plan, or a cold start) is timed with ``time.perf_counter`` around the call. The report
+gives the median and p99 of the warm updates and of the cold starts separately [ms], the
+count of each, and the share of calls answered from the held torque or the catch (cheap).
+One core (the controller itself is serial). Figures depend on the machine's load (printed).
+A ratio is given against one RK4 step of the plant timed in the same run, so that a loaded
+machine can be compared with a quiet one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import time
+
+import numpy as np
+
+from acrobot.controllers import MPC
+from acrobot.integrate import rk4_hold_step
+from acrobot.params import AcrobotParams
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--plant", choices=("paper", "realaigym"), default="paper")
+    ap.add_argument("--limit", type=float, default=None, help="[N m]; paper 150, realaigym 6")
+    ap.add_argument("--rows", type=int, default=4)
+    ap.add_argument("--t-final", type=float, default=8.0)
+    ap.add_argument("--horizon", type=int, default=200)
+    ap.add_argument("--dt-plan", type=float, default=0.02)
+    ap.add_argument("--iterations", type=int, default=2)
+    ap.add_argument("--elbow-bound", type=float, default=0.0)
+    a = ap.parse_args()
+    params = AcrobotParams.paper() if a.plant == "paper" else AcrobotParams.realaigym("v2")
+    lim = a.limit if a.limit is not None else (150.0 if a.plant == "paper" else 6.0)
+    ctrl = MPC(params, torque_limit=lim, horizon=a.horizon, dt_plan=a.dt_plan,
+               iterations=a.iterations, elbow_bound=a.elbow_bound)  # fmt: skip
+    p = params.plant_array()
+    rng = np.random.default_rng(0)
+    x0s = np.zeros((a.rows, 4))
+    x0s[:, :2] = rng.uniform(-math.pi, math.pi, (a.rows, 2))
+    ctrl(0.0, x0s[0])  # compile
+    dt = 1e-3
+    n = int(round(a.t_final / dt))
+    warm, cold, cheap = [], [], 0
+    step_t = []
+    for x0 in x0s:
+        ctrl.reset()
+        x = x0.copy()
+        for k in range(n):
+            before = ctrl.stats
+            t0 = time.perf_counter()
+            u = ctrl(k * dt, x)
+            el = time.perf_counter() - t0
+            after = ctrl.stats
+            if after["cold_starts"] > before["cold_starts"]:
+                cold.append(el)
+            elif after["updates"] > before["updates"]:
+                warm.append(el)
+            else:
+                cheap += 1
+            t0 = time.perf_counter()
+            x = np.array(rk4_hold_step(p, x[0], x[1], x[2], x[3], 0.0, u, 0.0, 0.0, dt))
+            step_t.append(time.perf_counter() - t0)
+    step = float(np.median(step_t))
+    print(f"plant {a.plant}, |τa| ≤ {lim:g} N m, H = {a.horizon} × {a.dt_plan * 1e3:g} ms, "
+          f"{a.iterations} it/update, elbow bound {a.elbow_bound:g} rad; {a.rows} rows × "
+          f"{a.t_final:g} s; load {os.getloadavg()[0]:.2f}")  # fmt: skip
+    for name, v in (("warm update", warm), ("cold start", cold)):
+        if v:
+            ms = np.array(v) * 1e3
+            print(f"{name}: {len(v)} calls, median {np.median(ms):.3f} ms, "
+                  f"p99 {np.percentile(ms, 99):.3f} ms, max {ms.max():.3f} ms "
+                  f"({np.median(ms) / (step * 1e3):.0f}× one Python-called RK4 step)")  # fmt: skip
+    print(f"held/catch calls: {cheap} of {cheap + len(warm) + len(cold)}; "
+          f"one RK4 step called from Python: {step * 1e6:.2f} µs")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,102 @@
+"""The receding-horizon iLQR controller ``mpc``: the torque box, warm against cold starts,
+reproducibility, the per-row state and its reset, the registry family."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from acrobot.controllers import MPC
+from acrobot.controllers import mpc as M
+from acrobot.params import AcrobotParams
+from acrobot.simulate import simulate
+
+PAPER = AcrobotParams.paper()
+#: small settings: tests stay fast
+SMALL = dict(horizon=60, dt_plan=0.02, guesses=2, cold_iterations=20)
+
+
+def _run(ctrl, x0, t_final=1.0, limit=None):
+    ctrl.reset()
+    return simulate(PAPER, ctrl, np.asarray(x0, float), t_final, dt=1e-3, torque_limit=limit)
+
+
+@pytest.mark.parametrize("limit", [20.0, 60.0])
+def test_torque_box_is_never_exceeded(limit):
+    ctrl = MPC(PAPER, torque_limit=limit, **SMALL)
+    for x0 in ([-math.pi, 0.0, 0.0, 0.0], [2.0, -1.0, 1.0, -2.0]):
+        tr = _run(ctrl, x0, 1.0)  # no run-wide clip: the controller's own box
+        assert np.all(np.abs(tr.u) <= limit)
+        assert np.abs(tr.u).max() > 0.5 * limit  # the box is active, so the test sees it
+        assert np.all(np.isfinite(tr.x))
+
+
+def test_same_seed_same_run_and_reset_restarts_the_row():
+    a = MPC(PAPER, torque_limit=150.0, seed=3, **SMALL)
+    b = MPC(PAPER, torque_limit=150.0, seed=3, **SMALL)
+    x0 = [1.0, 2.0, 0.0, 0.0]
+    ta, tb = _run(a, x0, 0.5), _run(b, x0, 0.5)
+    assert np.array_equal(ta.x, tb.x) and np.array_equal(ta.u, tb.u)
+    assert a.stats["cold_starts"] >= 1 and a.stats["updates"] > 0
+    again = _run(a, x0, 0.5)  # _run resets: the same row again
+    assert np.array_equal(again.x, ta.x)
+    a.reset()
+    assert not a._state.any()
+
+
+def test_different_seed_draws_other_guesses():
+    x0 = np.array([2.5, -2.0, 0.0, 0.0])
+    plans = []
+    for seed in (0, 1):
+        c = MPC(PAPER, torque_limit=150.0, seed=seed, **dict(SMALL, cold_iterations=0))
+        st = c.state0
+        st[M._S_A0], st[M._S_FLAG] = x0[1], 1.0
+        M._cold_start(c.data, st, x0)
+        plans.append(M._views(c.data, st)[1].copy())
+    assert not np.array_equal(plans[0], plans[1])
+
+
+def test_warm_and_cold_start_agree_where_both_converge():
+    """Near upright but outside the catch: a converged plan advanced by one knot and
+    re-optimised (warm) equals a plan from scratch at the new state (cold)."""
+    kw = dict(SMALL, cold_iterations=200, iterations=200)
+    c = MPC(PAPER, torque_limit=150.0, **kw)
+    x0 = np.array([0.02, -0.03, 0.0, 0.0])
+    assert not c.in_lqr_region(x0)
+    st = c.state0
+    st[M._S_A0], st[M._S_FLAG] = x0[1], 1.0
+    M._cold_start(c.data, st, x0)
+    xs, us, _ = M._views(c.data, st)
+    assert st[M._S_JN] < c.rho  # the plan reaches the catch
+    x1 = xs[1].copy()  # one knot later, on the plan
+    warm = st.copy()
+    assert M._warm_update(c.data, warm, x1, 1)
+    cold = c.state0
+    cold[M._S_A0], cold[M._S_FLAG] = x0[1], 1.0
+    M._cold_start(c.data, cold, x1)
+    uw, uc = M._views(c.data, warm)[1], M._views(c.data, cold)[1]
+    assert np.array_equal(warm[M._S_GOAL : M._S_GOAL + 4], cold[M._S_GOAL : M._S_GOAL + 4])
+    assert abs(uw[0] - uc[0]) < 1e-3 * c.torque_limit
+    assert np.max(np.abs(uw - uc)) < 1e-2 * c.torque_limit
+
+
+def test_catch_is_lqr_inside_its_region():
+    c = MPC(PAPER, torque_limit=150.0, **SMALL)
+    x = np.array([1e-3, -1e-3, 0.0, 0.0])
+    assert c.in_lqr_region(x)
+    c.reset()
+    assert c(0.0, x) == pytest.approx(-float(c.K @ x))
+    assert c.stats["mode"] == 1.0
+
+
+def test_elbow_goal_stays_within_the_bound():
+    goal = np.empty(4)
+    end = np.array([0.3, 14.0, 0.0, 0.0])  # nearest elbow copy 4π
+    M._goal_from(end, 3.0, 1.5 * math.pi, goal)  # copies within 3 ± 1.5π: 0 and 2π
+    assert goal[1] == pytest.approx(2 * math.pi) and goal[0] == 0.0
+    M._goal_from(end, 3.0, 0.0, goal)
+    assert goal[1] == pytest.approx(4 * math.pi)  # no bound: the nearest copy
+    M._goal_from(end, 0.0, 1.5 * math.pi, goal)
+    assert goal[1] == 0.0  # only the copy 0 is within 1.5π of θa(0) = 0
