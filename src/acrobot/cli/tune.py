@@ -21,12 +21,14 @@ variant, a 7 x 7 grid of θp, θa in [-30°, 30°] at rest, 20 s runs at dt = 1e
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any
 
-from ..analysis.tune import OBJECTIVES, SAMPLERS
+from ..analysis.tune import HEARTBEAT_S, OBJECTIVES, SAMPLERS
 from ..controllers.registry import FAMILIES
 from ._common import number_list, positive_int
 from .options import (
@@ -48,6 +50,9 @@ from .validate import Outputs, check_request
 
 __all__ = ["register", "run", "table"]
 
+#: Environment variable holding the storage URL when neither ``--storage`` nor ``--study`` is
+#: given (so that a password need not appear on a command line).
+ENV_STORAGE = "ACROBOT_STORAGE"
 #: Refuse searches with more RK4 steps per trial than this (about a minute per trial).
 MAX_TRIAL_STEPS = 200_000_000
 #: Working memory per design state [bytes]: the state, the batch outputs of a trial and the
@@ -115,8 +120,8 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
                  workers=None, title="search and runs")  # fmt: skip
     # processes, not numba threads (--workers of the other commands): its own name
     se.add_argument("--processes", dest="workers", type=positive_int, default=1, metavar="N",
-                    help="processes running trials at once, sharing --study (default: 1, "
-                    "reproducible)")  # fmt: skip
+                    help="processes running trials at once, sharing --study or --storage "
+                    "(default: 1, reproducible)")  # fmt: skip
     se.add_argument(
         "--budget",
         type=positive_int,
@@ -155,12 +160,31 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         "--study-name",
         metavar="NAME",
         default="acrobot-tune",
-        help="study name inside the file (default: acrobot-tune)",
+        help="name of the study in its storage; workers started with the same --storage and "
+        "name share one study (default: acrobot-tune)",
+    )
+    se.add_argument(
+        "--storage",
+        metavar="URL",
+        default=None,
+        help="Optuna RDB URL of the study, e.g. sqlite:///study.db or "
+        "postgresql://user:password@host/db (several workers on one URL and --study-name "
+        f"share the study and its --budget); default ${ENV_STORAGE} if set, else --study or "
+        "in memory. The password is shown masked",
+    )
+    se.add_argument(
+        "--heartbeat",
+        type=positive_int,
+        default=HEARTBEAT_S,
+        metavar="S",
+        help="seconds between a running trial's heartbeats in a stored study: a trial "
+        f"silent for 2 S (its worker killed) is failed and tried again (default: {HEARTBEAT_S})",
     )
     add_criterion(p)
     out = p.add_argument_group("output")
     add_output(out, "--study", "study", "SQLite file of the study: created, or continued if "
-               "it exists (default: in memory)", metavar="PATH.db")  # fmt: skip
+               "it exists; short for --storage sqlite:///PATH.db (default: in memory)",
+               metavar="PATH.db")  # fmt: skip
     add_output(
         out,
         "--plot",
@@ -318,6 +342,59 @@ def _fmt_range(r: tuple[float, float], unit: str) -> str:
     return f"{r[0]:g}{unit}" if r[0] == r[1] else f"[{r[0]:g}, {r[1]:g}]{unit}"
 
 
+def _storage(args: argparse.Namespace) -> tuple[str | None, str]:
+    """The study's storage URL (None: in memory) and how to name it in output: ``--study``'s
+    path, or the URL with its password masked."""
+    from ..analysis.tune import mask_url
+
+    if args.study is not None:
+        if args.storage is not None:
+            raise ValueError("--study FILE is short for --storage sqlite:///FILE: give one")
+        return f"sqlite:///{Path(args.study).resolve()}", str(args.study)
+    url = args.storage if args.storage is not None else os.environ.get(ENV_STORAGE) or None
+    if url is None:
+        return None, "in memory"
+    where = "--storage" if args.storage is not None else f"${ENV_STORAGE}"
+    try:
+        from sqlalchemy.engine import make_url
+    except ImportError:
+        raise ValueError("acrobot tune needs optuna: pip install 'acrobot[tune]'") from None
+    try:
+        make_url(url)
+    except Exception:
+        raise ValueError(
+            f"{where}: not a database URL: {mask_url(url)!r} (e.g. sqlite:///study.db, "
+            "postgresql://user:password@host/db)"
+        ) from None
+    return url, mask_url(url) + ("" if args.storage is not None else f" (from ${ENV_STORAGE})")
+
+
+@contextlib.contextmanager
+def _named_errors(url: str | None, label: str):
+    """Errors of Optuna and SQLAlchemy as one line naming the storage by ``label``, never by
+    its URL (whose password is masked wherever it might appear)."""
+    from ..analysis.tune.study import scrub
+
+    try:
+        yield
+    except (ValueError, OSError) as e:
+        if url is None:
+            raise
+        raise ValueError(scrub(str(e), url)) from None
+    except Exception as e:
+        if url is None or not type(e).__module__.startswith(("optuna", "sqlalchemy", "psycopg")):
+            raise
+        text = scrub(str(e), url).split("(Background on")[0].strip()
+        raise ValueError(f"study {label}: {type(e).__name__}: {text}") from None
+
+
+def _ran(res: Any) -> str:
+    """``this worker: ...``: the trials this process completed, when others may share it."""
+    ran = res.info.get("ran", [])
+    shown = ", ".join(map(str, ran[:20])) + (", ..." if len(ran) > 20 else "")
+    return f"this worker: {len(ran)} trials" + (f" ({shown})" if ran else "")
+
+
 def run(args: argparse.Namespace) -> int:
     """Build the design set, run (or continue) the search, print the results. Returns 0."""
     from ..analysis.tune import PAPER_GAINS, design_set, tune_gains
@@ -325,8 +402,9 @@ def run(args: argparse.Namespace) -> int:
     if _family_search(args):
         return _run_family(args)
     ranges = _ranges(args)
-    if args.workers > 1 and args.study is None:
-        raise ValueError("--processes > 1 needs --study (the processes share it)")
+    storage, label = _storage(args)
+    if args.workers > 1 and storage is None:
+        raise ValueError("--processes > 1 needs --study or --storage (the processes share it)")
     n_states, n, axes = _design_size(args)
     check_request(args, states=n_states, bytes_per_state=BYTES_PER_STATE,
                   steps_per_state=args.t_final / args.dt, max_steps=MAX_TRIAL_STEPS,
@@ -336,7 +414,6 @@ def run(args: argparse.Namespace) -> int:
     crit = criterion_from_args(args)
     x0s = design_set(args.kind, axes["thp"], axes["tha"], axes["dthp"], axes["dtha"], n=n,
                      seed=args.set_seed)  # fmt: skip
-    storage = None if args.study is None else f"sqlite:///{Path(args.study).resolve()}"
     try:
         import optuna  # noqa: F401
     except ImportError:
@@ -359,7 +436,9 @@ def run(args: argparse.Namespace) -> int:
         )
     )
     existed = args.study is not None and Path(args.study).exists()
-    try:
+    if storage is not None and args.study is None:
+        print(f"storage:     {label}, study {args.study_name!r}")
+    with _named_errors(storage, label):
         res = tune_gains(
             params,
             x0s,
@@ -376,24 +455,20 @@ def run(args: argparse.Namespace) -> int:
             progress=sys.stderr.isatty(),
             reference=None if args.no_reference else PAPER_GAINS,
             n_startup=args.startup,
+            heartbeat=args.heartbeat,
         )
-    except (ValueError, OSError, KeyboardInterrupt):
-        raise
-    except Exception as e:  # optuna / SQLAlchemy: name the file, never the database URL
-        if args.study is None or not type(e).__module__.startswith(("optuna", "sqlalchemy")):
-            raise
-        text = str(e).replace(storage, str(args.study)).split("(Background on")[0]
-        raise ValueError(f"study {args.study}: {type(e).__name__}: {text}") from None
-    if args.study is None:
+    if storage is None:
         where = "in memory"
-    elif existed:
-        where = f"{args.study} (continued from {res.resumed_from} complete trials)"
+    elif existed or (args.study is None and res.resumed_from):
+        where = f"{label} (continued from {res.resumed_from} complete trials)"
     else:
-        where = f"{args.study} (new)"
+        where = f"{label} (new)"
     note = ""
     if res.n_trials > res.budget:
         note = f"; it already held more than the budget of {res.budget}"
     print(f"study:       {where}, {res.n_trials} complete trials{note}")
+    if storage is not None:
+        print(_ran(res))
     best = res.top[0]
     print(f"best:        trial {best['trial']}, {_summary(best)}")
     if res.reference is not None:
@@ -416,8 +491,9 @@ def _run_family(args: argparse.Namespace) -> int:
     from ..analysis.tune import design_set, evaluate, result_design, tune_design
     from ..design import Design, save
 
-    if args.workers > 1 and args.study is None:
-        raise ValueError("--processes > 1 needs --study (the processes share it)")
+    storage, label = _storage(args)
+    if args.workers > 1 and storage is None:
+        raise ValueError("--processes > 1 needs --study or --storage (the processes share it)")
     if args.stop and not args.fast:
         raise ValueError("--stop runs on the SIMD kernel: it needs --fast")
     if args.gain_range != (-2000.0, 2000.0) or any(getattr(args, o) for o in _GAIN_OPTIONS):
@@ -444,7 +520,6 @@ def _run_family(args: argparse.Namespace) -> int:
         raise ValueError(f"--variant applies to comsip families only, not {args.family}")
     ranges = dict(args.param_range or [])
     warm = _warm_start(args, options)
-    storage = None if args.study is None else f"sqlite:///{Path(args.study).resolve()}"
     sampler = args.sampler or "tpe"
     print(f"acrobot tune: params {plant_label(args)}, {args.family}"
           + (f" ({args.variant})" if options else ""))  # fmt: skip
@@ -452,22 +527,28 @@ def _run_family(args: argparse.Namespace) -> int:
     print(f"runs:        rk4, dt = {args.dt:g} s, t_final = {args.t_final:g} s, |τa| <= "
           f"{args.torque_limit if args.torque_limit is not None else math.inf:g} N m, "
           f"{precision_label(precision_from_args(args))}; {crit.describe()}")  # fmt: skip
-    res = tune_design(
-        args.family, params, x0s, args.budget, args.seed, sampler=sampler,
-        torque_limit=args.torque_limit, options=options, search=args.search, ranges=ranges,
-        reference=None if args.no_reference else (warm or True), fixed=warm,
-        objective=args.objective or "graded", t_final=args.t_final, dt=args.dt,
-        criterion=crit, storage=storage, study_name=args.study_name,
-        processes=args.workers, progress=sys.stderr.isatty(),
-        n_startup=args.startup if args.sampler != "cmaes" else None,
-        precision=precision_from_args(args),
-        **({} if args.sigma0 is None else {"sigma0": args.sigma0}), stop=args.stop,
-    )  # fmt: skip
+    if storage is not None:
+        print(f"storage:     {label}, study {args.study_name!r}")
+    with _named_errors(storage, label):
+        res = tune_design(
+            args.family, params, x0s, args.budget, args.seed, sampler=sampler,
+            torque_limit=args.torque_limit, options=options, search=args.search, ranges=ranges,
+            reference=None if args.no_reference else (warm or True), fixed=warm,
+            objective=args.objective or "graded", t_final=args.t_final, dt=args.dt,
+            criterion=crit, storage=storage, study_name=args.study_name,
+            processes=args.workers, progress=sys.stderr.isatty(),
+            n_startup=args.startup if args.sampler != "cmaes" else None,
+            precision=precision_from_args(args),
+            **({} if args.sigma0 is None else {"sigma0": args.sigma0}), stop=args.stop,
+            heartbeat=args.heartbeat,
+        )  # fmt: skip
     searched = res.info["problem"]["searched"]
     if args.validate is not None:
         res = _select(args, res, params, x0s, crit)
     print(f"search:      {sampler}, seed {args.seed}, {res.n_trials} complete trials of "
           f"{', '.join(searched)}")  # fmt: skip
+    if storage is not None:
+        print(_ran(res))
     for r in res.top:
         vals = ", ".join(f"{k} = {r['values'][k]:.4g}" for k in searched)
         print(f"  {r['rank']:>3}. trial {r['trial']:>4}: {r['converged']}/{r['n']} converged, "

@@ -13,8 +13,9 @@ controller family of :data:`acrobot.controllers.registry.FAMILIES`:
 - :func:`evaluate`: one design through the batch engine (:func:`acrobot.batch.
   simulate_many`) under a torque limit, scored; :func:`evaluate_gains` for plain ComSip.
 - :func:`tune_design`: an Optuna search (TPE or CMA-ES) that maximises that number, with the
-  torque limit as a design constraint (saturation in the loop), resumable from an SQLite
-  study and runnable in several processes; returns a :class:`TuneResult`.
+  torque limit as a design constraint (saturation in the loop), resumable from a stored
+  study (SQLite, or PostgreSQL shared by workers on several machines) and runnable in
+  several processes; returns a :class:`TuneResult`.
   :func:`tune_gains` is the CoM-SIP gain search of the reproduction (lexicographic, TPE).
 
 Objective
@@ -74,13 +75,24 @@ printed gains, passed to ``acrobot simulate --gains``, reproduce the scored runs
 Reproducibility
 ---------------
 The sampler is ``optuna.samplers.TPESampler`` (multivariate), re-created before every trial
-with the seed ``SeedSequence([seed, worker, k])`` where ``k`` is the number of complete trials
-in the study. TPE then depends only on the stored history and on the seed, never on the
-state of a Python object, so in ONE process a study run with a budget of 5 and a study run
-with a budget of 3 and then resumed to 5 contain the same trials, bit for bit (tested). Runs
-in several processes (``processes > 1``) are not bit-reproducible: which trials are complete
-when another one is sampled depends on timing. The batch engine itself is deterministic row
-by row whatever its thread count.
+with the seed ``SeedSequence([seed, 0, k])`` where ``k`` is the trial's number less the
+trials before it that were failed on purpose (interrupted, or asked beyond the budget): in
+one process, the number of complete trials. TPE then depends only on the stored history and
+on the seed, never on the state of a Python object, so in ONE process a study run with a
+budget of 5 and a study run with a budget of 3 and then resumed to 5 contain the same
+trials, bit for bit (tested).
+
+Several workers (``processes > 1``, or several ``acrobot tune`` processes on one storage URL
+and study name, on one host or many) share one study: each runs trials until the study holds
+``budget`` complete ones; a trial asked when the budget is already taken is failed
+unevaluated, so no trial is run twice and the study ends with exactly ``budget`` complete
+trials. Every trial gets its own ``k``, so two workers never sample the same point. What is
+reproducible per seed is then each trial given the history it saw; the history itself (which
+trials were complete when another one was sampled) depends on timing, so two runs of the
+same command with several workers hold different trials. A worker killed mid-trial leaves a
+running trial that its heartbeat (:func:`open_storage`) marks failed; its point is tried
+again once by a live worker. The batch engine itself is deterministic row by row whatever
+its thread count.
 
 Modules: :mod:`.objective` (the design set, the score and the objective), :mod:`.study`
 (the Optuna study: coordinates, samplers, trials, :class:`TuneResult`), :mod:`.search`
@@ -109,6 +121,7 @@ from .search import (
 from .study import (
     CMAES_SIGMA0,
     DEFAULT_RANGE,
+    HEARTBEAT_S,
     N_STARTUP,
     OBJECTIVES,
     SAMPLERS,
@@ -116,6 +129,8 @@ from .study import (
     TOP,
     TuneResult,
     from_search,
+    mask_url,
+    open_storage,
     result_design,
     to_search,
 )
@@ -145,4 +160,7 @@ __all__ = [
     "from_search",
     "CMAES_SIGMA0",
     "N_STARTUP",
+    "HEARTBEAT_S",
+    "mask_url",
+    "open_storage",
 ]

@@ -20,6 +20,7 @@ from .study import (
     _SCHEME,
     _SCHEME_GRADED,
     CMAES_SIGMA0,
+    HEARTBEAT_S,
     N_STARTUP,
     OBJECTIVES,
     SAMPLERS,
@@ -59,6 +60,7 @@ def tune_design(
     precision: str = "exact",
     sigma0: float = CMAES_SIGMA0,
     stop: bool = False,
+    heartbeat: int = HEARTBEAT_S,
 ) -> TuneResult:
     """Search a controller family's parameters that converge from most of a design set.
 
@@ -72,7 +74,8 @@ def tune_design(
         Design states [rad, rad/s], e.g. from :func:`design_set`.
     budget : int
         Complete trials the study should hold at the end (a resumed study runs only the
-        missing ones).
+        missing ones; several workers on one stored study share it: each one runs trials
+        until the study holds ``budget``, and none is run twice).
     seed : int
         Seed of the search (see "Reproducibility").
     sampler : {"tpe", "cmaes"}
@@ -99,7 +102,10 @@ def tune_design(
         Duration and RK4 step of every run [s]; ``t_final`` must exceed the criterion's hold.
     criterion : ConvergenceCriterion, optional
     storage : str or optuna storage, optional
-        Where the study lives, e.g. ``"sqlite:///study.db"`` (resumable); default in memory.
+        Where the study lives: an Optuna RDB URL, ``"sqlite:///study.db"`` on one machine or
+        ``"postgresql://user:password@host/db"`` shared by workers on several (resumable);
+        default in memory. A URL is opened by :func:`~.study.open_storage` (heartbeat,
+        retry of a dead worker's trial) and only ever shown masked.
     study_name : str
     processes : int
         Processes evaluating trials at once (the extra ones through ``storage``, which must
@@ -119,6 +125,9 @@ def tune_design(
         Early stopping of the rows that enter the certified region of the trial's catch LQR
         (:func:`~acrobot.analysis.tune.evaluate`; needs ``precision="fast"``): the same
         outcomes and settle times, fewer steps.
+    heartbeat : int
+        Seconds between the heartbeats of a running trial in a stored study (default
+        :data:`~.study.HEARTBEAT_S`): a trial silent for twice as long is failed and retried.
 
     Returns
     -------
@@ -145,7 +154,7 @@ def tune_design(
         sigma0=sigma0, stop=stop,
     )  # fmt: skip
     return _search(problem, params, x0s, crit, budget, storage, study_name, processes, progress,
-                   t_start)  # fmt: skip
+                   t_start, heartbeat)  # fmt: skip
 
 
 def _problem(family, params, x0s, seed, *, sampler, torque_limit, options, search, ranges, fixed,
@@ -276,6 +285,7 @@ def tune_gains(
     progress: bool = False,
     reference: Sequence[float] | None = PAPER_GAINS,
     n_startup: int = N_STARTUP,
+    heartbeat: int = HEARTBEAT_S,
 ) -> TuneResult:
     """The CoM-SIP gains of the plain ``comsip`` family by TPE with the lexicographic
     objective: :func:`tune_design` as it was before families (same trials, same study
@@ -314,4 +324,5 @@ def tune_gains(
         processes=processes,
         progress=progress,
         n_startup=n_startup,
+        heartbeat=heartbeat,
     )

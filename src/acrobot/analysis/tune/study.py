@@ -4,8 +4,10 @@ one trial, the study's problem check and its result tables (:class:`TuneResult`)
 from __future__ import annotations
 
 import math
+import re
 import sys
 import time
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -42,6 +44,44 @@ OBJECTIVES: tuple[str, ...] = ("graded", "lexicographic")
 CMAES_SIGMA0 = 0.5
 #: Seconds SQLite waits for a lock held by another process.
 _SQLITE_TIMEOUT = 60.0
+#: Seconds between the heartbeats of a running trial in a stored study: a trial whose worker
+#: has been silent for twice as long (killed, its host down) is marked failed by the next
+#: worker that looks, and its parameters are tried again once (Optuna's heartbeat).
+HEARTBEAT_S = 30
+#: Seconds a worker waits between looks at a study whose last trials other workers are running.
+_POLL_S = 0.5
+#: User attribute of a trial failed on purpose (interrupted, or beyond the budget): its
+#: sampler seed is given again to the next trial (see :func:`_make_sampler`).
+_REDO = "acrobot_redo"
+
+
+def mask_url(url: str | None) -> str | None:
+    """``url`` with its password replaced by ``***`` (``postgresql://me:***@host/db``): the only
+    form of a storage URL that is printed, stored or put in a message."""
+    if url is None:
+        return None
+    try:
+        from sqlalchemy.engine import make_url
+
+        u = make_url(url)
+    except Exception:  # not a URL SQLAlchemy reads: hide whatever sits between : and @
+        return re.sub(r"(//[^/:@]*:)[^@/]*@", r"\1***@", url)
+    return url if u.password is None else u.render_as_string(hide_password=True)
+
+
+def scrub(text: str, url: str | None) -> str:
+    """``text`` with ``url`` masked (:func:`mask_url`) and its password, raw or URL-decoded,
+    replaced by ``***`` wherever else it appears (e.g. in a driver's error message)."""
+    if url is None:
+        return text
+    text = text.replace(url, mask_url(url) or "")
+    m = re.search(r"//[^/:@]*:([^@/]*)@", url)
+    if m and m.group(1):
+        from urllib.parse import unquote
+
+        for pw in {m.group(1), unquote(m.group(1))}:
+            text = text.replace(pw, "***")
+    return text
 
 
 def to_search(gain: float) -> float:
@@ -119,9 +159,11 @@ class TuneResult:
         Complete trials the study held before this call.
     study_name : str
     storage : str or None
-        Storage URL, or None for an in-memory study.
+        Storage URL with its password masked (:func:`mask_url`), or None for an in-memory
+        study.
     info : dict
-        ``problem`` (what the study was made for), ``elapsed`` [s], ``processes``.
+        ``problem`` (what the study was made for), ``elapsed`` [s], ``processes``, ``ran``
+        (the numbers of the trials this call completed, in all its processes).
     """
 
     family: str
@@ -232,7 +274,12 @@ def _make_sampler(seed: int, worker: int, n_startup: int, kind: str = "tpe", x0=
             self._inner = fresh(0)
 
         def before_trial(self, study, trial) -> None:
-            k = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
+            # k = the trial's number less the trials before it failed on purpose (their
+            # seeds are given again): in one process, the number of complete trials; with
+            # several workers on one study, a different k for every trial each one asks
+            redo = study.get_trials(deepcopy=False, states=(TrialState.FAIL,))
+            k = trial.number - sum(t.number < trial.number and bool(t.user_attrs.get(_REDO))
+                                   for t in redo)  # fmt: skip
             self._inner = fresh(k)
             self._inner.before_trial(study, trial)
 
@@ -254,15 +301,73 @@ def _make_sampler(seed: int, worker: int, n_startup: int, kind: str = "tpe", x0=
     return _Reseeded()
 
 
-def _open_study(storage, study_name: str, seed: int, worker: int, problem: dict[str, Any]):
+def open_storage(url: str, heartbeat: int = HEARTBEAT_S):
+    """An Optuna RDB storage on ``url`` (``sqlite:///file.db``, ``postgresql://...``; any URL
+    SQLAlchemy reads) with a heartbeat every ``heartbeat`` seconds: a running trial silent for
+    ``2 * heartbeat`` s is failed by the next worker that looks, and retried once.
+
+    Raises
+    ------
+    ValueError
+        The storage cannot be opened; the message shows the URL masked (:func:`mask_url`).
+    """
+    optuna = _import_optuna()
+    import inspect
+
+    from optuna.storages import RDBStorage
+
+    heartbeat = _positive_int(heartbeat, "heartbeat")
+    url = _with_driver(url)
+    if url.startswith("sqlite"):
+        engine = {"connect_args": {"timeout": _SQLITE_TIMEOUT}}
+    else:  # a server: drop connections it closed, do not hang on an unreachable host
+        engine = {"pool_pre_ping": True}
+        if url.startswith("postgres"):
+            engine["connect_args"] = {"connect_timeout": 30}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # experimental / deprecated-argument warnings
+        try:
+            retry = optuna.storages.RetryHeartbeatStaleTrialCallback(max_retry=1)
+            hook = "heartbeat_stale_trial_callback"
+        except AttributeError:  # Optuna < 4.9
+            retry = optuna.storages.RetryFailedTrialCallback(max_retry=1)
+            hook = "failed_trial_callback"
+        if hook not in inspect.signature(RDBStorage).parameters:  # pragma: no cover
+            hook = "failed_trial_callback"
+        for attempt in range(3):
+            try:
+                return RDBStorage(url, engine_kwargs=engine, heartbeat_interval=heartbeat,
+                                  grace_period=2 * heartbeat, **{hook: retry})  # fmt: skip
+            except Exception as e:  # sqlalchemy errors: not a database, unreachable server, ...
+                text = scrub(str(e), url).split("(Background on")[0].strip()
+                # workers started together on a new database race to create its tables: the
+                # loser sees "already exists" or a unique key violated, and finds them made
+                race = ("already exists", "duplicate key", "UNIQUE constraint", "IntegrityError")
+                if attempt < 2 and any(r in text or r in type(e).__name__ for r in race):
+                    continue
+                raise ValueError(f"cannot open the study storage {mask_url(url)}: {text}") from None
+    raise AssertionError("unreachable")  # pragma: no cover
+
+
+def _with_driver(url: str) -> str:
+    """``postgresql://`` names no driver: SQLAlchemy 2.0 then loads psycopg2, 2.1 psycopg 3;
+    use whichever of them is installed (the ``storage`` extra installs psycopg 3)."""
+    import importlib.util
+
+    scheme, sep, rest = url.partition("://")
+    if scheme not in ("postgresql", "postgres") or not sep:
+        return url
+    for module, driver in (("psycopg", "psycopg"), ("psycopg2", "psycopg2")):
+        if importlib.util.find_spec(module) is not None:
+            return f"postgresql+{driver}://{rest}"
+    return url
+
+
+def _open_study(storage, study_name: str, seed: int, worker: int, problem: dict[str, Any],
+                heartbeat: int = HEARTBEAT_S):  # fmt: skip
     optuna = _import_optuna()
     if isinstance(storage, str):
-        try:
-            storage = optuna.storages.RDBStorage(
-                storage, engine_kwargs={"connect_args": {"timeout": _SQLITE_TIMEOUT}}
-            )
-        except Exception as e:  # sqlalchemy errors: not a database, unreadable file, ...
-            raise ValueError(f"cannot open the study storage: {e}") from e
+        storage = open_storage(storage, heartbeat)
     x0 = None
     if problem.get("reference") is not None:
         x0 = {n: z for n, z in zip(problem["searched"], problem["reference_z"], strict=True)}
@@ -301,55 +406,123 @@ def _trial_values(problem: dict[str, Any], zs: Sequence[float], reference: bool)
     return values
 
 
-def _run_trial(study, problem: dict[str, Any], params: AcrobotParams, x0s, crit, workers):
-    """Ask one trial, evaluate it, tell its value. A Ctrl-C marks the trial failed."""
+class _Surplus(Exception):
+    """A trial asked when the study's budget was already taken by other workers' trials."""
+
+
+def _run_trial(study, problem: dict[str, Any], params: AcrobotParams, x0s, crit, workers,
+               budget: int) -> int | None:  # fmt: skip
+    """Ask one trial, evaluate it, tell its value; its number, or None if it was surplus.
+
+    Runs through ``study.optimize`` (one trial), so that a stored study records the trial's
+    heartbeat and fails the stale trials of dead workers first. A trial asked while ``budget``
+    trials before it are complete or running (another worker asked at the same moment), or a
+    second reference trial, is failed at once, unevaluated. A Ctrl-C marks the trial failed.
+    """
     from optuna.trial import TrialState
 
-    trial = study.ask()
+    done: list[int] = []
+
+    def objective(trial) -> float:
+        # the first heartbeat before anything else (Optuna's thread records it too, but
+        # concurrently): a worker killed from here on leaves a trial its heartbeat can fail
+        storage = study._storage
+        if getattr(storage, "get_heartbeat_interval", lambda: None)() is not None:
+            storage.record_heartbeat(trial._trial_id)
+        live = (TrialState.COMPLETE, TrialState.RUNNING, TrialState.WAITING)
+        ahead = [t for t in study.get_trials(deepcopy=False, states=live)
+                 if t.number < trial.number]  # fmt: skip
+        reference = bool(trial.user_attrs.get("reference"))
+        if len(ahead) >= budget or (reference and any(t.user_attrs.get("reference")
+                                                       for t in ahead)):  # fmt: skip
+            trial.set_user_attr(_REDO, "surplus")
+            raise _Surplus
+        try:
+            zs = [
+                trial.suggest_float(name, lo, hi)
+                for name, (lo, hi) in zip(problem["searched"], problem["ranges_z"], strict=True)
+            ]
+            values = _trial_values(problem, zs, reference)
+            sc = evaluate(
+                problem["family"],
+                params,
+                values,
+                x0s,
+                problem["t_final"],
+                problem["dt"],
+                crit,
+                torque_limit=problem["torque_limit"],
+                options=problem["options"],
+                workers=workers,
+                graded=problem["objective"] == "graded",
+                precision=problem.get("precision", "exact"),
+                stop=problem.get("stop", False),
+            )
+        except BaseException:
+            trial.set_user_attr(_REDO, "interrupted")
+            raise
+        trial.set_user_attr("values", values)
+        trial.set_user_attr("converged", sc.converged)
+        trial.set_user_attr("n", sc.n)
+        trial.set_user_attr("settle_steps", sc.settle_steps)
+        trial.set_user_attr("steps", sc.steps)
+        trial.set_user_attr("max_torque", sc.max_torque if math.isfinite(sc.max_torque) else None)
+        trial.set_user_attr("diverged", sc.diverged)
+        trial.set_user_attr("helicopter", sc.helicopter)
+        trial.set_user_attr("closeness", sc.closeness)
+        done.append(trial.number)
+        return sc.graded_value if problem["objective"] == "graded" else sc.value
+
+    optuna = _import_optuna()
+    level = optuna.logging.get_verbosity()
+    optuna.logging.set_verbosity(optuna.logging.ERROR)  # no "Trial N failed" lines
     try:
-        zs = [
-            trial.suggest_float(name, lo, hi)
-            for name, (lo, hi) in zip(problem["searched"], problem["ranges_z"], strict=True)
-        ]
-        values = _trial_values(problem, zs, bool(trial.user_attrs.get("reference")))
-        sc = evaluate(
-            problem["family"],
-            params,
-            values,
-            x0s,
-            problem["t_final"],
-            problem["dt"],
-            crit,
-            torque_limit=problem["torque_limit"],
-            options=problem["options"],
-            workers=workers,
-            graded=problem["objective"] == "graded",
-            precision=problem.get("precision", "exact"),
-            stop=problem.get("stop", False),
-        )
-    except BaseException:
-        study.tell(trial, state=TrialState.FAIL)
-        raise
-    trial.set_user_attr("values", values)
-    trial.set_user_attr("converged", sc.converged)
-    trial.set_user_attr("n", sc.n)
-    trial.set_user_attr("settle_steps", sc.settle_steps)
-    trial.set_user_attr("steps", sc.steps)
-    trial.set_user_attr("max_torque", sc.max_torque if math.isfinite(sc.max_torque) else None)
-    trial.set_user_attr("diverged", sc.diverged)
-    trial.set_user_attr("helicopter", sc.helicopter)
-    trial.set_user_attr("closeness", sc.closeness)
-    study.tell(trial, sc.graded_value if problem["objective"] == "graded" else sc.value)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+            study.optimize(objective, n_trials=1, catch=(_Surplus,))
+    finally:
+        optuna.logging.set_verbosity(level)
+    return done[0] if done else None
 
 
-def _worker(spec: dict[str, Any], quota: int) -> int:
-    """Entry point of an extra process: run ``quota`` trials of the stored study."""
-    study = _open_study(
-        spec["storage"], spec["study_name"], spec["seed"], spec["worker"], spec["problem"]
-    )
-    for _ in range(quota):
-        _run_trial(study, spec["problem"], spec["params"], spec["x0s"], spec["criterion"], 1)
-    return quota
+def _work(study, problem, params, x0s, crit, workers, budget: int, on_trial=None) -> list[int]:
+    """Run trials of ``study`` until it holds ``budget`` complete trials; the numbers of the
+    trials this process completed.
+
+    With other workers on the same stored study: when the trials still missing are all being
+    run (or wait to be), wait for them, looking every :data:`_POLL_S` s; a trial whose worker
+    died is failed by its heartbeat (:func:`open_storage`) and tried again by whoever is
+    left, so the study always reaches its budget while one worker lives.
+    """
+    from optuna.storages import fail_stale_trials
+    from optuna.trial import TrialState
+
+    mine: list[int] = []
+    while True:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # experimental
+            fail_stale_trials(study)
+        trials = study.get_trials(deepcopy=False)
+        complete = sum(t.state == TrialState.COMPLETE for t in trials)
+        if complete >= budget:
+            return mine
+        pending = sum(t.state in (TrialState.RUNNING, TrialState.WAITING) for t in trials)
+        if complete + pending >= budget and not any(t.state == TrialState.WAITING for t in trials):
+            time.sleep(_POLL_S)  # the last trials are other workers': wait for their end
+            continue
+        number = _run_trial(study, problem, params, x0s, crit, workers, budget)
+        if number is not None:
+            mine.append(number)
+            if on_trial is not None:
+                on_trial()
+
+
+def _worker(spec: dict[str, Any], budget: int) -> list[int]:
+    """Entry point of an extra process: run trials of the stored study up to ``budget``."""
+    study = _open_study(spec["storage"], spec["study_name"], spec["seed"], 0, spec["problem"],
+                        spec["heartbeat"])  # fmt: skip
+    return _work(study, spec["problem"], spec["params"], spec["x0s"], spec["criterion"], 1,
+                 budget)  # fmt: skip
 
 
 def _row(t, dt: float, problem: dict[str, Any]) -> dict[str, Any]:
@@ -412,25 +585,27 @@ def _check_problem(study, problem: dict[str, Any], study_name: str) -> None:
 
 
 def _search(problem, params, x0s, crit, budget, storage, study_name, processes, progress,
-            t_start) -> TuneResult:  # fmt: skip
+            t_start, heartbeat: int = HEARTBEAT_S) -> TuneResult:  # fmt: skip
     """Run the study of ``problem`` to ``budget`` complete trials; the result tables."""
     _import_optuna()  # a clear error without it; Optuna's logging silenced
     from optuna.trial import TrialState
     from tqdm import tqdm
 
-    study = _open_study(storage, study_name, problem["seed"], 0, problem)
+    study = _open_study(storage, study_name, problem["seed"], 0, problem, heartbeat)
     _check_problem(study, problem, study_name)
     done = len(_complete(study))
     remaining = max(0, budget - done)
     if problem["reference"] is not None and remaining > 0:
-        have_ref = any(t.user_attrs.get("reference") for t in _complete(study))
+        # a reference trial complete, running (another worker's) or waiting to be retried
+        live = (TrialState.COMPLETE, TrialState.RUNNING, TrialState.WAITING)
+        have_ref = any(t.user_attrs.get("reference")
+                       for t in study.get_trials(deepcopy=False, states=live))  # fmt: skip
         waiting = study.get_trials(deepcopy=False, states=(TrialState.WAITING,))
         if not have_ref and not waiting:
             zs = dict(zip(problem["searched"], problem["reference_z"], strict=True))
             study.enqueue_trial(zs, user_attrs={"reference": True})
 
     n_proc = max(1, min(processes, remaining))
-    quotas = [remaining // n_proc + (i < remaining % n_proc) for i in range(n_proc)]
     bar = tqdm(
         total=budget,
         initial=min(done, budget),
@@ -440,8 +615,14 @@ def _search(problem, params, x0s, crit, budget, storage, study_name, processes, 
         file=sys.stderr,
         dynamic_ncols=True,
     )
+
+    def tick() -> None:
+        bar.n = min(len(_complete(study)), budget)
+        bar.refresh()
+
     futures = []
     pool = None
+    mine: list[int] = []
     try:
         if n_proc > 1:
             import multiprocessing
@@ -449,31 +630,30 @@ def _search(problem, params, x0s, crit, budget, storage, study_name, processes, 
 
             # spawn, not fork: the parent may already run numba's thread pool
             pool = ProcessPoolExecutor(n_proc - 1, mp_context=multiprocessing.get_context("spawn"))
-            for w in range(1, n_proc):
+            for _ in range(1, n_proc):
                 spec = {
                     "storage": storage,
                     "study_name": study_name,
                     "seed": problem["seed"],
-                    "worker": w,
                     "problem": problem,
                     "params": params,
                     "x0s": x0s,
                     "criterion": crit,
+                    "heartbeat": heartbeat,
                 }
-                futures.append(pool.submit(_worker, spec, quotas[w]))
+                futures.append(pool.submit(_worker, spec, budget))
         workers = None if n_proc == 1 else 1
-        for _ in range(quotas[0]):
-            _run_trial(study, problem, params, x0s, crit, workers)
-            bar.n = min(len(_complete(study)), budget)
-            bar.refresh()
+        mine = _work(study, problem, params, x0s, crit, workers, budget, tick)
         for f in futures:
-            f.result()
+            mine += f.result()
     finally:
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
         bar.n = min(len(_complete(study)), budget)
         bar.close()
-    return _result(study, problem, budget, done, storage, study_name, n_proc, t_start)
+    res = _result(study, problem, budget, done, storage, study_name, n_proc, t_start)
+    res.info["ran"] = sorted(mine)
+    return res
 
 
 def _result(study, problem, budget, done, storage, study_name, n_proc, t_start) -> TuneResult:
@@ -531,7 +711,7 @@ def _result(study, problem, budget, done, storage, study_name, n_proc, t_start) 
         budget=budget,
         resumed_from=done,
         study_name=study_name,
-        storage=storage if isinstance(storage, str) or storage is None else repr(storage),
+        storage=mask_url(storage) if isinstance(storage, str) or storage is None else repr(storage),
         info={
             "problem": problem,
             "elapsed": time.perf_counter() - t_start,
