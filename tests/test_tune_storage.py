@@ -91,13 +91,14 @@ def ran(out: str) -> list[int]:
 def test_two_workers_share_one_study_and_its_budget(storage, tmp_path):
     designs = [tmp_path / "a.json", tmp_path / "b.json"]
     procs = [
-        acrobot(*TINY, "--budget", "6", "--storage", storage, "--write-design", str(d))
+        acrobot(*TINY, "--budget", "6", "--storage", storage, "--study-name", "two",
+                "--write-design", str(d))
         for d in designs
-    ]
+    ]  # fmt: skip
     results = [finish(p) for p in procs]
     for code, _, err in results:
         assert code == 0, err
-    trials = states(study_of(storage, "acrobot-tune"))
+    trials = states(study_of(storage, "two"))
     complete = trials["COMPLETE"]
     assert len(complete) == 6
     # no point tried twice, and every complete trial was run by exactly one of the workers
@@ -122,7 +123,8 @@ def test_a_killed_worker_is_failed_by_heartbeat_and_the_study_finishes(backend, 
         if backend == "sqlite"
         else request.getfixturevalue("postgres")
     )
-    args = [*LONG, "--budget", "2", "--storage", storage, "--heartbeat", "1"]
+    args = [*LONG, "--budget", "2", "--storage", storage, "--heartbeat", "1",
+            "--study-name", "kill"]  # fmt: skip
     from acrobot.analysis.tune.study import open_storage
 
     victim = acrobot(*args)
@@ -132,20 +134,20 @@ def test_a_killed_worker_is_failed_by_heartbeat_and_the_study_finishes(backend, 
         running: list = []
         while not running and victim.poll() is None and time.monotonic() < deadline:
             try:
-                study = optuna.load_study(study_name="acrobot-tune", storage=db)
+                study = optuna.load_study(study_name="kill", storage=db)
                 # a running trial with its parameters: its heartbeat is recorded
                 running = [t for t in states(study).get("RUNNING", []) if t.params]
             except KeyError:  # the study is not created yet
                 pass
             time.sleep(0.02)
-        assert running, "the victim never started a trial"
+        assert running, f"the victim never started a trial: {victim.communicate()}"
         victim.send_signal(signal.SIGKILL)
     finally:
         victim.kill()
         victim.communicate()
     code, out, err = finish(acrobot(*args))
     assert code == 0, err
-    trials = states(study_of(storage, "acrobot-tune"))
+    trials = states(study_of(storage, "kill"))
     assert len(trials["COMPLETE"]) == 2
     (dead,) = trials["FAIL"]
     assert dead.number == running[0].number and "values" not in dead.user_attrs

@@ -12,7 +12,10 @@ File format: JSON, ``{"format": "acrobot-design/1", "family", "values", "options
 none, ``plant`` the fields of :class:`~acrobot.params.AcrobotParams`. A design file is a
 result, so it is read strictly: unknown keys are refused (a typo cannot drop a setting), and a
 value, option or plant field it lacks is an error, never a family default (defaults belong to
-families, not to saved designs); ``torque_limit`` must be present (``null`` for none).
+families, not to saved designs); ``torque_limit`` must be present (``null`` for none). The
+format is also given as a JSON Schema, ``acrobot/design.schema.json`` (package data,
+:data:`SCHEMA`), which :func:`load` checks a file against before reading it (the schema cannot
+say which parameters a family has: that check stays in :meth:`Design.from_dict`).
 """
 
 from __future__ import annotations
@@ -31,10 +34,12 @@ from .controllers.base import Controller, Saturated
 from .controllers.registry import family as _family
 from .params import ALL_FIELDS, AcrobotParams
 
-__all__ = ["FORMAT", "Design", "load", "save"]
+__all__ = ["FORMAT", "SCHEMA", "Design", "load", "save", "schema"]
 
 #: The ``format`` tag of a design file.
 FORMAT = "acrobot-design/1"
+#: File name of the JSON Schema of a design file, beside this module (package data).
+SCHEMA = "design.schema.json"
 _KEYS = ("format", "family", "values", "options", "plant", "torque_limit", "found_for", "scores")
 
 
@@ -178,14 +183,42 @@ def _jsonable(obj: Any) -> Any:
     return obj
 
 
+def schema() -> dict[str, Any]:
+    """The JSON Schema of a design file (:data:`SCHEMA`, draft 2020-12), as a dict."""
+    from importlib.resources import files
+
+    return json.loads(files("acrobot").joinpath(SCHEMA).read_text(encoding="utf-8"))
+
+
+def _check_schema(data: Any, source: str) -> None:
+    """Validate ``data`` against :func:`schema`; a ValueError naming ``source`` and the
+    first offending place (``plant.mp``, ``values.Kpt``, ...)."""
+    import jsonschema
+
+    validator = jsonschema.Draft202012Validator(schema())
+    err = jsonschema.exceptions.best_match(validator.iter_errors(data))
+    if err is None:
+        return
+    where = ".".join(str(p) for p in err.absolute_path)
+    if err.validator == "additionalProperties" and not where:
+        unknown = sorted(set(data) - set(_KEYS))
+        raise ValueError(f"{source}: unknown key(s) {', '.join(unknown)}")
+    if err.validator == "const" and where == "format":
+        raise ValueError(f"{source}: not a design file (format must be {FORMAT!r})")
+    if err.validator == "required" and not where:
+        missing = [k for k in schema()["required"] if k not in data]
+        raise ValueError(f"{source}: missing {', '.join(missing)}")
+    raise ValueError(f"{source}: {where or 'the file'}: {err.message} (design.schema.json)")
+
+
 def load(path: str | os.PathLike) -> Design:
-    """Read a design file.
+    """Read a design file, checked against its JSON Schema (:func:`schema`).
 
     Raises
     ------
     ValueError
-        Unreadable file, not JSON, or a design that does not check (the message names the
-        file and, for JSON errors, the line).
+        Unreadable file, not JSON, not valid under the schema, or a design that does not
+        check (the message names the file and, for JSON errors, the line).
     """
     p = Path(path)
     try:
@@ -197,6 +230,8 @@ def load(path: str | os.PathLike) -> Design:
         data = json.loads(text)
     except json.JSONDecodeError as e:
         raise ValueError(f"{p}: not JSON (line {e.lineno}: {e.msg})") from None
+    if isinstance(data, Mapping):
+        _check_schema(data, str(p))
     return Design.from_dict(data, source=str(p))
 
 
