@@ -62,15 +62,22 @@ def test_panels_show_the_trajectory_data():
     assert "[N m]" in axes[3].get_ylabel()
 
 
-def test_com_angle_is_continuous_through_hanging_down():
-    """A straight Acrobot (θa = 0) turning once: θs = θp, which passes ±180° at t = 0.5 s."""
+def test_com_angle_through_hanging_down_is_wrapped_with_a_break():
+    """A straight Acrobot (θa = 0) turning once: θs = θp, which passes ±180° at t = 0.5 s;
+    the plotted θs (like θp) is wrapped to ±180° with one break there, not a line across."""
     t = np.linspace(0.0, 1.0, 201)
     x = np.column_stack([2 * math.pi * t, 0 * t, 2 * math.pi + 0 * t, 0 * t])
     traj = Trajectory(t=t, x=x, u=0 * t, params=AcrobotParams.paper(), info={})
-    ths = first_line(plot_trajectory(traj).axes[1]).get_ydata()
-    assert np.abs(traj.theta_s).max() <= math.pi  # the raw angle is wrapped...
-    # ...the plotted one follows θp; atan2 of the CoM position: rounding only
-    np.testing.assert_allclose(ths, np.degrees(x[:, 0]), rtol=0, atol=1e-9)
+    fig = plot_trajectory(traj)
+    for ax in fig.axes[:2]:
+        line = first_line(ax)
+        y, tt = np.asarray(line.get_ydata(), float), np.asarray(line.get_xdata(), float)
+        assert np.isnan(y).sum() == 1 and np.isnan(tt).sum() == 1  # one break, at the wrap
+        ok = np.isfinite(y)
+        assert np.abs(y[ok]).max() <= 180.0
+        # the wrapped angle of θp (θs = θp here: atan2 of the CoM position, rounding only)
+        np.testing.assert_allclose(np.exp(1j * np.radians(y[ok])), np.exp(1j * x[:, 0]),
+                                   rtol=0, atol=1e-9)  # fmt: skip
 
 
 def test_upright_radius_reference_and_torque_limit_are_drawn():

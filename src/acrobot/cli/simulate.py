@@ -8,11 +8,13 @@ variant, 10 s, RK4 at ``dt = 1e-3 s``.
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..controllers import PAPER_GAINS  # noqa: F401  (acrobot.cli.simulate.PAPER_GAINS)
+from ..conventions import wrap_angle
 from ..criteria import ConvergenceCriterion
 from ..simulate import METHODS, Push, Trajectory, simulate
 from ..viz.animate import MAX_FPS
@@ -101,9 +103,17 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     return p
 
 
+def _fmt_angle(a: float) -> str:
+    """An angle [rad] wrapped to (-180, 180] [deg], with the whole turns it wound if any."""
+    w = wrap_angle(a)
+    turns = round((a - w) / (2.0 * np.pi))
+    return f"{np.degrees(w):.4f}°" + (f" ({turns:+d} turns)" if turns else "")
+
+
 def _fmt_state(x: np.ndarray) -> str:
     d = np.degrees(x)
-    return f"θp = {d[0]:.4f}°, θa = {d[1]:.4f}°, θ̇p = {d[2]:.4f}°/s, θ̇a = {d[3]:.4f}°/s"
+    return (f"θp = {_fmt_angle(x[0])}, θa = {_fmt_angle(x[1])}, θ̇p = {d[2]:.4f}°/s, "
+            f"θ̇a = {d[3]:.4f}°/s")  # fmt: skip
 
 
 def summary(traj: Trajectory, criterion: ConvergenceCriterion | None = None) -> list[str]:
@@ -186,13 +196,19 @@ def run(args: argparse.Namespace) -> int:
     print(f"x0:          {_fmt_state(x0)}")
     for line in summary(traj):
         print(line)
+    # figure titles: the design file's name, not its whole path
+    short = (
+        source
+        if args.design is None or args.params is not None or args.preset is not None
+        else f"{Path(args.design).name} (design)"
+    )
     with Outputs() as out:
         if args.save is not None:
             traj.save(out.path(args.save))
         if args.plot is not None:
             from ..viz import plot_trajectory  # matplotlib only when asked for
 
-            fig = plot_trajectory(traj, title=f"{source}, {label}")
+            fig = plot_trajectory(traj, title=f"{short}, {label}")
             fig.savefig(out.path(args.plot), dpi=120)
         if args.animate is not None:
             from ..viz import animate_trajectory
@@ -201,7 +217,7 @@ def run(args: argparse.Namespace) -> int:
         if args.html is not None:
             from ..viz.html import run_page
 
-            write_html(out, args.html, run_page(traj, title=f"{source}, {label}"))
+            write_html(out, args.html, run_page(traj, title=f"{short}, {label}"))
         for path in out.commit():
             print(f"wrote {path}")
     return 0

@@ -4,11 +4,14 @@
 :func:`acrobot.analysis.basin.basin_map` and draws, per velocity slice, the grid of initial
 angles (θp on x, θa on y, degrees), each cell centred on its grid point. For
 ``variable="converged"``: a converged cell is coloured by its settle time, a cell that did not
-converge is grey, a diverged run dark red, and a black ``x`` marks a run that helicoptered
-(its elbow swept more than 2π). Each panel's title gives its velocity and converged
-fraction; the figure's title the controller and the convergence criterion. Any other
-variable of the Dataset is drawn as a colour map of its values. Like :mod:`.plots`: data in,
-figure out, nothing simulated, matplotlib imported only when called.
+converge is grey, a diverged run dark red, and a small black ``x`` (about a third of a cell,
+so that the colour around it shows) marks a run that helicoptered (its elbow swept more than
+2π) and did not diverge (a diverged run is counted as diverged only, as in the tables of
+:mod:`acrobot.analysis.compare`). :func:`draw_outcomes` draws one such map (also the
+panels of :func:`acrobot.viz.compare.plot_compare_basins`). Each panel's title gives its
+velocity and converged fraction; the figure's title the controller and the convergence
+criterion. Any other variable of the Dataset is drawn as a colour map of its values. Like
+:mod:`.plots`: data in, figure out, nothing simulated, matplotlib imported only when called.
 """
 
 from __future__ import annotations
@@ -25,7 +28,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["plot_basin", "NOT_CONVERGED_COLOUR", "DIVERGED_COLOUR"]
+__all__ = ["plot_basin", "draw_outcomes", "outcome_handles", "NOT_CONVERGED_COLOUR",
+           "DIVERGED_COLOUR"]  # fmt: skip
 
 #: Colour of runs that did not converge (and did not diverge).
 NOT_CONVERGED_COLOUR = "0.78"
@@ -33,6 +37,8 @@ NOT_CONVERGED_COLOUR = "0.78"
 DIVERGED_COLOUR = "#7f0000"
 #: Panels per row of a new figure.
 MAX_COLUMNS = 3
+#: Cells smaller than this [pt] are "dense": helicopter cells are outlined, not marked.
+DENSE_CELL_PT = 8.0
 
 
 def _edges(values: np.ndarray, axis: dict | None) -> np.ndarray:
@@ -45,6 +51,78 @@ def _edges(values: np.ndarray, axis: dict | None) -> np.ndarray:
     else:
         step = 1.0
     return np.concatenate([v - step / 2, [v[-1] + step / 2]])
+
+
+def draw_outcomes(
+    a: Axes,
+    xe: np.ndarray,
+    ye: np.ndarray,
+    converged: np.ndarray,
+    diverged: np.ndarray,
+    helicopter: np.ndarray,
+    settle: np.ndarray,
+    t_final: float,
+) -> Any:
+    """One outcome map on ``a``: settle time of converged cells (viridis, 0..``t_final`` [s]),
+        not converged grey, diverged dark red, helicopter (not diverged) a small ``x`` (on a dense
+    map, cells under :data:`DENSE_CELL_PT`, the helicopter region outlined instead).
+
+        Parameters
+        ----------
+        a : Axes
+        xe, ye : ndarray, shapes (P + 1,), (A + 1,)
+            Cell edges along θp and θa [deg].
+        converged, diverged, helicopter : ndarray of bool, shape (P, A)
+        settle : ndarray, shape (P, A)
+            Settle time [s] (used where converged).
+        t_final : float
+            Top of the colour scale [s].
+
+        Returns
+        -------
+        The settle-time mesh (for a colour bar).
+    """
+    from matplotlib.colors import ListedColormap
+
+    conv = np.asarray(converged, dtype=bool)
+    div = np.asarray(diverged, dtype=bool)
+    heli = np.asarray(helicopter, dtype=bool) & ~div
+    status = np.where(div, 1.0, 0.0)
+    status[conv] = np.nan
+    a.pcolormesh(xe, ye, status.T, cmap=ListedColormap([NOT_CONVERGED_COLOUR, DIVERGED_COLOUR]),
+                 vmin=0.0, vmax=1.0)  # fmt: skip
+    mesh = a.pcolormesh(xe, ye, np.where(conv, settle, np.nan).T, cmap="viridis", vmin=0.0,
+                        vmax=t_final)  # fmt: skip
+    if heli.any():
+        xc = 0.5 * (xe[:-1] + xe[1:])
+        yc = 0.5 * (ye[:-1] + ye[1:])
+        xp, ya = np.meshgrid(xc, yc, indexing="ij")
+        fig = a.figure
+        w_in = fig.get_figwidth() * a.get_position().width
+        h_in = fig.get_figheight() * a.get_position().height
+        cell_pt = 72.0 * min(w_in / max(len(xc), 1), h_in / max(len(yc), 1))
+        if cell_pt >= DENSE_CELL_PT:  # a third of a cell: the colour around it shows
+            ms = float(np.clip(0.35 * cell_pt, 2.0, 5.0))
+            a.plot(xp[heli], ya[heli], "x", color="k", ms=ms, mew=ms / 5.0, ls="none")
+        else:  # dense: the helicopter region outlined, every cell keeps its colour
+            padded = np.pad(heli.astype(float), 1)
+            xc2 = np.concatenate([[xe[0] - (xc[0] - xe[0])], xc, [xe[-1] + (xe[-1] - xc[-1])]])
+            yc2 = np.concatenate([[ye[0] - (yc[0] - ye[0])], yc, [ye[-1] + (ye[-1] - yc[-1])]])
+            a.contour(xc2, yc2, padded.T, levels=[0.5], colors="k", linewidths=0.6)
+    return mesh
+
+
+def outcome_handles() -> list[Any]:
+    """Legend entries of :func:`draw_outcomes` (not converged, diverged, helicopter)."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    return [
+        Patch(color=NOT_CONVERGED_COLOUR, label="not converged"),
+        Patch(color=DIVERGED_COLOUR, label="diverged"),
+        Line2D([], [], marker="x", color="k", lw=0.6,
+               label="helicopter, not diverged (x; dense: outlined)"),
+    ]  # fmt: skip
 
 
 def _slice_label(ds: Any, k: int) -> str:
@@ -80,10 +158,6 @@ def plot_basin(
     ValueError
         ``variable`` not in ``ds``, or not one Axes per slice.
     """
-    from matplotlib.colors import ListedColormap
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-
     if variable not in ds.data_vars:
         raise ValueError(f"no variable {variable!r} in the dataset ({', '.join(ds.data_vars)})")
     n_v = int(ds.sizes.get("velocity", 1))
@@ -104,23 +178,13 @@ def plot_basin(
     xe = _edges(ds["theta_p"].values, grid.get("theta_p_deg"))
     ye = _edges(ds["theta_a"].values, grid.get("theta_a_deg"))
     t_final = float(ds.attrs.get("t_final", np.nanmax(ds["settle_time"].values, initial=1.0)))
-    xp, ya = np.meshgrid(ds["theta_p"].values, ds["theta_a"].values, indexing="ij")
-
     mesh = None
     for k, a in enumerate(axes):
         sl = ds.isel(velocity=k) if "velocity" in ds.dims else ds
         if variable == "converged":
             conv = np.asarray(sl["converged"].values, dtype=bool)
-            div = np.asarray(sl["diverged"].values, dtype=bool)
-            heli = np.asarray(sl["helicopter"].values, dtype=bool)
-            status = np.where(div, 1.0, 0.0)
-            status[conv] = np.nan
-            a.pcolormesh(xe, ye, status.T, cmap=ListedColormap([NOT_CONVERGED_COLOUR,
-                         DIVERGED_COLOUR]), vmin=0.0, vmax=1.0)  # fmt: skip
-            settle = np.where(conv, sl["settle_time"].values, np.nan)
-            mesh = a.pcolormesh(xe, ye, settle.T, cmap="viridis", vmin=0.0, vmax=t_final)
-            if heli.any():
-                a.plot(xp[heli], ya[heli], "x", color="k", ms=4, mew=0.8, ls="none")
+            mesh = draw_outcomes(a, xe, ye, conv, sl["diverged"].values, sl["helicopter"].values,
+                                 np.asarray(sl["settle_time"].values, float), t_final)  # fmt: skip
             a.set_title(f"{_slice_label(ds, k)}: converged {100 * conv.mean():.1f}%",
                         fontsize="small")  # fmt: skip
         else:
@@ -137,13 +201,9 @@ def plot_basin(
 
     if variable == "converged":
         label = "settle time [s]"
-        handles = [
-            Patch(color=NOT_CONVERGED_COLOUR, label="not converged"),
-            Patch(color=DIVERGED_COLOUR, label="diverged"),
-            Line2D([], [], marker="x", color="k", ls="none", label="helicopter (|Δθa| > 2π)"),
-        ]
+        handles = outcome_handles()
         loc = "outside lower center" if ax is None else "lower center"  # constrained layout
-        fig.legend(handles=handles, loc=loc, ncols=3, fontsize="small")
+        fig.legend(handles=handles, loc=loc, ncols=3 if len(axes) > 1 else 2, fontsize="small")
     else:
         units = ds[variable].attrs.get("units")
         label = f"{variable} [{units}]" if units else variable

@@ -4,8 +4,9 @@
 a grid (:func:`~acrobot.analysis.compare.compare_grid`) and draws, per controller, the grid of
 initial angles (θp on x, θa on y, degrees) in the colours of :func:`acrobot.viz.basin.plot_basin`:
 a converged cell coloured by its settle time (one colour scale for all panels, 0 to
-``t_final``), a cell that did not converge grey, a diverged run dark red, a black ``x`` on a
-run that helicoptered. Data in, figure out; nothing simulated.
+``t_final``), a cell that did not converge grey, a diverged run dark red, a small black ``x``
+on a run that helicoptered and did not diverge (as the table counts them).
+Data in, figure out; nothing simulated.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .basin import DIVERGED_COLOUR, NOT_CONVERGED_COLOUR
+from .basin import draw_outcomes, outcome_handles
 from .plots import new_figure
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -57,10 +58,6 @@ def plot_compare_basins(result: CompareResult, axes: Sequence[Axes] | None = Non
     ValueError
         The result has no grid, or not one Axes per controller.
     """
-    from matplotlib.colors import ListedColormap
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-
     if result.grid is None:
         raise ValueError("the comparison was not made on a grid: no basin map to draw")
     names = result.names
@@ -82,34 +79,24 @@ def plot_compare_basins(result: CompareResult, axes: Sequence[Axes] | None = Non
     a = np.asarray(result.grid["theta_a_deg"], dtype=float)
     xe, ye = _edges(p), _edges(a)
     shape = (p.size, a.size)
-    xp, ya = np.meshgrid(p, a, indexing="ij")
     mesh = None
     for ax, name in zip(axs, names, strict=True):
         r = result.rows[name]
         conv = np.asarray(r["converged"], dtype=bool).reshape(shape)
-        div = np.asarray(r["diverged"], dtype=bool).reshape(shape)
-        heli = np.asarray(r["helicopter"], dtype=bool).reshape(shape)
-        status = np.where(div, 1.0, 0.0)
-        status[conv] = np.nan
-        ax.pcolormesh(xe, ye, status.T, vmin=0.0, vmax=1.0,
-                      cmap=ListedColormap([NOT_CONVERGED_COLOUR, DIVERGED_COLOUR]))  # fmt: skip
-        settle = np.where(conv, np.asarray(r["settle_time"]).reshape(shape), np.nan)
-        mesh = ax.pcolormesh(xe, ye, settle.T, cmap="viridis", vmin=0.0, vmax=result.t_final)
-        if heli.any():
-            ax.plot(xp[heli], ya[heli], "x", color="k", ms=4, mew=0.8, ls="none")
+        mesh = draw_outcomes(
+            ax, xe, ye, conv, np.asarray(r["diverged"], bool).reshape(shape),
+            np.asarray(r["helicopter"], bool).reshape(shape),
+            np.asarray(r["settle_time"], float).reshape(shape), result.t_final,
+        )  # fmt: skip
         ax.set_title(f"{name}: converged {100 * conv.mean():.1f}%", fontsize="small")
         ax.set_xlim(xe[0], xe[-1])
         ax.set_ylim(ye[0], ye[-1])
         ax.set_aspect("equal" if np.isclose(np.ptp(xe), np.ptp(ye)) else "auto")
         ax.set_xlabel("initial θp [deg]")
         ax.set_ylabel("initial θa [deg]")
-    handles = [
-        Patch(color=NOT_CONVERGED_COLOUR, label="not converged"),
-        Patch(color=DIVERGED_COLOUR, label="diverged"),
-        Line2D([], [], marker="x", color="k", ls="none", label="helicopter (|Δθa| > 2π)"),
-    ]
+    handles = outcome_handles()
     loc = "outside lower center" if axes is None else "lower center"
-    fig.legend(handles=handles, loc=loc, ncols=3, fontsize="small")
+    fig.legend(handles=handles, loc=loc, ncols=3 if k > 1 else 2, fontsize="small")
     fig.colorbar(mesh, ax=axs, label="settle time [s]", shrink=0.9)
     width = max(40, int(fig.get_figwidth() * 13))
     lines = ("controllers side by side: basins of attraction", result.describe())

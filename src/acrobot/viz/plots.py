@@ -20,7 +20,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from ..simulate import Trajectory
 
-__all__ = ["new_figure", "plot_trajectory", "shade_push"]
+__all__ = ["new_figure", "plot_trajectory", "shade_push", "wrapped_deg", "fit_title"]
 
 #: Number of stacked panels drawn by :func:`plot_trajectory`.
 N_PANELS = 4
@@ -42,6 +42,42 @@ def new_figure(**kwargs: Any) -> Figure:
     return fig
 
 
+def wrapped_deg(a: np.ndarray) -> tuple[np.ndarray, float]:
+    """Angles ``a`` [rad], shape (n,), wrapped to (-180, 180] [deg] with NaN where they wrap
+    (so that a line is not drawn across the panel), and the net turns ``(a[-1] - a[0]) /
+    2π`` of the unwrapped angle."""
+    from ..conventions import wrap_angle
+
+    a = np.asarray(a, dtype=float)
+    w = np.degrees(np.where(np.abs(a) <= np.pi, a, wrap_angle(a)))  # exact where in range
+    jump = np.abs(np.diff(w)) > 180.0
+    out = w.copy()
+    if jump.any():
+        out = np.insert(w, np.flatnonzero(jump) + 1, np.nan)
+    turns = float((a[-1] - a[0]) / (2.0 * np.pi)) if a.size else 0.0
+    return out, turns
+
+
+def _with_breaks(t: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """``t`` with NaN inserted where :func:`wrapped_deg` of ``a`` inserts its breaks."""
+    from ..conventions import wrap_angle
+
+    a = np.asarray(a, dtype=float)
+    w = np.degrees(np.where(np.abs(a) <= np.pi, a, wrap_angle(a)))
+    jump = np.abs(np.diff(w)) > 180.0
+    return np.insert(np.asarray(t, float), np.flatnonzero(jump) + 1, np.nan)
+
+
+def fit_title(fig: Figure, title: str, fontsize: str = "medium") -> None:
+    """``fig.suptitle(title)`` broken into lines that fit the figure's width (a long label,
+    e.g. a design file's path and its controller, is never clipped at the sides)."""
+    import textwrap
+
+    width_in = fig.get_figwidth()
+    chars = max(20, int(width_in * 72 / 7.0))  # about 7 pt per character at "medium"
+    fig.suptitle(textwrap.fill(title, chars), fontsize=fontsize)
+
+
 def shade_push(ax: Axes, traj: Trajectory, label: str | None = None) -> None:
     """Shade the push window ``[t_start, t_end)`` of ``traj`` on ``ax`` (nothing if no push)."""
     push = traj.push
@@ -59,7 +95,8 @@ def plot_trajectory(
 ) -> Figure:
     """Stacked time histories of a run, sharing the time axis.
 
-    Panels, top to bottom: joint angles ``θp, θa`` [deg]; CoM angle ``θs`` [deg]; CoM
+    Panels, top to bottom: joint angles ``θp, θa`` [deg] (wrapped to ±180° when a run winds,
+    its net turns in the legend); CoM angle ``θs`` [deg] (wrapped likewise); CoM
     radius ``rs`` [m] with its upright value dashed; elbow torque ``τa`` [N m] (drawn as
     held over each step, with the torque limit dashed when there is one). The push window,
     if any, is shaded on every panel.
@@ -97,17 +134,31 @@ def plot_trajectory(
 
     ax = axes[0]
     shade_push(ax, traj, push_label)
-    ax.plot(t, np.degrees(x[:, 0]), label="θp (passive)")
-    ax.plot(t, np.degrees(x[:, 1]), label="θa (active)")
+    wound = False
+    for k, name in ((0, "θp (passive)"), (1, "θa (active)")):
+        w, turns = wrapped_deg(x[:, k])
+        wound |= np.nanmax(np.abs(np.degrees(x[:, k]))) > 180.0
+        label = name + (f", net {turns:+.0f} turns" if abs(turns) >= 0.5 else "")
+        ax.plot(_with_breaks(t, x[:, k]), w, label=label)
     ax.axhline(0.0, color="0.5", lw=0.6)
-    ax.set_ylabel("joint angle [deg]")
+    ax.set_ylabel("joint angle [deg]" + (", wrapped" if wound else ""))
+    if wound:
+        ax.set_ylim(-190.0, 190.0)
+        ax.set_yticks([-180, -90, 0, 90, 180])
     ax.legend(loc="upper right", fontsize="small")
 
     ax = axes[1]
     shade_push(ax, traj)
-    ax.plot(t, ths, color="C2")
+    if np.nanmax(np.abs(ths)) > 180.0:  # winds: wrapped, so that the panel keeps its detail
+        w, _ = wrapped_deg(sip[:, 0])
+        ax.plot(_with_breaks(t, sip[:, 0]), w, color="C2")
+        ax.set_ylim(-190.0, 190.0)
+        ax.set_yticks([-180, -90, 0, 90, 180])
+        ax.set_ylabel("θs [deg], wrapped")
+    else:
+        ax.plot(t, ths, color="C2")
+        ax.set_ylabel("θs [deg]")
     ax.axhline(0.0, color="0.5", lw=0.6)
-    ax.set_ylabel("θs [deg]")
 
     ax = axes[2]
     shade_push(ax, traj)
@@ -132,5 +183,5 @@ def plot_trajectory(
         ax.set_xlim(t[0], t[-1])
         ax.grid(True, lw=0.3, alpha=0.6)
     if title:
-        fig.suptitle(title, fontsize="medium")
+        fit_title(fig, title)
     return fig

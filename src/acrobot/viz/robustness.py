@@ -5,7 +5,9 @@
 against the severity in physical units (x), a line with markers per controller; the
 ``model`` category gets one panel per sub-case (each scaled parameter, added damping, added
 Coulomb friction), since their severities have different units. The legend gives each
-controller's category score. :func:`plot_robustness` makes the figures of every category.
+controller's category score; controllers with the same curve are drawn once and named together
+(so none hides another), and a panel of a single severity shows that value centred, as its
+only tick. :func:`plot_robustness` makes the figures of every category.
 Data in, figures out; nothing simulated.
 """
 
@@ -44,15 +46,27 @@ _CASE_TITLES = {
 def _draw(ax: Axes, result: RobustnessResult, category: str, case: str, scores: dict) -> None:
     levels = [d for d in result.levels() if d["category"] == category and d["case"] == case]
     unit = levels[0]["unit"] if levels else ""
-    for j, name in enumerate(result.names):
-        pts = sorted((d["value"], d["held"]) for d in levels if d["controller"] == name)
-        if not pts:
-            continue
+    # controllers with the same curve are drawn once, named together (else the later one
+    # hides the earlier exactly)
+    curves: dict[tuple, list[str]] = {}
+    for name in result.names:
+        pts = tuple(sorted((d["value"], d["held"]) for d in levels if d["controller"] == name))
+        if pts:
+            curves.setdefault(pts, []).append(name)
+    xs: set[float] = set()
+    for j, (pts, names) in enumerate(curves.items()):
         x, y = np.array(pts).T
-        label = f"{name} ({scores[name][category]:.2f})"
-        # line styles and widths differ so that controllers with equal curves stay visible
-        ax.plot(x, y, marker=_MARKERS[j % len(_MARKERS)], ms=4, label=label,
-                ls=_STYLES[j % len(_STYLES)], lw=2.2 - 0.3 * (j % 4))  # fmt: skip
+        xs.update(x.tolist())
+        label = ", ".join(f"{n} ({scores[n][category]:.2f})" for n in names)
+        if len(names) > 1:
+            label += ": same curve"
+        ax.plot(x, y, marker=_MARKERS[j % len(_MARKERS)], ms=5 if len(x) == 1 else 4,
+                label=label, ls=_STYLES[j % len(_STYLES)], lw=2.2 - 0.3 * (j % 4))  # fmt: skip
+    if len(xs) == 1:  # one severity: the point centred, its value the only tick
+        (v,) = xs
+        half = max(abs(v) * 0.5, 1e-3)
+        ax.set_xlim(v - half, v + half)
+        ax.set_xticks([v])
     ax.set_ylim(-0.04, 1.04)
     ax.set_ylabel("fraction held")
     ax.set_xlabel(f"severity [{unit}]" if unit not in ("×", "κ") else
