@@ -135,6 +135,12 @@ def test_run_page_plays_scrubs_and_draws_the_right_state(browser_context, tmp_pa
         # every plot's cursor stands at the same time
         assert max(st["cursorX"]) - min(st["cursorX"]) < 1e-9
     assert drawn_before != st["drawn"]["tip"]
+    # round ticks on every plot (the zero line of θs and τa labelled, not a "0.300" beside it)
+    for k in (0, 2):
+        ticks = page.evaluate(f"acrobotView.plots[{k}].yTicks")
+        assert 0 in ticks and len(ticks) >= 3
+        step = ticks[1] - ticks[0]
+        assert all(abs(v / step - round(v / step)) < 1e-6 for v in ticks)
     page.screenshot(path=str(shots / "run.png"), full_page=True)
     assert (shots / "run.png").stat().st_size > 10_000
     assert messages == []
@@ -154,6 +160,12 @@ def test_basin_page_hover_and_click_play_that_cell(browser_context, tmp_path, sh
     page.mouse.move(c["x"], c["y"])
     tip_text = page.inner_text("#tooltip")
     assert "θp0 = 0.0°, θa0 = -20.0°" in tip_text
+    assert "θ̇p0 = 0.0°/s, θ̇a0 = 0.0°/s" in tip_text and "rad/s" not in tip_text  # as typed
+    gap = page.evaluate(
+        "document.getElementById('scene').getBoundingClientRect().left - "
+        "document.getElementById('map-0').getBoundingClientRect().right"
+    )
+    assert 0 < gap < 80  # the scene beside the map, no empty gap
     settle = float(ds["settle_time"].values[0, 2, 1])
     if ds["converged"].values[0, 2, 1]:
         assert f"settled at t = {settle:.2f} s" in tip_text

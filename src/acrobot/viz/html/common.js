@@ -116,12 +116,28 @@ const AV = (function () {
     }
   }
 
+  // Round tick values covering [lo, hi] (steps 1, 2 or 5 x 10^k, about n of them) and the
+  // number of decimals that labels them all alike.
+  function niceTicks(lo, hi, n) {
+    const span = hi - lo;
+    if (!(span > 0)) return { ticks: [lo], digits: 2 };
+    const raw = span / (n || 5), mag = Math.pow(10, Math.floor(Math.log10(raw))), f = raw / mag;
+    const step = (f < 1.5 ? 1 : f < 3 ? 2 : f < 7 ? 5 : 10) * mag;
+    const ticks = [];
+    for (let v = Math.ceil(lo / step - 1e-9) * step; v <= hi + 1e-9 * span; v += step) {
+      ticks.push(Math.abs(v) < 1e-9 * step ? 0 : v);
+    }
+    return { ticks, digits: Math.max(0, -Math.floor(Math.log10(step) + 1e-9)) };
+  }
+
   // A time plot on a canvas: series against t, a shaded window, a cursor; click to seek.
+  // The series' names sit in a strip above the frame (never over a curve); both axes carry
+  // round ticks with light grid lines.
   class Plot {
     constructor(canvas, opts, onSeek) {
       this.canvas = canvas; this.opts = opts;
       this.ctx = canvas.getContext("2d");
-      this.m = { l: 62, r: 10, t: 8, b: 22 };
+      this.m = { l: 52, r: 12, t: 20, b: 20 };
       const t = opts.t;
       this.t0 = t[0]; this.t1 = t[t.length - 1] > t[0] ? t[t.length - 1] : t[0] + 1;
       let lo = Infinity, hi = -Infinity;
@@ -149,14 +165,26 @@ const AV = (function () {
         const a = this.X(Math.max(o.shade[0], this.t0)), b = this.X(Math.min(o.shade[1], this.t1));
         c.fillRect(a, this.m.t, Math.max(b - a, 1), H - this.m.t - this.m.b);
       }
-      c.strokeStyle = "#888"; c.lineWidth = 1;
-      c.strokeRect(this.m.l, this.m.t, W - this.m.l - this.m.r, H - this.m.t - this.m.b);
-      c.fillStyle = "#333"; c.font = "11px sans-serif";
-      for (const v of [this.lo, (this.lo + this.hi) / 2, this.hi]) {
-        c.fillText(Math.abs(v) >= 100 ? v.toFixed(0) : v.toPrecision(3), 4, this.Y(v) + 4);
+      c.font = "11px sans-serif";
+      const yt = niceTicks(this.lo, this.hi, 4), xt = niceTicks(this.t0, this.t1, 8);
+      c.strokeStyle = "#eee"; c.lineWidth = 1; c.fillStyle = "#333";
+      c.textAlign = "right"; c.textBaseline = "middle";
+      this.yTicks = yt.ticks;
+      for (const v of yt.ticks) {
+        const Y = this.Y(v);
+        c.beginPath(); c.moveTo(this.m.l, Y); c.lineTo(W - this.m.r, Y); c.stroke();
+        c.fillText(v.toFixed(yt.digits), this.m.l - 4, Y);
       }
-      c.fillText(this.t0.toFixed(0) + " s", this.m.l, H - 6);
-      c.fillText(this.t1.toFixed(1) + " s", W - this.m.r - 34, H - 6);
+      c.textAlign = "center"; c.textBaseline = "top";
+      this.xTicks = xt.ticks;
+      xt.ticks.forEach((v, i) => {
+        const X = this.X(v);
+        c.beginPath(); c.moveTo(X, this.m.t); c.lineTo(X, H - this.m.b); c.stroke();
+        c.fillText(v.toFixed(xt.digits) + (i === xt.ticks.length - 1 ? " s" : ""), X, H - this.m.b + 3);
+      });
+      c.textAlign = "left"; c.textBaseline = "alphabetic";
+      c.strokeStyle = "#888";
+      c.strokeRect(this.m.l, this.m.t, W - this.m.l - this.m.r, H - this.m.t - this.m.b);
       if (o.hline !== null && o.hline !== undefined) {
         c.strokeStyle = "#999"; c.setLineDash([4, 4]);
         c.beginPath(); c.moveTo(this.m.l, this.Y(o.hline)); c.lineTo(W - this.m.r, this.Y(o.hline)); c.stroke();
@@ -172,9 +200,13 @@ const AV = (function () {
           pen ? c.lineTo(X, Y) : c.moveTo(X, Y); pen = true;
         }
         c.stroke();
-        c.fillStyle = s.colour; c.font = "12px sans-serif";
-        c.fillText(s.label, this.m.l + 8 + 90 * k, this.m.t + 14);
       });
+      let lx = this.m.l;  // the names, in the strip above the frame
+      c.font = "12px sans-serif";
+      for (const s of o.series) {
+        c.fillStyle = s.colour; c.fillText(s.label, lx, this.m.t - 6);
+        lx += c.measureText(s.label).width + 16;
+      }
       this.background = c.getImageData(0, 0, W, H);
     }
     cursor(t) {
@@ -247,5 +279,5 @@ const AV = (function () {
     root.appendChild(el("div", { class: "lines" }, d.lines.map((s) => el("div", { text: s }))));
   }
 
-  return { data, el, links, bisect, Scene, Plot, Player, header };
+  return { data, el, links, bisect, niceTicks, Scene, Plot, Player, header };
 })();

@@ -10,7 +10,7 @@
   d.palette.forEach((c, i) => { bc.fillStyle = c; bc.fillRect(i * 160 / d.palette.length, 0, 160 / d.palette.length + 1, 14); });
   const sw = (c) => AV.el("span", { class: "swatch", style: "background:" + c });
   key.append("settle time 0 s ", bar, " " + d.t_final + " s", sw(d.colours.not_converged), "not converged",
-             sw(d.colours.diverged), "diverged", AV.el("b", { text: "×" }), "helicopter (|Δθa| > 2π)");
+             sw(d.colours.diverged), "diverged", AV.el("b", { text: "×" }), "helicopter (|Δθa| > 2π, not diverged; a black dot on dense maps)");
   root.appendChild(key);
   const mapsDiv = AV.el("div", { class: "maps" });
   const stage = AV.el("div", { class: "stage" });
@@ -34,15 +34,19 @@
     let txt = s === "1" ? "converged, settled at t = " + P.settle[row].toFixed(2) + " s"
       : s === "2" ? "diverged" + (P.tdiv && P.tdiv[row] !== null ? " at t = " + P.tdiv[row].toFixed(2) + " s" : "")
       : "not converged in " + d.t_final + " s";
-    if (P.heli[row] === "1") txt += ", helicopter";
+    if (P.heli[row] === "1" && s !== "2") txt += ", helicopter";  // as the tables count it
     return txt;
   }
 
+  // Margins of a map canvas [px] around its cells: the axes' ticks and names.
+  const ML = 44, MB = 34, MT = 6, MR = 10;
   const panels = d.panels.map((P, k) => {
     const np = P.thp.length, na = P.tha.length;
     const cs = Math.max(3, Math.floor(360 / Math.max(np, na)));
-    const canvas = AV.el("canvas", { id: "map-" + k, width: String(cs * np), height: String(cs * na) });
+    const canvas = AV.el("canvas", { id: "map-" + k, width: String(ML + cs * np + MR), height: String(MT + cs * na + MB) });
     const c = canvas.getContext("2d");
+    c.fillStyle = "#fff"; c.fillRect(0, 0, canvas.width, canvas.height);
+    c.save(); c.translate(ML, MT);
     const rows = P.replay ? new Map(P.replay.rows.map((r, j) => [r, j])) : new Map();
     const angles = P.replay ? decode(P.replay.angles) : null;
     for (let ip = 0; ip < np; ip++) for (let ia = 0; ia < na; ia++) {
@@ -50,13 +54,19 @@
       c.fillStyle = s === "1" ? d.palette[Math.min(d.palette.length - 1, Math.floor(P.settle[row] / d.t_final * d.palette.length))]
         : s === "2" ? d.colours.diverged : d.colours.not_converged;
       c.fillRect(ip * cs, (na - 1 - ia) * cs, cs, cs);
-      if (P.heli[row] === "1") {
-        c.strokeStyle = "#000"; c.lineWidth = 1; c.beginPath();
-        const x0 = ip * cs + cs * 0.25, y0 = (na - 1 - ia) * cs + cs * 0.25, w = cs * 0.5;
-        c.moveTo(x0, y0); c.lineTo(x0 + w, y0 + w); c.moveTo(x0, y0 + w); c.lineTo(x0 + w, y0); c.stroke();
+      if (P.heli[row] === "1" && s !== "2") {  // a diverged run counts as diverged only
+        c.strokeStyle = "#000"; c.fillStyle = "#000"; c.lineWidth = 1;
+        const w = Math.min(cs * 0.35, 9);  // a small ×: the cell's colour shows around it
+        const x0 = ip * cs + (cs - w) / 2, y0 = (na - 1 - ia) * cs + (cs - w) / 2;
+        if (cs >= 8) {
+          c.beginPath(); c.moveTo(x0, y0); c.lineTo(x0 + w, y0 + w); c.moveTo(x0, y0 + w); c.lineTo(x0 + w, y0); c.stroke();
+        } else {
+          c.fillRect(ip * cs + cs / 2 - 0.5, (na - 1 - ia) * cs + cs / 2 - 0.5, 1, 1);
+        }
       }
     }
     const step = (v) => (v.length > 1 ? v[1] - v[0] : 1);
+    const degs = (v) => (v * 180 / Math.PI).toFixed(1);  // the command line's unit, deg/s
     const range = (v) => "[" + (v[0] - step(v) / 2).toFixed(1) + ", " + (v[v.length - 1] + step(v) / 2).toFixed(1) + "]°";
     const sub = P.replay ? (P.replay.rows.length === np * na ? "click a cell to play its run"
       : "click a cell to play its run (" + P.replay.rows.length + " of " + np * na + " cells embedded, marked ·)") : "no runs embedded";
@@ -67,20 +77,44 @@
         c.fillRect(ip * cs + cs / 2 - 1, (na - 1 - ia) * cs + cs / 2 - 1, 2, 2);
       }
     }
+    c.restore();
+    // the axes: round ticks in degrees at the cells' positions (cells centred on the points)
+    const x0 = P.thp[0] - step(P.thp) / 2, x1 = P.thp[np - 1] + step(P.thp) / 2;
+    const y0 = P.tha[0] - step(P.tha) / 2, y1 = P.tha[na - 1] + step(P.tha) / 2;
+    const W = cs * np, H = cs * na;
+    c.strokeStyle = "#888"; c.lineWidth = 1; c.strokeRect(ML - 0.5, MT - 0.5, W + 1, H + 1);
+    c.fillStyle = "#333"; c.strokeStyle = "#333"; c.font = "11px sans-serif";
+    c.textAlign = "center"; c.textBaseline = "top";
+    for (const v of AV.niceTicks(x0, x1, 6).ticks) {
+      const X = ML + (v - x0) / (x1 - x0) * W;
+      c.beginPath(); c.moveTo(X, MT + H); c.lineTo(X, MT + H + 4); c.stroke();
+      c.fillText(v.toFixed(0), X, MT + H + 5);
+    }
+    c.fillText("initial θp [deg]", ML + W / 2, MT + H + 19);
+    c.textAlign = "right"; c.textBaseline = "middle";
+    for (const v of AV.niceTicks(y0, y1, 6).ticks) {
+      const Y = MT + (y1 - v) / (y1 - y0) * H;
+      c.beginPath(); c.moveTo(ML - 4, Y); c.lineTo(ML, Y); c.stroke();
+      c.fillText(v.toFixed(0), ML - 6, Y);
+    }
+    c.save(); c.translate(10, MT + H / 2); c.rotate(-Math.PI / 2);
+    c.textAlign = "center"; c.fillText("initial θa [deg]", 0, 0); c.restore();
+    c.textAlign = "left"; c.textBaseline = "alphabetic";
     mapsDiv.appendChild(AV.el("div", { class: "panel" }, [
       AV.el("h2", { text: P.name + ": " + P.label + " — converged " + (100 * P.converged_fraction).toFixed(1) + "%" }),
       canvas,
-      AV.el("div", { text: "x: initial θp " + range(P.thp) + ", y: initial θa " + range(P.tha) + "; " + sub }),
+      AV.el("div", { text: "θp " + range(P.thp) + ", θa " + range(P.tha) + ", rates (" + degs(P.rates[0]) + ", " + degs(P.rates[1]) + ")°/s; " + sub }),
     ]));
     function cellAt(ev) {
       const r = canvas.getBoundingClientRect();
-      const ip = Math.floor((ev.clientX - r.left) / r.width * np);
-      const ia = na - 1 - Math.floor((ev.clientY - r.top) / r.height * na);
-      return ip >= 0 && ip < np && ia >= 0 && ia < na ? ip * na + ia : null;
+      const x = (ev.clientX - r.left) * canvas.width / r.width - ML;
+      const y = (ev.clientY - r.top) * canvas.height / r.height - MT;
+      const ip = Math.floor(x / cs), ia = na - 1 - Math.floor(y / cs);
+      return x >= 0 && y >= 0 && ip >= 0 && ip < np && ia >= 0 && ia < na ? ip * na + ia : null;
     }
     function describe(row) {
       const ip = Math.floor(row / na), ia = row % na;
-      return "θp0 = " + P.thp[ip].toFixed(1) + "°, θa0 = " + P.tha[ia].toFixed(1) + "°, θ̇p0 = " + P.rates[0] + ", θ̇a0 = " + P.rates[1] + " rad/s\n" + outcome(P, row) +
+      return "θp0 = " + P.thp[ip].toFixed(1) + "°, θa0 = " + P.tha[ia].toFixed(1) + "°, θ̇p0 = " + degs(P.rates[0]) + "°/s, θ̇a0 = " + degs(P.rates[1]) + "°/s\n" + outcome(P, row) +
         (rows.has(row) ? "" : "\n(run not embedded)");
     }
     canvas.addEventListener("mousemove", (ev) => {
@@ -141,7 +175,8 @@
     cellCentre: (k, row) => {
       const q = panels[k], r = q.canvas.getBoundingClientRect();
       const ip = Math.floor(row / q.na), ia = row % q.na;
-      return { x: r.left + (ip + 0.5) * r.width / q.np, y: r.top + (q.na - 1 - ia + 0.5) * r.height / q.na };
+      const sx = r.width / q.canvas.width, sy = r.height / q.canvas.height;
+      return { x: r.left + (ML + (ip + 0.5) * q.cs) * sx, y: r.top + (MT + (q.na - 1 - ia + 0.5) * q.cs) * sy };
     },
     angles: anglesOf,
     state: () => ({ panel: current.panel, row: current.row, frame: player.frame, t: player.times[player.frame],

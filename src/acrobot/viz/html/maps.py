@@ -13,6 +13,7 @@ out of a subset, it says so. Data in, string out.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -122,7 +123,8 @@ def basin_data(ds: Any, replays: Sequence[Replays] | None = None, *,
     panels = []
     for k in range(n_v):
         sl = ds.isel(velocity=k)
-        label = f"(θ̇p, θ̇a) = ({dthp[k]:g}, {dtha[k]:g}) rad/s"
+        # deg/s, the unit of the command line (--velocities) and of the tooltips
+        label = f"(θ̇p, θ̇a) = ({math.degrees(dthp[k]):.4g}, {math.degrees(dtha[k]):.4g}) °/s"
         panels.append(_panel(f"slice {k}", label, ds["theta_p"].values, ds["theta_a"].values,
                              (float(dthp[k]), float(dtha[k])), sl["converged"].values,
                              sl["settle_time"].values, sl["diverged"].values,
