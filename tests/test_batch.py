@@ -26,9 +26,10 @@ from acrobot import (
     Push,
     Saturated,
     SimulationError,
+    kernels,
     simulate,
 )
-from acrobot.batch import CONTROL_KINDS, kernels, simulate_many
+from acrobot.batch import CONTROL_KINDS, simulate_many
 from acrobot.batch import engine as batch_engine
 from acrobot.controllers import Compiled, ComSipThenLQR, EnergyLQR, NonCollocatedPFL, SpongSwingUp
 from acrobot.controllers.base import KIND_NAMES
@@ -289,12 +290,14 @@ def test_registry_is_wired():
         7: kernels.controller_spec(Compiled(_user_lqr, LQR(PARAMS).K))[1],
     }
     assert set(CONTROL_KINDS) == set(datas)  # a new kind needs a case here too
+    st = np.zeros(0)  # a stateless row's state
     for kind, (_, fn) in CONTROL_KINDS.items():
         for x in rng.uniform(-1, 1, (5, 4)):
-            assert kernels._control(kind, datas[kind], 0.0, *x) == fn(datas[kind], 0.0, *x)
+            args = (datas[kind], st) if kind in kernels.STATEFUL_KINDS else (datas[kind],)
+            assert kernels._control(kind, datas[kind], st, 0.0, *x) == fn(*args, 0.0, *x)
     for kind, name in KIND_NAMES.items():
         assert CONTROL_KINDS[kind][0] == name
-    assert math.isnan(kernels._control(99, datas[1], 0.0, 0.1, 0.1, 0.0, 0.0))
+    assert math.isnan(kernels._control(99, datas[1], st, 0.0, 0.1, 0.1, 0.0, 0.0))
 
 
 @pytest.mark.parametrize(

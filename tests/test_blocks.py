@@ -86,7 +86,7 @@ def test_time_invariant_kinds_ignore_t(kind):
     ctrl = None if name == "passive" else make_controller(name, P)
     data = np.zeros(1) if ctrl is None else np.asarray(ctrl.kernel_spec().data)
     for x in ((0.3, -0.2, 0.1, 0.5), (2.0, 1.0, -1.0, 0.0)):
-        u = [_control(kind, data, t, *x) for t in (0.0, 0.123, 1e4)]
+        u = [_control(kind, data, np.zeros(0), t, *x) for t in (0.0, 0.123, 1e4)]
         assert u[0] == u[1] == u[2] and math.isfinite(u[0])
 
 

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from .com import sip_state
-from .controllers.base import Controller
+from .controllers.base import Controller, control_period, reset_controller
 from .dynamics import _accel, total_energy
 from .integrate import rk4_hold_step, rk4_step_reevaluated, state_ok
 from .kernels import controller_spec, simulate_row
@@ -343,6 +343,9 @@ def simulate(
         raise ValueError(f"t_final = {t_final} is shorter than one step dt = {dt}")
     if engine not in ("python", "compiled", "auto"):
         raise ValueError(f"unknown engine {engine!r} (choose from python, compiled, auto)")
+    period = control_period(controller)
+    if period > 1 and not (method == "rk4" and zoh):
+        raise ValueError(f"a control period of {period} steps needs method='rk4', zoh=True")
     spec = None
     if engine != "python" and method == "rk4" and zoh:
         spec = controller_spec(controller)
@@ -359,14 +362,17 @@ def simulate(
         return min(max(u, -lim), lim)
 
     t = np.arange(n + 1) * dt
+    state = None
     if spec is not None:
-        xs, us, k_fail, x_bad = simulate_row(p, spec, x0, n, dt, push, lim, RUNAWAY_RATE)
+        xs, us, k_fail, x_bad, state = simulate_row(p, spec, x0, n, dt, push, lim, RUNAWAY_RATE)
         if k_fail >= 0:
             _check_state(float(t[k_fail]), x_bad)  # raises the reference path's error
-    elif method == "rk4":
-        xs, us = _rk4_loop(p, torque, x0, t, dt, push, zoh)
     else:
-        xs, us = _adaptive_loop(p, torque, x0, t, dt, push, rtol, atol)
+        reset_controller(controller)  # a stateful controller starts from its state0
+        if method == "rk4":
+            xs, us = _rk4_loop(p, torque, x0, t, dt, push, zoh, period)
+        else:
+            xs, us = _adaptive_loop(p, torque, x0, t, dt, push, rtol, atol)
     info = {
         "controller": repr(controller),
         "method": method,
@@ -375,22 +381,29 @@ def simulate(
         "push": None if push is None else [push.fx, push.fy, push.t_start, push.t_end],
         "torque_limit": None if torque_limit is None else lim,
     }
+    if period > 1:
+        info["control_period"] = period
+    if state is not None and state.size:
+        info["controller_state"] = state.tolist()  # the compiled engine's, at the end
     return Trajectory(t=t, x=xs, u=us, params=params, info=info)
 
 
-def _rk4_loop(p, torque, x0, t, dt, push, zoh) -> tuple[np.ndarray, np.ndarray]:
+def _rk4_loop(p, torque, x0, t, dt, push, zoh, period=1) -> tuple[np.ndarray, np.ndarray]:
     """:func:`simulate`'s reference RK4 loop: states (n + 1, 4) and torques (n + 1,) at the
     samples ``t``; the torque and the push held over each step (``zoh``) or the torque
-    re-evaluated at every stage."""
+    re-evaluated at every stage. The controller runs at the steps ``0, period, ...`` (its
+    torque held in between; ``period > 1`` with ``zoh`` only)."""
     n = t.size - 1
     xs = np.empty((n + 1, 4))
     us = np.empty(n + 1)
     xs[0] = x0
     x = x0.copy()
+    u = 0.0
     for k in range(n):
         tk = t[k]
         fx, fy = (0.0, 0.0) if push is None else push.force(tk)  # held over the step
-        u = torque(tk, x)
+        if k % period == 0:
+            u = torque(tk, x)
         if zoh:
             x = np.array(rk4_hold_step(p, x[0], x[1], x[2], x[3], 0.0, u, fx, fy, dt))
         else:
@@ -398,7 +411,7 @@ def _rk4_loop(p, torque, x0, t, dt, push, zoh) -> tuple[np.ndarray, np.ndarray]:
         us[k] = u
         _check_state(t[k + 1], x)
         xs[k + 1] = x
-    us[n] = torque(t[n], xs[n])
+    us[n] = torque(t[n], xs[n]) if n % period == 0 else u
     return xs, us
 
 

@@ -177,7 +177,7 @@ def controller_config(controller: Any) -> dict[str, Any]:
             f"basin maps need a controller the batch engine compiles (ComSip, LQR, Saturated "
             f"of them, or None), got {type(controller).__name__}"
         )
-    kind, data, limit = spec
+    kind, data, limit = spec.kind, spec.data, spec.limit
     desc = _describe(controller)
     user = getattr(spec, "controller", None)  # a user's function: rebuilt from its name
     desc["kernel_spec"] = {
@@ -190,13 +190,18 @@ def controller_config(controller: Any) -> dict[str, Any]:
         desc["kernel_spec"].update(
             function=user.reference, name=user.name, source_sha256=user.source_digest()
         )
+    if spec.state0.size:  # a stateful controller (absent for the stateless: old configs hold)
+        desc["kernel_spec"]["state0"] = [float(v) for v in spec.state0]
+    if spec.period != 1:
+        desc["kernel_spec"]["period"] = int(spec.period)
     return desc
 
 
 def _user_controller(spec: Mapping[str, Any]) -> Compiled:
     """The :class:`Compiled` of a stored ``kernel_spec`` (imported by its reference), refused
     if its source file differs from the one the sweep was configured with."""
-    user = Compiled(resolve(spec["function"]), spec["data"], name=spec["name"])
+    user = Compiled(resolve(spec["function"]), spec["data"], name=spec["name"],
+                    state0=spec.get("state0", ()), period=spec.get("period", 1))  # fmt: skip
     if user.source_digest() != spec["source_sha256"]:
         raise ControllerError(
             f"controller {spec['name']!r}: the source of {spec['function']} differs from the "
@@ -379,11 +384,14 @@ def _stop_config(params, controller, config, crit, precision) -> dict[str, Any]:
 class _KernelController:
     """A controller known only by its compiled description (what the engine runs)."""
 
-    def __init__(self, kind: int, data: Sequence[float], limit: float | None) -> None:
+    def __init__(self, kind: int, data: Sequence[float], limit: float | None,
+                 state0: Sequence[float] = (), period: int = 1) -> None:  # fmt: skip
         self._spec = KernelSpec(
             kind=int(kind),
             data=np.array(data, dtype=np.float64),
             limit=math.inf if limit is None else float(limit),
+            state0=np.array(state0, dtype=np.float64),
+            period=int(period),
         )
 
     def kernel_spec(self) -> KernelSpec:
@@ -427,8 +435,9 @@ def basin_rows(
         user = _user_controller(spec)
         ctrl = user if spec["limit"] is None else Saturated(user, spec["limit"])
     else:
-        ctrl = None if spec["kind"] == 0 else _KernelController(spec["kind"], spec["data"],
-                                                                spec["limit"])  # fmt: skip
+        ctrl = None if spec["kind"] == 0 else _KernelController(
+            spec["kind"], spec["data"], spec["limit"], spec.get("state0", ()),
+            spec.get("period", 1))  # fmt: skip
     crit = config["criterion"]
     res = simulate_many(
         AcrobotParams(**config["params"]),

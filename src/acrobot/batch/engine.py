@@ -36,7 +36,7 @@ import numba
 import numpy as np
 
 from ..criteria import ConvergenceCriterion
-from ..kernels import controller_spec, empty_outputs, run_rows
+from ..kernels import controller_spec, empty_outputs, initial_states, run_rows
 from ..params import AcrobotParams
 from ..simulate import RUNAWAY_RATE, Push, SimulationError, simulate
 from .simd import StopCertificate
@@ -81,6 +81,9 @@ class BatchResult:
         The unwrapped elbow angle θa covered a range ``max - min > 2π`` [rad].
     theta_a_range : ndarray, shape (N,)
         That range ``max θa - min θa`` [rad].
+    controller_state : ndarray, shape (N, s), or None
+        Each row's controller state at the end of its run (a stateful compiled controller,
+        :mod:`acrobot.controllers.compiled`); None when every controller is stateless.
     x : ndarray, shape (N, n_rec, 4), or None
         Recorded states (``record_every`` set), NaN after a divergence.
     u : ndarray, shape (N, n_rec), or None
@@ -110,6 +113,7 @@ class BatchResult:
     u: np.ndarray | None = None
     t_rec: np.ndarray | None = None
     info: dict[str, Any] = field(default_factory=dict)
+    controller_state: np.ndarray | None = None
 
     def __len__(self) -> int:
         return self.x_final.shape[0]
@@ -309,10 +313,14 @@ def simulate_many(
     if stop is not None:
         k_stop = out.get("k_stop", np.full(rows, -1))
         res.info["t_stopped"] = np.where(k_stop >= 0, k_stop * dt, np.nan)
+    states = out.get("controller_state")
+    if states is not None and states.shape[1] > 0:
+        res.controller_state = states
     return res
 
 
-def plan_blocks(rows: int, n: int, n_threads: int, rec: int, time_split: bool) -> tuple[int, int]:
+def plan_blocks(rows: int, n: int, n_threads: int, rec: int, time_split: bool,
+                period: int = 1) -> tuple[int, int]:  # fmt: skip
     """``(rows per block, steps per block)`` of a batch of ``rows`` runs of ``n`` steps.
 
     Every compiled call gets about :data:`BLOCK_STEPS` trajectory-steps (whole runs of
@@ -320,15 +328,16 @@ def plan_blocks(rows: int, n: int, n_threads: int, rec: int, time_split: bool) -
     second and Ctrl-C (raised by Python between two calls) is honoured promptly. When fewer
     whole runs than threads fit in that budget and ``time_split`` is allowed, runs are split
     in time instead: ``min(rows, n_threads)`` rows for ``BLOCK_STEPS / rows`` steps (a
-    multiple of ``rec`` when recording) per call.
+    multiple of ``rec`` when recording, and of ``period``, the least common multiple of the
+    control periods, so that every call starts at a control update) per call.
     """
     fit = BLOCK_STEPS // max(n, 1)  # whole runs within the budget (0: not even one)
     if fit >= min(rows, n_threads) or not time_split:
         return min(rows, BLOCK_ROWS, max(1, fit)), n
     r = max(1, min(rows, n_threads))
     m = max(1, BLOCK_STEPS // r)
-    if rec > 0:
-        m = max(rec, m - m % rec)
+    step = math.lcm(rec if rec > 0 else 1, int(period))
+    m = max(step, m - m % step)
     return r, min(m, n)
 
 
@@ -349,9 +358,11 @@ def _run_compiled(
     numba.set_num_threads(min(n_threads, rows))  # no idle threads to wake for a few rows
     out = empty_outputs(rows, n // rec + 1 if rec > 0 else 0)
     out["k_stop"] = np.full(rows, -1, dtype=np.int64)  # written by an early-stopping run
+    out["controller_state"] = initial_states(specs, c_idx)  # carried across the time blocks
     # time blocks: the exact kernel only (the fast one's early stop needs whole runs)
     split = run is run_rows and _time_invariant(specs, pushes, q_idx)
-    rb, m = plan_blocks(rows, n, min(n_threads, rows), rec, split)
+    period = math.lcm(*(int(s.period) for s in specs))
+    rb, m = plan_blocks(rows, n, min(n_threads, rows), rec, split, period)
     args = (run, p_rows, specs, pushes, dt, crit, rec, lim, n_threads)
     try:
         for b0 in range(0, rows, rb):
@@ -368,12 +379,18 @@ def _run_compiled(
 
 
 def _call(run, p_rows, specs, pushes, dt, crit, rec, lim, n_threads, p_idx, c_idx, q_idx, x0s,
-          n, out) -> None:  # fmt: skip
-    """One compiled call of ``run`` on rows ``x0s`` for ``n`` steps, into ``out``."""
+          n, out, end=True) -> None:  # fmt: skip
+    """One compiled call of ``run`` on rows ``x0s`` for ``n`` steps, into ``out``, the rows'
+    controller states ``out["controller_state"]`` updated in place (``end`` False: a time
+    block that is not the last, :func:`acrobot.kernels.run_rows`)."""
+    states = out["controller_state"]
+    extra = {} if end else {"end": False}
     # dynamic scheduling in small chunks: rows that diverge early end early
     with numba.parallel_chunksize(max(1, x0s.shape[0] // (8 * n_threads))):
-        run(p_rows, p_idx, specs, c_idx, pushes, q_idx, x0s, n, dt, RUNAWAY_RATE,
-            crit.angle_tol, crit.rate_tol, rec, lim, out=out)  # fmt: skip
+        res = run(p_rows, p_idx, specs, c_idx, pushes, q_idx, x0s, n, dt, RUNAWAY_RATE,
+                  crit.angle_tol, crit.rate_tol, rec, lim, out=out, states=states,
+                  **extra)  # fmt: skip
+    states[:] = res["controller_state"]  # the same array unless the kernel needed a copy
 
 
 def _time_blocks(run, p_rows, specs, pushes, dt, crit, rec, lim, n_threads, p_idx, c_idx,
@@ -381,12 +398,14 @@ def _time_blocks(run, p_rows, specs, pushes, dt, crit, rec, lim, n_threads, p_id
     """Rows ``x0s`` for ``n`` steps as consecutive compiled calls of ``m`` steps each.
 
     Each call starts from the states where the previous one ended (the same float64
-    values: the same bits as one call), and its per-row summaries are merged: the last
-    sample outside the box and a divergence shifted by the call's first step, the largest
-    torque and the θa range over all calls (a call's last sample is the next one's first:
-    counted twice, the same value). Rows that diverged take no part in later calls.
-    Recording needs ``m`` to be a multiple of ``rec`` (the calls then record the same
-    samples); the caller (:func:`plan_blocks`) ensures it.
+    values: the same bits as one call) and the controller states where it left them, and
+    its per-row summaries are merged: the last sample outside the box and a divergence
+    shifted by the call's first step, the largest torque and the θa range over all calls
+    (a call's last sample is the next one's first: only the last call samples its end, so
+    that a stateful controller is updated there once). Rows that diverged take no part in
+    later calls. Recording needs ``m`` to be a multiple of ``rec`` (the calls then record
+    the same samples), a control period a multiple of it too (every call starts at an
+    update); the caller (:func:`plan_blocks`) ensures both.
     """
     rows = x0s.shape[0]
     x = np.array(x0s, dtype=np.float64)
@@ -404,8 +423,11 @@ def _time_blocks(run, p_rows, specs, pushes, dt, crit, rec, lim, n_threads, p_id
             break
         steps = min(m, n - k0)
         sub = empty_outputs(active.size, steps // rec + 1 if rec else 0)
+        sub["controller_state"] = np.ascontiguousarray(out["controller_state"][active])
         _call(run, p_rows, specs, pushes, dt, crit, rec, lim, n_threads, p_idx[active],
-              c_idx[active], q_idx[active], x[active], steps, sub)  # fmt: skip
+              c_idx[active], q_idx[active], x[active], steps, sub,
+              end=k0 + steps >= n)  # fmt: skip
+        out["controller_state"][active] = sub["controller_state"]
         lo = sub["last_out"]
         seen = lo >= 0
         out["last_out"][active[seen]] = k0 + lo[seen]
@@ -460,6 +482,11 @@ def _run_python(
             out["k_fail"][i] = int(round(e.t / dt))
             out["tha_min"][i] = out["tha_max"][i] = np.nan  # unknown without the trajectory
             continue
+        state = getattr(ctrls[c_idx[i]], "state", None)  # a stateful Compiled's, at the end
+        if isinstance(state, np.ndarray) and state.ndim == 1:
+            if "controller_state" not in out:
+                out["controller_state"] = np.zeros((rows, state.size))
+            out["controller_state"][i, : state.size] = state
         out["x_final"][i] = tr.x[-1]
         outside = np.flatnonzero(~crit.inside(tr.x))
         out["last_out"][i] = outside[-1] if outside.size else -1

@@ -36,6 +36,7 @@ from numba import njit, prange
 from .._jit import jit
 from ..integrate import rk4_hold_step, state_ok
 from ..kernels import (
+    ControllerRow,
     _put_state,
     _sample,
     _store,
@@ -75,10 +76,10 @@ def _welford(d, count, mean, m2):
 
 
 @njit(cache=True, fastmath=False, error_model="numpy")
-def _metrics_row(p, kind, data, lim, x0, n, dt, runaway, ang_tol, rate_tol, xf):
-    """Integrate one row for ``n`` steps (module docstring); writes the last state into
-    ``xf`` (4,). Returns ``(k_fail, last_out, umax, tha_min, tha_max, effort, energy,
-    smoothness)``."""
+def _metrics_row(p, kind, data, lim, period, state, x0, n, dt, runaway, ang_tol, rate_tol, xf):
+    """Integrate one row for ``n`` steps (module docstring), the controller run every
+    ``period`` steps with the row's ``state``; writes the last state into ``xf`` (4,).
+    Returns ``(k_fail, last_out, umax, tha_min, tha_max, effort, energy, smoothness)``."""
     thp = x0[0]
     tha = x0[1]
     dthp = x0[2]
@@ -94,11 +95,13 @@ def _metrics_row(p, kind, data, lim, x0, n, dt, runaway, ang_tol, rate_tol, xf):
     d_mean = 0.0
     d_m2 = 0.0
     u_prev = 0.0
+    u = 0.0
+    k_next = 0
     for k in range(n):
         tk = k * dt
-        u, last_out, umax = _sample(
-            kind, data, lim, k, tk, thp, tha, dthp, dtha, ang_tol, rate_tol, last_out, umax
-        )
+        u, last_out, umax, k_next = _sample(kind, data, state, lim, k, tk, thp, tha, dthp,
+                                            dtha, ang_tol, rate_tol, last_out, umax, u,
+                                            k_next, period)  # fmt: skip
         if k > 0:
             d_n, d_mean, d_m2 = _welford(u - u_prev, d_n, d_mean, d_m2)
         u_prev = u
@@ -112,9 +115,9 @@ def _metrics_row(p, kind, data, lim, x0, n, dt, runaway, ang_tol, rate_tol, xf):
         energy += abs(u * (tha - tha_k))  # ∫ |τa θ̇a| dt over the step
         amin, amax = _widen(tha, amin, amax)
     if k_fail < 0:
-        u, last_out, umax = _sample(
-            kind, data, lim, n, n * dt, thp, tha, dthp, dtha, ang_tol, rate_tol, last_out, umax
-        )
+        u, last_out, umax, k_next = _sample(kind, data, state, lim, n, n * dt, thp, tha, dthp,
+                                            dtha, ang_tol, rate_tol, last_out, umax, u,
+                                            k_next, period)  # fmt: skip
         d_n, d_mean, d_m2 = _welford(u - u_prev, d_n, d_mean, d_m2)
     _put_state(xf, thp, tha, dthp, dtha)
     smooth = math.sqrt(d_m2 / d_n) if d_n > 0 else math.nan
@@ -122,12 +125,12 @@ def _metrics_row(p, kind, data, lim, x0, n, dt, runaway, ang_tol, rate_tol, xf):
 
 
 @njit(parallel=True, cache=True, fastmath=False, error_model="numpy")
-def _metrics_kernel(
-    p_rows, p_idx, kinds, data, lims, c_idx, x0s, n, dt, runaway, ang_tol, rate_tol, xf, out
-):
+def _metrics_kernel(p_rows, p_idx, kinds, data, lims, periods, c_idx, x0s, states, n, dt,
+                    runaway, ang_tol, rate_tol, xf, out):  # fmt: skip
     """Every row of ``x0s`` (N, 4) in parallel; row ``i`` uses the plant ``p_rows[p_idx[i]]``
-    and the controller ``(kinds, data, lims)[c_idx[i]]``. ``out`` (N, 8) receives the values
-    of :data:`METRIC_NAMES` (integers as floats)."""
+    and the controller ``(kinds, data, lims, periods)[c_idx[i]]`` with the state
+    ``states[i]``. ``out`` (N, 8) receives the values of :data:`METRIC_NAMES` (integers as
+    floats)."""
     for i in prange(x0s.shape[0]):
         c = c_idx[i]
         r = _metrics_row(
@@ -135,6 +138,8 @@ def _metrics_kernel(
             kinds[c],
             data[c],
             lims[c],
+            periods[c],
+            states[i],
             x0s[i],
             n,
             dt,
@@ -150,7 +155,7 @@ def _metrics_kernel(
 def run_metrics(
     p_rows: np.ndarray,
     p_idx: np.ndarray,
-    specs: list[tuple[int, np.ndarray, float]],
+    specs: list[ControllerRow],
     c_idx: np.ndarray,
     x0s: np.ndarray,
     n: int,
@@ -219,6 +224,8 @@ def run_metrics(
         if j.size:
             sub = run_metrics(p_rows, np.asarray(p_idx)[j], specs, np.asarray(c_idx)[j], x0s[j],
                               n, dt, runaway, ang_tol, rate_tol, torque_limit, workers)  # fmt: skip
+            if "controller_state" in sub:  # stateful rows run here (the others: s0 = 0)
+                res["controller_state"] = np.zeros((rows, sub["controller_state"].shape[1]))
             for k in res:
                 res[k][j] = sub[k]
         return res
@@ -228,4 +235,7 @@ def run_metrics(
     with worker_threads(rows, workers):
         _metrics_kernel(*args, *step_args(n, dt, runaway, ang_tol, rate_tol), xf, out)
     raise_failures(specs, args.data)  # a user function's non-finite torque or exception
-    return {"x_final": xf, **unpack_table(out, METRIC_NAMES)}
+    res = {"x_final": xf, **unpack_table(out, METRIC_NAMES)}
+    if args.states.shape[1] > 0:
+        res["controller_state"] = args.states
+    return res

@@ -41,6 +41,7 @@ from .._jit import jit
 from ..dynamics import _accel_tq  # noqa: F401  (re-exported: its former home)
 from ..integrate import rk4_hold_step, state_ok
 from ..kernels import (
+    ControllerRow,
     _clip,
     _control,
     _inside,
@@ -95,6 +96,8 @@ def _perturbed_row(
     kind,
     data,
     lim,
+    period,
+    state,
     x0,
     n,
     dt,
@@ -112,8 +115,9 @@ def _perturbed_row(
     xf,
 ):
     """One row (module docstring). ``vnoise`` (nv, 2) and ``tnoise`` (nt,) are read at step
-    ``k`` when longer than 1 (a length-1 array means none). Returns ``(k_fail, last_out, umax,
-    max_dev, effort)``."""
+    ``k`` when longer than 1 (a length-1 array means none). The command is computed every
+    ``period`` steps with the row's controller ``state`` (updated in place) and held in
+    between. Returns ``(k_fail, last_out, umax, max_dev, effort)``."""
     thp = x0[0]
     tha = x0[1]
     dthp = x0[2]
@@ -131,6 +135,8 @@ def _perturbed_row(
     dev = max(abs(math.pi - (math.pi - thp) % (2.0 * math.pi)),
               abs(math.pi - (math.pi - tha) % (2.0 * math.pi)))  # fmt: skip
     tau = 0.0  # actuator state
+    cmd = 0.0
+    k_next = 0  # the next control update
     rec_next = 0 if rec_every > 0 else -1
     jrec = 0
     for k in range(n + 1):
@@ -154,7 +160,9 @@ def _perturbed_row(
             mdp = mdp + vnoise[k, 0]
             mda = mda + vnoise[k, 1]
         # 2. command, 3. actuator
-        cmd = _clip(_control(kind, data, tk, mp_, ma_, mdp, mda), lim)
+        if k == k_next:
+            cmd = _clip(_control(kind, data, state, tk, mp_, ma_, mdp, mda), lim)
+            k_next += period
         if lag == 1.0:
             tau = cmd
         else:
@@ -196,8 +204,10 @@ def _perturbed_kernel(
     kinds,
     data,
     lims,
+    periods,
     c_idx,
     x0s,
+    states,
     n,
     dt,
     runaway,
@@ -218,8 +228,9 @@ def _perturbed_kernel(
     out,
 ):
     """Every row of ``x0s`` (N, 4) in parallel. Row ``i``: plant ``p_rows[p_idx[i]]``,
-    controller ``c_idx[i]``, delay ``delays[i]`` steps, lag ``lags[i]``, velocity noise
-    ``vnoise[v_idx[i]]`` (·, 2), torque noise ``tnoise[t_idx[i]]``, pulses
+    controller ``c_idx[i]`` with the state ``states[i]``, delay ``delays[i]`` steps, lag
+    ``lags[i]``, velocity noise ``vnoise[v_idx[i]]`` (·, 2), torque noise
+    ``tnoise[t_idx[i]]``, pulses
     ``pulses[q_idx[i]]`` (m, 4). ``out`` (N, 5) receives :data:`PERTURBED_OUTPUTS`."""
     for i in prange(x0s.shape[0]):
         c = c_idx[i]
@@ -228,6 +239,8 @@ def _perturbed_kernel(
             kinds[c],
             data[c],
             lims[c],
+            periods[c],
+            states[i],
             x0s[i],
             n,
             dt,
@@ -259,7 +272,7 @@ def _index(value, rows: int, what: str) -> np.ndarray:
 
 def run_perturbed(
     p_rows: np.ndarray,
-    specs: list[tuple[int, np.ndarray, float]],
+    specs: list[ControllerRow],
     x0s: np.ndarray,
     n: int,
     dt: float,
@@ -329,7 +342,8 @@ def run_perturbed(
         ``x_final`` (N, 4); ``k_fail`` (first bad sample or -1), ``last_out``,
         ``max_abs_torque`` [N m], ``max_dev`` (largest wrapped ``max(|θp|, |θa|)`` [rad]),
         ``effort`` [N² m² s], shape (N,); ``x`` (N, n_rec, 4) and ``u`` (N, n_rec) when
-        recording.
+        recording; ``controller_state`` (N, s), each row's controller state at the end, when
+        a controller is stateful.
 
     Raises
     ------
@@ -411,6 +425,8 @@ def _run_exact(p_rows, specs, x0s, n, dt, p_idx, c_idx, delays, lags, vnoise, v_
                           out)  # fmt: skip
     raise_failures(specs, args.data)  # a user function's non-finite torque or exception
     res: dict[str, np.ndarray] = {"x_final": xf, **unpack_table(out, PERTURBED_OUTPUTS)}
+    if args.states.shape[1] > 0:
+        res["controller_state"] = args.states
     if rec > 0:
         res["x"] = xrec
         res["u"] = urec
@@ -442,6 +458,10 @@ def _run_fast(p_rows, specs, x0s, n, dt, p_idx, c_idx, delays, lags, vnoise, v_i
                                 tnoise=tnoise, t_idx=t_idx[i], pulses=pulses, q_idx=q_idx[i],
                                 runaway=runaway, ang_tol=ang_tol, rate_tol=rate_tol,
                                 torque_limit=torque_limit, workers=workers)  # fmt: skip
+        if "controller_state" in sub:  # stateful rows: on the exact kernel (the others: s0 = 0)
+            width = sub["controller_state"].shape[1]
+            res.setdefault("controller_state", np.zeros((x0s.shape[0], width)))
         for name in res:
-            res[name][i] = sub[name]
+            if name in sub:
+                res[name][i] = sub[name]
     return res

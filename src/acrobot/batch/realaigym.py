@@ -42,14 +42,18 @@ from numba import njit, prange
 from .._jit import jit
 from ..dynamics import _bias
 from ..integrate import rk4_hold_step, state_ok
-from ..kernels import _clip, _control
+from ..kernels import _clip, _control, raise_failures
 
 __all__ = ["gp_episodes"]
 
 
 @jit
-def _episode(p, kind, data, goals, reset_times, gains, run, xrec, urec, trec):
-    """One global-policy episode (module docstring). ``gains = (kp, ki, kd, dt_pid)``;
+def _episode(p, kind, data, period, state, state0, goals, reset_times, gains, run, xrec, urec,
+             trec):  # fmt: skip
+    """One global-policy episode (module docstring). The swing-up controller's ``state``
+    (updated in place) is set to ``state0`` at every reset, and the controller runs every
+    ``period`` of its steps, counted from the episode's start and from the end of each
+    reset (its torque held in between). ``gains = (kp, ki, kd, dt_pid)``;
     ``run = (lim_a, tau_limit, t_final, dt, reset_length, height_thr, runaway)`` (the swing-up
     controller's limit and the plant's [N m], the episode and the step [s], the reset's length
     [s], the uptime's tip height [m], the runaway rate [rad/s]); ``goals`` (R, 2) target angles
@@ -77,6 +81,8 @@ def _episode(p, kind, data, goals, reset_times, gains, run, xrec, urec, trec):
     uptime = 0.0
     k = 0
     k_fail = -1
+    wait = 0  # steps of the swing-up controller until its next update
+    u_ctrl = 0.0
     n_rec = trec.shape[0]
     while t < t_final:
         if lp * math.cos(thp) + la * math.cos(thp + tha) > height_thr:
@@ -88,6 +94,8 @@ def _episode(p, kind, data, goals, reset_times, gains, run, xrec, urec, trec):
             g2 = goals[c, 1]
             reset_timer = 0.0
             c += 1
+            state[:] = state0  # the controller starts afresh after the reset
+            wait = 0
         if reset_timer > reset_length and resetting:
             resetting = False
         if resetting:
@@ -111,7 +119,11 @@ def _episode(p, kind, data, goals, reset_times, gains, run, xrec, urec, trec):
             reset_timer += t - last_t
         else:
             u1 = 0.0
-            u2 = _clip(_control(kind, data, t, thp, tha, dthp, dtha), lim_a)
+            if wait == 0:
+                u_ctrl = _clip(_control(kind, data, state, t, thp, tha, dthp, dtha), lim_a)
+                wait = period
+            wait -= 1
+            u2 = u_ctrl
         last_t = t
         u1 = _clip(u1, tau_limit)
         u2 = _clip(u2, tau_limit)
@@ -133,15 +145,15 @@ def _episode(p, kind, data, goals, reset_times, gains, run, xrec, urec, trec):
 
 
 @njit(parallel=True, cache=True, fastmath=False, error_model="numpy")
-def _gp_batch(p, kind, data, goals, reset_times, gains, run, xrec, urec, trec, out_f, out_i):
-    """Episodes ``i`` in parallel: ``goals[i]``, ``reset_times[i]``; record episode 0 only
-    (``xrec`` etc. sized 0 to record nothing). ``out_f[i] = uptime``, ``out_i[i] = (rows,
-    resets, k_fail)``."""
+def _gp_batch(p, kind, data, period, states, state0, goals, reset_times, gains, run, xrec, urec,
+              trec, out_f, out_i):  # fmt: skip
+    """Episodes ``i`` in parallel: ``goals[i]``, ``reset_times[i]``, the controller state
+    ``states[i]``; record episode 0 only (``xrec`` etc. sized 0 to record nothing).
+    ``out_f[i] = uptime``, ``out_i[i] = (rows, resets, k_fail)``."""
     for i in prange(goals.shape[0]):
         m = trec.shape[0] if i == 0 else 0
-        r = _episode(
-            p, kind, data, goals[i], reset_times[i], gains, run, xrec[:m], urec[:m], trec[:m]
-        )
+        r = _episode(p, kind, data, period, states[i], state0, goals[i], reset_times[i], gains,
+                     run, xrec[:m], urec[:m], trec[:m])  # fmt: skip
         out_f[i] = r[0]
         out_i[i, 0] = r[1]
         out_i[i, 1] = r[2]
@@ -161,12 +173,24 @@ def gp_episodes(
     height_thr,
     runaway,
     n_rec,
+    states_out=None,
 ):
-    """Run the episodes (rows of ``goals`` (E, R, 2) and ``reset_times`` (E, R + 1));
-    returns ``(uptime (E,), rows (E,), resets (E,), k_fail (E,), x (n_rec, 4), u (n_rec, 2),
-    t (n_rec,))`` with the record of episode 0."""
-    kind, data, lim = spec
+    """Run the episodes (rows of ``goals`` (E, R, 2) and ``reset_times`` (E, R + 1)) of the
+    controller ``spec`` (:class:`acrobot.kernels.ControllerRow`); returns ``(uptime (E,),
+    rows (E,), resets (E,), k_fail (E,), x (n_rec, 4), u (n_rec, 2), t (n_rec,))`` with the
+    record of episode 0. ``states_out`` (E, s), optional: receives each episode's
+    controller state at its end (since its last reset).
+
+    Raises
+    ------
+    ControllerError
+        A user's compiled controller failed (:func:`acrobot.kernels.raise_failures`).
+    """
+    kind, data, lim = spec.kind, spec.data, spec.limit
     e = goals.shape[0]
+    state0 = np.array(spec.state0, dtype=np.float64)  # a writable copy: one numba type
+    states = np.zeros((e, state0.size)) + state0
+    data = np.array(data, dtype=np.float64)  # the kernel writes a user function's failures
     xrec = np.full((n_rec, 4), np.nan)
     urec = np.full((n_rec, 2), np.nan)
     trec = np.full(n_rec, np.nan)
@@ -176,7 +200,10 @@ def gp_episodes(
     _gp_batch(
         np.ascontiguousarray(p, dtype=np.float64),
         int(kind),
-        np.ascontiguousarray(data, dtype=np.float64),
+        data,
+        int(spec.period),
+        states,
+        state0,
         np.ascontiguousarray(goals, dtype=np.float64),
         np.ascontiguousarray(reset_times, dtype=np.float64),
         np.asarray(gains, dtype=np.float64),
@@ -187,4 +214,7 @@ def gp_episodes(
         out_f,
         out_i,
     )
+    raise_failures([spec], data[None, :])
+    if states_out is not None:
+        states_out[...] = states
     return out_f, out_i[:, 0], out_i[:, 1], out_i[:, 2], xrec, urec, trec

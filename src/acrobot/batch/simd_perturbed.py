@@ -39,10 +39,10 @@ import numpy as np
 from numba import njit, prange
 
 from ..integrate import rk4_point, rk4_update
-from ..kernels import pack_specs, worker_threads
+from ..kernels import ControllerRow, pack_specs, worker_threads
 from ._fastmath import FASTMATH, sincos, vjit, wrap
 from .perturbed import _pulses_at
-from .simd import SIMD_KINDS
+from .simd import lane_rows
 from .simd.block import (
     _ALIVE,
     _AMAX,
@@ -64,6 +64,8 @@ from .simd.block import (
     _UMAX,
     CHUNK_ROWS,
     LANES,
+    _hold_restore,
+    _hold_save,
     _lanes_control,
     _lanes_trig_box,
     _load,
@@ -187,14 +189,16 @@ def _load_row(s, hist, j, x0s, r, delays, lags):
 
 @njit(cache=True, fastmath=set(FASTMATH), error_model="numpy", boundscheck=False)
 def perturbed_block(
-    p, kind, cdata, lim, x0s, start, end, n, dt, runaway, ang_tol, rate_tol, delays, lags,
-    vnoise, v_idx, tnoise, t_idx, pulses, q_idx, dmax, res,
+    p, kind, cdata, lim, period, x0s, start, end, n, dt, runaway, ang_tol, rate_tol, delays,
+    lags, vnoise, v_idx, tnoise, t_idx, pulses, q_idx, dmax, res,
 ):  # fmt: skip
     """Rows ``start:end`` of ``x0s`` (N, 4) (module docstring) through :data:`LANES` lanes,
-    refilled as rows finish. Per row ``r``: delay ``delays[r]`` [steps] (at most ``dmax``),
-    lag ``lags[r]``, velocity noise ``vnoise[v_idx[r]]`` (n + 1, 2), torque noise
-    ``tnoise[t_idx[r]]`` (n + 1,), pulses ``pulses[q_idx[r]]`` (m, 4); a noise array of one
-    sample means none. ``res`` (N, 13) receives ``x_final (4)`` and :data:`FAST_OUTPUTS`."""
+    refilled as rows finish; the command is computed every ``period`` steps and held in
+    between (the actuator, the noise and the pulses run at every step). Per row ``r``: delay
+    ``delays[r]`` [steps] (at most ``dmax``), lag ``lags[r]``, velocity noise
+    ``vnoise[v_idx[r]]`` (n + 1, 2), torque noise ``tnoise[t_idx[r]]`` (n + 1,), pulses
+    ``pulses[q_idx[r]]`` (m, 4); a noise array of one sample means none. ``res`` (N, 13)
+    receives ``x_final (4)`` and :data:`FAST_OUTPUTS`."""
     s = np.zeros(_NSLOT_P * LANES)
     m = np.zeros(_NSLOT_P * LANES)  # the measured state, for the controller
     hist = np.zeros((LANES, dmax + 1, 4))
@@ -204,6 +208,7 @@ def perturbed_block(
     pp = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12])
     cp, g4, literal, th_des, r_des, k4, sm, thr, q = controller_lanes(kind, cdata)
     nf = float(n)
+    pf = float(period)
     nxt = start
     for j in range(LANES):
         if nxt < end:
@@ -248,7 +253,11 @@ def perturbed_block(
                 m[_C1 + j] = c1
                 m[_SA + j] = sa
                 m[_CA + j] = ca
+        if period > 1:
+            _hold_save(m)
         _lanes_control(m, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, q, lim)
+        if period > 1:
+            _hold_restore(m, s, pf)
         _lanes_actuator(s, m, lim)
         for j in range(LANES):  # a lane at its last sample is done after its box and torque
             if s[_K + j] >= nf:
@@ -290,15 +299,15 @@ def perturbed_block(
 
 @njit(parallel=True, cache=True, error_model="numpy", boundscheck=False)
 def _fast_kernel(
-    p_rows, b_p, kinds, data, lims, b_c, starts, ends, x0s, n, dt, runaway, ang_tol, rate_tol,
-    delays, lags, vnoise, v_idx, tnoise, t_idx, pulses, q_idx, dmaxs, res,
+    p_rows, b_p, kinds, data, lims, periods, b_c, starts, ends, x0s, n, dt, runaway, ang_tol,
+    rate_tol, delays, lags, vnoise, v_idx, tnoise, t_idx, pulses, q_idx, dmaxs, res,
 ):  # fmt: skip
     """All chunks in parallel: chunk ``b`` (rows ``starts[b]:ends[b]``) has plant
     ``p_rows[b_p[b]]``, controller ``[b_c[b]]`` and longest delay ``dmaxs[b]``."""
     for b in prange(starts.shape[0]):
         c = b_c[b]
         perturbed_block(
-            p_rows[b_p[b]], kinds[c], data[c], lims[c], x0s, starts[b], ends[b], n, dt,
+            p_rows[b_p[b]], kinds[c], data[c], lims[c], periods[c], x0s, starts[b], ends[b], n, dt,
             runaway, ang_tol, rate_tol, delays, lags, vnoise, v_idx, tnoise, t_idx, pulses,
             q_idx, dmaxs[b], res,
         )  # fmt: skip
@@ -306,15 +315,14 @@ def _fast_kernel(
 
 # --------------------------------------------------------------------- Python side
 def fast_rows(specs: list, c_idx: np.ndarray) -> np.ndarray:
-    """Which rows (bool, shape (N,)) have a controller kind with a lane form
-    (:data:`acrobot.batch.simd.SIMD_KINDS`); the others run on the exact kernel."""
-    kinds = np.array([s[0] for s in specs], dtype=np.int64)
-    return np.isin(kinds[np.asarray(c_idx, dtype=np.int64)], SIMD_KINDS)
+    """Which rows (bool, shape (N,)) have a stateless controller kind with a lane form
+    (:func:`acrobot.batch.simd.lane_rows`); the others run on the exact kernel."""
+    return lane_rows(specs, c_idx)
 
 
 def run_fast(
     p_rows: np.ndarray,
-    specs: list[tuple[int, np.ndarray, float]],
+    specs: list[ControllerRow],
     x0s: np.ndarray,
     n: int,
     dt: float,
@@ -347,7 +355,7 @@ def run_fast(
         ``last_out`` int64).
     """
     rows = x0s.shape[0]
-    kinds, data, lims = pack_specs(specs, torque_limit)
+    packed = pack_specs(specs, torque_limit)
     key = np.stack([p_idx, c_idx], axis=1)
     order = np.lexsort(key.T[::-1])
     key = key[order]
@@ -364,7 +372,8 @@ def run_fast(
     with worker_threads(len(bounds), workers), numba.parallel_chunksize(1):
         _fast_kernel(
             np.ascontiguousarray(p_rows, dtype=np.float64), np.ascontiguousarray(key[starts, 0]),
-            kinds, data, lims, np.ascontiguousarray(key[starts, 1]), starts, ends,
+            packed.kinds, packed.data, packed.lims, packed.periods,
+            np.ascontiguousarray(key[starts, 1]), starts, ends,
             np.ascontiguousarray(x0s[order], dtype=np.float64), int(n), float(dt),
             float(runaway), float(ang_tol), float(rate_tol), d_sorted,
             np.ascontiguousarray(lags[order], dtype=np.float64), vnoise,

@@ -1,6 +1,6 @@
 """Controllers: callables ``ctrl(t, x) -> τa`` [N m] made from frozen parameter objects."""
 
-from .base import Controller, KernelSpec, Saturated
+from .base import Controller, KernelSpec, Sampled, Saturated
 from .com_sip import PAPER_GAINS, VARIANTS, ComSip
 from .compiled import Compiled, ControllerError, compiled_family, resolve
 from .energy import EnergyLQR, gain_bounds
@@ -26,6 +26,7 @@ __all__ = [
     "Controller",
     "KernelSpec",
     "Saturated",
+    "Sampled",
     "Compiled",
     "ControllerError",
     "compiled_family",

@@ -39,6 +39,39 @@ numba does not check indices unless asked: give ``data`` the length your functio
 compile it with ``@numba.njit(boundscheck=True)`` (an index past the end is then an
 ``IndexError``, reported as above).
 
+Stateful controllers and a control period
+-----------------------------------------
+A controller that keeps state between its updates (a planner warm-started from its last
+plan, a filter, a counter) declares it: ``Compiled(f, data, state0=s0)`` with a function of
+one more argument, the state vector, which it updates **in place**::
+
+    @numba.njit(cache=True)
+    def f(data, state, t, thp, tha, dthp, dtha):   # state: float64[::1], mutated in place
+        state[0] += 1.0                              # e.g. count the updates
+        return ...
+
+The contract, the same on every engine (the Python path, the exact kernel, the SIMD kernel
+where the kind has a lane form, and every protocol built on them):
+
+- each row of a run has its own float64 state vector, a copy of ``state0`` (shape (s,)),
+  set at the start of the row and again at every reset of a protocol (RealAIGym's global
+  test resets the plant mid-episode); it survives the engine's time blocks (a long run is
+  cut into several compiled calls: the state goes from one to the next);
+- the function is called once per control update with that row's state, and may read and
+  write it; nothing else touches it. A controller that needs its first state computed from
+  ``x`` keeps a flag in its state (``state0 = [0, ...]``, set to 1 at its first update);
+- ``period=k`` (an integer >= 1, default 1): the torque is computed at the integration steps
+  ``0, k, 2k, ...`` (times ``0, k dt, ...``) and held in between, as a controller sampled at
+  ``1 / (k dt)`` Hz; the last sample of a run (``t_final``) is an update only when its step
+  index is a multiple of ``k``. A stateful controller is updated exactly at these steps;
+- the Python path is the same: ``ctrl(t, x)`` is one update (it updates the controller's
+  own state), ``ctrl.reset()`` restores ``state0`` (``simulate`` and every Python loop call it
+  at the start of a run and at a protocol's reset), and ``ctrl.control_period`` is the
+  period they honour. The Python path and the compiled engines give the same results.
+
+The stateless signature keeps working (its state is empty); the built-in kinds are
+stateless controllers of period 1 unless wrapped.
+
 The function is found again by name (``module:qualname``, :func:`resolve`) where a run must be
 rebuilt in another process (a basin map's configuration, the CLI's ``--controller
 module:function``), so it must be importable: a module-level function of an importable
@@ -73,18 +106,33 @@ KIND_COMPILED = 7
 
 #: The signature every user function must compile for, in words.
 SIGNATURE_TEXT = "(data: float64[::1], t, thp, tha, dthp, dtha: float64) -> float64"
+#: The signature of a stateful user function (the state updated in place), in words.
+STATEFUL_SIGNATURE_TEXT = (
+    "(data: float64[::1], state: float64[::1], t, thp, tha, dthp, dtha: float64) -> float64"
+)
 
 
 class ControllerError(ValueError):
     """A user-written controller is unusable or failed during a run (message names it)."""
 
 
-def _signature():
+def _signature(stateful: bool = False):
+    """The numba signature of a user function (stateless, or with the state after ``data``)."""
     from numba import types
 
     arr = types.Array(types.float64, 1, "C")
     f = types.float64
+    if stateful:
+        return types.float64(arr, arr, f, f, f, f, f)
     return types.float64(arr, f, f, f, f, f)
+
+
+def _is_stateful(function: Any) -> bool:
+    """Whether a user function takes the state: seven parameters instead of six."""
+    try:
+        return len(inspect.signature(function.py_func).parameters) == 7
+    except (TypeError, ValueError, AttributeError):
+        return False
 
 
 def _first_line(e: BaseException) -> str:
@@ -101,11 +149,18 @@ class Compiled:
     Parameters
     ----------
     function : numba dispatcher
-        ``@numba.njit`` function ``f(data, t, thp, tha, dthp, dtha) -> τa`` (module docstring).
+        ``@numba.njit`` function ``f(data, t, thp, tha, dthp, dtha) -> τa``, or
+        ``f(data, state, t, thp, tha, dthp, dtha) -> τa`` for a stateful controller (module
+        docstring).
     data : array_like, shape (n,)
         Its parameters, float64 (a read-only copy is kept); may be empty.
     name : str, optional
         Name in messages and tables; default the function's ``__name__``.
+    state0 : array_like, shape (s,), optional
+        Initial state of a stateful function (float64, finite; a read-only copy is kept);
+        default empty.
+    period : int
+        Control period [integration steps], >= 1 (module docstring).
 
     Raises
     ------
@@ -117,6 +172,8 @@ class Compiled:
     function: Any
     data: np.ndarray = field(default_factory=lambda: np.zeros(0))
     name: str = ""
+    state0: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    period: int = 1
 
     def __post_init__(self) -> None:
         from numba.core.dispatcher import Dispatcher
@@ -128,31 +185,47 @@ class Compiled:
                 f"controller {self.name!r}: the function must be compiled with @numba.njit "
                 f"(got {type(self.function).__name__}); signature {SIGNATURE_TEXT}"
             )
-        try:
-            d = np.array(self.data, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ControllerError(
-                f"controller {self.name!r}: data must be numbers, got {self.data!r}"
-            ) from None
-        if d.ndim == 0:
-            d = d.reshape(1)
-        if d.ndim != 1 or not np.all(np.isfinite(d)):
-            raise ControllerError(
-                f"controller {self.name!r}: data must be a finite 1-D vector, got shape {d.shape}"
-            )
+        d = self._vector(self.data, "data")
         # the function is called with a writable twin: a read-only array is another numba
         # type, which would compile the function a second time
         object.__setattr__(self, "_call_data", d.copy())
-        d.setflags(write=False)
         object.__setattr__(self, "data", d)
-        sig = _signature()
+        s0 = self._vector(self.state0, "state0")
+        object.__setattr__(self, "state0", s0)
+        object.__setattr__(self, "_state", s0.copy())  # the Python path's own state
+        period = self.period
+        if isinstance(period, bool) or not isinstance(period, (int, np.integer)) or period < 1:
+            raise ControllerError(
+                f"controller {self.name!r}: period must be a positive integer, got {period!r}"
+            )
+        object.__setattr__(self, "period", int(period))
+        stateful = _is_stateful(self.function)
+        object.__setattr__(self, "stateful", stateful)
+        text = STATEFUL_SIGNATURE_TEXT if stateful else SIGNATURE_TEXT
         try:
-            self.function.compile(sig)
+            self.function.compile(_signature(stateful))
         except Exception as e:  # numba's TypingError and friends: one line, no traceback
             raise ControllerError(
-                f"controller {self.name!r}: the function does not compile for {SIGNATURE_TEXT}: "
+                f"controller {self.name!r}: the function does not compile for {text}: "
                 f"{_first_line(e)}"
             ) from None
+
+    def _vector(self, value: Any, what: str) -> np.ndarray:
+        """``value`` as a finite, read-only float64 vector, else a :class:`ControllerError`."""
+        try:
+            v = np.array(value, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ControllerError(
+                f"controller {self.name!r}: {what} must be numbers, got {value!r}"
+            ) from None
+        if v.ndim == 0:
+            v = v.reshape(1)
+        if v.ndim != 1 or not np.all(np.isfinite(v)):
+            raise ControllerError(
+                f"controller {self.name!r}: {what} must be a finite 1-D vector, got shape {v.shape}"
+            )
+        v.setflags(write=False)
+        return v
 
     # ------------------------------------------------------------------ controller
     def __call__(self, t: float, x: np.ndarray) -> float:
@@ -166,16 +239,40 @@ class Compiled:
         x = np.asarray(x, dtype=np.float64)
         t = float(t)
         try:
-            u = float(self.function(self._call_data, t, x[0], x[1], x[2], x[3]))
+            if self.stateful:
+                u = float(self.function(self._call_data, self._state, t, x[0], x[1], x[2], x[3]))
+            else:
+                u = float(self.function(self._call_data, t, x[0], x[1], x[2], x[3]))
         except Exception as e:
             raise self.failure(t, x, raised=e) from None
         if not math.isfinite(u):
             raise self.failure(t, x, torque=u)
         return u
 
+    def reset(self) -> None:
+        """Restore the Python path's state to :attr:`state0` (a run's start, a reset)."""
+        self._state[:] = self.state0
+
+    @property
+    def state(self) -> np.ndarray:
+        """The Python path's current state (a copy), shape (s,)."""
+        return self._state.copy()
+
+    @property
+    def control_period(self) -> int:
+        """The control period [integration steps]."""
+        return self.period
+
     def kernel_spec(self) -> KernelSpec:
-        """Kind :data:`KIND_COMPILED`, ``data`` = your data, ``function`` = the dispatcher."""
-        return KernelSpec(kind=KIND_COMPILED, data=self.data, function=self.function)
+        """Kind :data:`KIND_COMPILED`, ``data`` = your data, ``function`` = the dispatcher,
+        with the state and the period."""
+        return KernelSpec(
+            kind=KIND_COMPILED,
+            data=self.data,
+            function=self.function,
+            state0=self.state0,
+            period=self.period,
+        )
 
     # ------------------------------------------------------------------ helpers
     @property
@@ -232,14 +329,22 @@ class Compiled:
             self.function is other.function
             and self.name == other.name
             and np.array_equal(self.data, other.data)
+            and np.array_equal(self.state0, other.state0)
+            and self.period == other.period
         )
 
     def __hash__(self) -> int:
-        return hash((id(self.function), self.name, self.data.tobytes()))
+        return hash((id(self.function), self.name, self.data.tobytes(), self.state0.tobytes(),
+                     self.period))  # fmt: skip
 
     def __repr__(self) -> str:
         vals = ", ".join(f"{v:g}" for v in self.data)
-        return f"Compiled({self.reference}, data=[{vals}], name={self.name!r})"
+        extra = ""
+        if self.state0.size:
+            extra += f", state0=[{', '.join(f'{v:g}' for v in self.state0)}]"
+        if self.period != 1:
+            extra += f", period={self.period}"
+        return f"Compiled({self.reference}, data=[{vals}], name={self.name!r}{extra})"
 
 
 def resolve(reference: str) -> Any:

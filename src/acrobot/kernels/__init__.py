@@ -21,6 +21,25 @@ results:
 - a row whose new state fails :func:`acrobot.integrate.state_ok` (non-finite, or a joint rate
   above the runaway bound) stops there and is flagged; the others are unaffected.
 
+Controllers with state, and a control period
+--------------------------------------------
+Every row carries its controller's state: a float64 vector ``state`` (shape (s,), empty for
+a stateless controller), a copy of the controller's ``KernelSpec.state0`` at the start of
+the row (:func:`initial_states`), passed to the controller at each of its updates and
+updated by it in place, kept across the time blocks of :mod:`acrobot.batch.engine` (a long
+run cut into several compiled calls hands each row's state on; only the run's last call
+samples its final state) and set back to ``state0`` where a protocol resets the plant
+(RealAIGym's global test, :mod:`acrobot.batch.realaigym`). ``run_rows`` returns the states
+at the end as ``controller_state`` (N, s). The controller runs every ``period`` steps
+(``KernelSpec.period``): its torque is computed at the samples ``k = 0, period, 2 period,
+...`` (``k == k_next`` in :func:`~acrobot.kernels.row._sample`) and held in between (the
+recording, the peak torque and the push are unaffected). A compiled kind's torque is
+``f(data, t, θp, θa, θ̇p, θ̇a)`` for a stateless kind and ``f(data, state, t, θp, θa, θ̇p,
+θ̇a)`` for a kind of :data:`STATEFUL_KINDS` (the user's kind 7, which passes the state on
+only to a stateful user function); stateless controllers at period 1 do exactly the
+operations they did before either existed. The contract a controller implements is
+written at :mod:`acrobot.controllers.compiled`.
+
 The kernels also track, without storing the trajectory, what the analysis needs: the last
 sample index outside the convergence box of :class:`acrobot.criteria.ConvergenceCriterion`,
 the largest applied ``|τa|`` and the range of the unwrapped elbow angle ``θa``.
@@ -35,9 +54,10 @@ built-in kind (say 3, a new baseline):
 1. write its torque as a scalar ``@jit`` function ``_ctrl_xxx(data, t, thp, tha, dthp, dtha)
    -> τa`` [N m] that unpacks its parameters from the float64 vector ``data`` (below, next to
    the others; it should call the controller's own compiled core so there is one source of
-   its equations);
-2. add the branch ``elif kind == 3: return _ctrl_xxx(data, t, thp, tha, dthp, dtha)`` to
-   :func:`_control`;
+   its equations); a stateful kind takes the row's ``state`` after ``data`` and is listed
+   in :data:`STATEFUL_KINDS`;
+2. add the branch ``elif kind == 3: return _ctrl_xxx(data, t, thp, tha, dthp, dtha)`` (or
+   ``_ctrl_xxx(data, state, t, ...)``) to :func:`_control`;
 3. add ``3: ("xxx", _ctrl_xxx)`` to :data:`CONTROL_KINDS` (and the name to
    :data:`acrobot.controllers.base.KIND_NAMES`);
 4. give the controller a ``kernel_spec()`` returning ``KernelSpec(kind=3, data=...)``.
@@ -95,7 +115,15 @@ from __future__ import annotations
 # the private (underscored) names are the compiled pieces that the package's other row kernels
 # (acrobot.batch.metrics, .perturbed, .realaigym) and the tests take from here
 from ..controllers.compiled import KIND_COMPILED
-from .kinds import CONTROL_KINDS, KIND_PASSIVE, controller_spec, pack_specs
+from .kinds import (
+    CONTROL_KINDS,
+    KIND_PASSIVE,
+    STATEFUL_KINDS,
+    Packed,
+    controller_spec,
+    initial_states,
+    pack_specs,
+)
 from .kinds import _control as _control
 from .row import ROW_OUTPUTS
 from .row import _batch_kernel as _batch_kernel
@@ -119,12 +147,17 @@ from .run import (
     unpack_table,
     worker_threads,
 )
+from .spec import ControllerRow
 from .user import _ctrl_compiled as _ctrl_compiled
 from .user import raise_failures
 
 __all__ = [
     "CONTROL_KINDS",
     "KIND_PASSIVE",
+    "STATEFUL_KINDS",
+    "ControllerRow",
+    "Packed",
+    "initial_states",
     "KIND_COMPILED",
     "controller_spec",
     "raise_failures",

@@ -6,11 +6,12 @@ controller kind")."""
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from .._jit import jit
-from ..controllers.base import Saturated
+from ..controllers.base import Sampled, Saturated
 from ..controllers.com_sip import _comsip
 from ..controllers.compiled import KIND_COMPILED
 from ..controllers.energy import _kernel as _ctrl_energy_lqr
@@ -18,6 +19,7 @@ from ..controllers.lqr import _lqr
 from ..controllers.pfl import _kernel as _ctrl_ncpfl
 from ..controllers.spong import _kernel as _ctrl_spong
 from ..controllers.switching import _kernel as _ctrl_comsip_then_lqr
+from .spec import ControllerRow
 from .user import _compiled_spec, _ctrl_compiled
 
 #: Kind of the passive plant (no controller, τa = 0).
@@ -57,8 +59,10 @@ def _ctrl_lqr(data, t, thp, tha, dthp, dtha):
     return _lqr(data[0:4], thp, tha, dthp, dtha)
 
 
-#: The registry: kind -> (name, compiled scalar torque ``(data, t, θp, θa, θ̇p, θ̇a) -> τa``).
-#: Every entry must also have its branch in :func:`_control` (module docstring).
+#: The registry: kind -> (name, compiled scalar torque ``(data, t, θp, θa, θ̇p, θ̇a) -> τa``,
+#: or ``(data, state, t, θp, θa, θ̇p, θ̇a) -> τa`` for a stateful kind, see
+#: :data:`STATEFUL_KINDS`). Every entry must also have its branch in :func:`_control`
+#: (module docstring).
 CONTROL_KINDS = {
     KIND_PASSIVE: ("passive", _ctrl_passive),
     1: ("comsip", _ctrl_comsip),
@@ -71,9 +75,15 @@ CONTROL_KINDS = {
 }
 
 
+#: Kinds whose compiled torque takes the row's state (after ``data``): a user's function
+#: (stateful or not: it decides, :mod:`acrobot.controllers.compiled`).
+STATEFUL_KINDS = frozenset({KIND_COMPILED})
+
+
 @jit
-def _control(kind, data, t, thp, tha, dthp, dtha):
-    """Torque [N m] of controller ``kind`` with parameters ``data`` at ``(t, x)``.
+def _control(kind, data, state, t, thp, tha, dthp, dtha):
+    """Torque [N m] of controller ``kind`` with parameters ``data`` and the row's ``state``
+    (float64 (s,), updated in place by a stateful kind) at ``(t, x)``: one control update.
 
     The one place that lists the kinds of :data:`CONTROL_KINDS`. An unknown kind gives NaN,
     which flags the row as diverged (the Python side rejects unknown kinds before that).
@@ -91,28 +101,28 @@ def _control(kind, data, t, thp, tha, dthp, dtha):
     elif kind == 6:
         return _ctrl_energy_lqr(data, t, thp, tha, dthp, dtha)
     elif kind == KIND_COMPILED:
-        return _ctrl_compiled(data, t, thp, tha, dthp, dtha)
+        return _ctrl_compiled(data, state, t, thp, tha, dthp, dtha)
     elif kind == KIND_PASSIVE:
         return _ctrl_passive(data, t, thp, tha, dthp, dtha)
     return math.nan
 
 
-def controller_spec(controller) -> tuple[int, np.ndarray, float] | None:
-    """``(kind, data, limit)`` of a controller the kernels can run, else ``None``.
+def controller_spec(controller) -> ControllerRow | None:
+    """The :class:`ControllerRow` of a controller the kernels can run, else ``None``.
 
     ``None`` (no controller) is the passive kind 0. A controller qualifies when its
     ``kernel_spec()`` names a kind of :data:`CONTROL_KINDS`; a :class:`Saturated` around a
     controller without one does not.
     """
     if controller is None:
-        return KIND_PASSIVE, np.zeros(1), math.inf
+        return ControllerRow(KIND_PASSIVE, np.zeros(1), math.inf, np.zeros(0), 1)
     get = getattr(controller, "kernel_spec", None)
     if get is None:
         return None
     try:
         spec = get()
     except AttributeError:  # e.g. Saturated around a plain callable
-        if isinstance(controller, Saturated):
+        if isinstance(controller, Saturated | Sampled):
             return None
         raise
     kind = int(spec.kind)
@@ -121,19 +131,43 @@ def controller_spec(controller) -> tuple[int, np.ndarray, float] | None:
     data = np.ascontiguousarray(spec.data, dtype=np.float64).ravel()
     if kind == KIND_COMPILED:
         return _compiled_spec(controller, spec, data)
-    return kind, data, float(spec.limit)
+    s0 = np.ascontiguousarray(getattr(spec, "state0", np.zeros(0)), dtype=np.float64).ravel()
+    return ControllerRow(kind, data, float(spec.limit), s0, int(getattr(spec, "period", 1)))
 
 
-def pack_specs(
-    specs: list[tuple[int, np.ndarray, float]], torque_limit: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The kernels' controller arrays from :func:`controller_spec` tuples: ``kinds`` (C,)
-    int64, ``data`` (C, m) float64 (each row zero-padded to the longest) and ``lims`` (C,)
-    [N m], each controller's limit combined with the run-wide ``torque_limit``."""
-    m = max(s[1].size for s in specs)
-    kinds = np.array([s[0] for s in specs], dtype=np.int64)
+class Packed(NamedTuple):
+    """The kernels' controller arrays (:func:`pack_specs`)."""
+
+    kinds: np.ndarray  # (C,) int64
+    data: np.ndarray  # (C, m) float64, each row zero-padded to the longest
+    lims: np.ndarray  # (C,) [N m], each controller's limit with the run-wide one
+    periods: np.ndarray  # (C,) int64 control periods [steps]
+    state0: np.ndarray  # (C, s) float64 initial states, zero-padded (s = 0: all stateless)
+
+
+def pack_specs(specs: list[ControllerRow], torque_limit: float) -> Packed:
+    """The kernels' controller arrays from :func:`controller_spec` rows (:class:`Packed`),
+    each controller's limit combined with the run-wide ``torque_limit`` [N m]."""
+    m = max(s.data.size for s in specs)
+    kinds = np.array([s.kind for s in specs], dtype=np.int64)
     data = np.zeros((len(specs), m))
     for i, s in enumerate(specs):
-        data[i, : s[1].size] = s[1]
-    lims = np.array([min(s[2], torque_limit) for s in specs], dtype=np.float64)
-    return kinds, data, lims
+        data[i, : s.data.size] = s.data
+    lims = np.array([min(s.limit, torque_limit) for s in specs], dtype=np.float64)
+    periods = np.array([s.period for s in specs], dtype=np.int64)
+    state0 = np.zeros((len(specs), max(s.state0.size for s in specs)))
+    for i, s in enumerate(specs):
+        state0[i, : s.state0.size] = s.state0
+    return Packed(kinds, data, lims, periods, state0)
+
+
+def initial_states(specs: list[ControllerRow], c_idx: np.ndarray) -> np.ndarray:
+    """Each row's controller state at its start, shape (N, s) float64: a copy of the
+    ``state0`` of its controller ``specs[c_idx[i]]``, zero-padded to the longest (s = 0 when
+    every controller is stateless)."""
+    s = max(sp.state0.size for sp in specs)
+    out = np.zeros((np.asarray(c_idx).shape[0], s))
+    if s:
+        for c, sp in enumerate(specs):
+            out[np.asarray(c_idx) == c, : sp.state0.size] = sp.state0
+    return out

@@ -55,16 +55,21 @@ def _nan_from(xrec, urec, j):
 
 
 @jit(inline="always")  # inside the step loop, as the code it stands for (_jit.jit)
-def _sample(kind, data, lim, k, t, thp, tha, dthp, dtha, ang_tol, rate_tol, last_out, umax):
+def _sample(kind, data, state, lim, k, t, thp, tha, dthp, dtha, ang_tol, rate_tol, last_out,
+            umax, u, k_next, period):  # fmt: skip
     """What a row kernel does at sample ``k`` (time ``t`` [s]) of the state: the last sample
-    outside the convergence box, the controller's torque clipped to ``lim`` [N m] and the peak
-    ``|τa|``. Returns ``(u, last_out, umax)``."""
+    outside the convergence box and, at a control update (``k == k_next``; the next one is
+    then ``period`` steps later), the controller's torque clipped to ``lim`` [N m] (its
+    ``state`` updated) and the peak ``|τa|``; between updates the torque ``u`` is held.
+    Returns ``(u, last_out, umax, k_next)``."""
     if not _inside(thp, tha, dthp, dtha, ang_tol, rate_tol):
         last_out = k
-    u = _clip(_control(kind, data, t, thp, tha, dthp, dtha), lim)
-    if abs(u) > umax:
-        umax = abs(u)
-    return u, last_out, umax
+    if k == k_next:
+        u = _clip(_control(kind, data, state, t, thp, tha, dthp, dtha), lim)
+        if abs(u) > umax:
+            umax = abs(u)
+        k_next += period
+    return u, last_out, umax, k_next
 
 
 @jit(inline="always")
@@ -87,16 +92,18 @@ def _put_state(dst, thp, tha, dthp, dtha):
 
 
 @jit
-def _row(
-    p, kind, data, lim, push, x0, n, dt, runaway, ang_tol, rate_tol, rec_every, xrec, urec, xf
-):
+def _row(p, kind, data, lim, period, state, push, x0, n, dt, runaway, ang_tol, rate_tol,
+         rec_every, end, xrec, urec, xf):  # fmt: skip
     """Integrate one row for ``n`` steps; see the module docstring.
 
     Writes the last state into ``xf`` (4,) and, when ``rec_every > 0``, every
     ``rec_every``-th sample into ``xrec`` (n_rec, 4) and its torque into ``urec`` (n_rec,)
-    (NaN after a divergence). Returns ``(k_fail, last_out, umax, tha_min, tha_max)``:
-    ``k_fail`` the sample index of the first bad state (-1 if none), ``last_out`` the last
-    sample index outside the convergence box (-1 if none).
+    (NaN after a divergence). The controller runs every ``period`` steps with the row's
+    ``state`` (updated in place). ``end`` False: the last sample ``n`` is not this call's
+    (the next time block of the run starts there), so it is neither checked nor a control
+    update. Returns ``(k_fail, last_out, umax, tha_min, tha_max)``: ``k_fail`` the sample
+    index of the first bad state (-1 if none), ``last_out`` the last sample index outside the
+    convergence box (-1 if none).
     """
     thp = x0[0]
     tha = x0[1]
@@ -113,11 +120,13 @@ def _row(
     amax = tha
     rec_next = 0 if rec_every > 0 else -1
     j = 0
+    u = 0.0
+    k_next = 0
     for k in range(n):
         tk = k * dt
-        u, last_out, umax = _sample(
-            kind, data, lim, k, tk, thp, tha, dthp, dtha, ang_tol, rate_tol, last_out, umax
-        )
+        u, last_out, umax, k_next = _sample(kind, data, state, lim, k, tk, thp, tha, dthp,
+                                            dtha, ang_tol, rate_tol, last_out, umax, u,
+                                            k_next, period)  # fmt: skip
         if k == rec_next:
             j = _record(xrec, urec, j, thp, tha, dthp, dtha, u)
             rec_next += rec_every
@@ -128,10 +137,10 @@ def _row(
             k_fail = k + 1
             break
         amin, amax = _widen(tha, amin, amax)
-    if k_fail < 0:
-        u, last_out, umax = _sample(
-            kind, data, lim, n, n * dt, thp, tha, dthp, dtha, ang_tol, rate_tol, last_out, umax
-        )
+    if k_fail < 0 and end:
+        u, last_out, umax, k_next = _sample(kind, data, state, lim, n, n * dt, thp, tha, dthp,
+                                            dtha, ang_tol, rate_tol, last_out, umax, u,
+                                            k_next, period)  # fmt: skip
         if n == rec_next:
             j = _record(xrec, urec, j, thp, tha, dthp, dtha, u)
     _nan_from(xrec, urec, j)
@@ -155,48 +164,17 @@ ROW_OUTPUTS = ("k_fail", "last_out", "max_abs_torque", "tha_min", "tha_max")
 
 
 @njit(parallel=True, cache=True, fastmath=False, error_model="numpy")
-def _batch_kernel(
-    p_rows,
-    p_idx,
-    kinds,
-    data,
-    lims,
-    c_idx,
-    x0s,
-    pushes,
-    q_idx,
-    n,
-    dt,
-    runaway,
-    ang_tol,
-    rate_tol,
-    rec_every,
-    xrec,
-    urec,
-    xf,
-    table,
-):
+def _batch_kernel(p_rows, p_idx, kinds, data, lims, periods, c_idx, x0s, states, pushes, q_idx,
+                  n, dt, runaway, ang_tol, rate_tol, rec_every, end, xrec, urec, xf,
+                  table):  # fmt: skip
     """Run every row of ``x0s`` (N, 4) in parallel (``prange``); row ``i`` uses the plant
-    ``p_rows[p_idx[i]]``, the controller ``(kinds, data, lims)[c_idx[i]]`` and the push
-    ``pushes[q_idx[i]]`` = ``(Fx, Fy, t_start, t_end)``. Outputs are written in place:
-    ``table`` (N, 5) receives :data:`ROW_OUTPUTS` (integers as floats)."""
+    ``p_rows[p_idx[i]]``, the controller ``(kinds, data, lims, periods)[c_idx[i]]`` with the
+    state ``states[i]`` (updated in place) and the push ``pushes[q_idx[i]]`` = ``(Fx, Fy,
+    t_start, t_end)``. Outputs are written in place: ``table`` (N, 5) receives
+    :data:`ROW_OUTPUTS` (integers as floats)."""
     for i in prange(x0s.shape[0]):
         c = c_idx[i]
-        r = _row(
-            p_rows[p_idx[i]],
-            kinds[c],
-            data[c],
-            lims[c],
-            pushes[q_idx[i]],
-            x0s[i],
-            n,
-            dt,
-            runaway,
-            ang_tol,
-            rate_tol,
-            rec_every,
-            xrec[i],
-            urec[i],
-            xf[i],
-        )
+        r = _row(p_rows[p_idx[i]], kinds[c], data[c], lims[c], periods[c], states[i],
+                 pushes[q_idx[i]], x0s[i], n, dt, runaway, ang_tol, rate_tol, rec_every, end,
+                 xrec[i], urec[i], xf[i])  # fmt: skip
         _store(table[i], r)

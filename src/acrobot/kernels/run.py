@@ -11,8 +11,9 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from .kinds import pack_specs
+from .kinds import initial_states, pack_specs
 from .row import ROW_OUTPUTS, _batch_kernel
+from .spec import ControllerRow
 from .user import raise_failures
 
 
@@ -45,37 +46,47 @@ class KernelRows(NamedTuple):
     """The leading arguments every row kernel of the package takes, in its order, as the
     kernels want them (C-contiguous float64 and int64): plant rows, the plant of each row,
     the packed controllers (:func:`pack_specs`) and the controller of each row, the
-    initial states. ``kernel(*rows, ...)`` passes them."""
+    initial states and each row's controller state. ``kernel(*rows, ...)`` passes them."""
 
     p_rows: np.ndarray  # (P, 13) plant vectors
     p_idx: np.ndarray  # (N,) int64
     kinds: np.ndarray  # (C,) int64
     data: np.ndarray  # (C, m) controller data
     lims: np.ndarray  # (C,) [N m] torque limits
+    periods: np.ndarray  # (C,) int64 control periods [steps]
     c_idx: np.ndarray  # (N,) int64
     x0s: np.ndarray  # (N, 4) [rad, rad/s]
+    states: np.ndarray  # (N, s) each row's controller state, updated in place
 
 
 def kernel_rows(
     p_rows: np.ndarray,
     p_idx: np.ndarray,
-    specs: list[tuple[int, np.ndarray, float]],
+    specs: list[ControllerRow],
     c_idx: np.ndarray,
     x0s: np.ndarray,
     torque_limit: float,
+    states: np.ndarray | None = None,
 ) -> KernelRows:
     """The :class:`KernelRows` of rows ``x0s`` (N, 4) with plants ``p_rows[p_idx]`` and the
-    controllers ``specs[c_idx]`` (:func:`controller_spec` tuples, each limit combined with the
-    run-wide ``torque_limit`` [N m])."""
-    kinds, data, lims = pack_specs(specs, torque_limit)
+    controllers ``specs[c_idx]`` (:func:`controller_spec` rows, each limit combined with the
+    run-wide ``torque_limit`` [N m]). ``states`` (N, s): the rows' controller states to
+    continue from (a C-contiguous float64 array is used in place); default each row's
+    ``state0`` (:func:`initial_states`)."""
+    packed = pack_specs(specs, torque_limit)
+    c_idx = np.ascontiguousarray(c_idx, dtype=np.int64)
+    if states is None:
+        states = initial_states(specs, c_idx)
     return KernelRows(
         np.ascontiguousarray(p_rows, dtype=np.float64),
         np.ascontiguousarray(p_idx, dtype=np.int64),
-        kinds,
-        data,
-        lims,
-        np.ascontiguousarray(c_idx, dtype=np.int64),
+        packed.kinds,
+        packed.data,
+        packed.lims,
+        packed.periods,
+        c_idx,
         np.ascontiguousarray(x0s, dtype=np.float64),
+        np.ascontiguousarray(states, dtype=np.float64),
     )
 
 
@@ -130,7 +141,7 @@ def worker_threads(rows: int, workers: int | None) -> Iterator[None]:
 def run_rows(
     p_rows: np.ndarray,
     p_idx: np.ndarray,
-    specs: list[tuple[int, np.ndarray, float]],
+    specs: list[ControllerRow],
     c_idx: np.ndarray,
     pushes: np.ndarray,
     q_idx: np.ndarray,
@@ -143,6 +154,8 @@ def run_rows(
     rec_every: int,
     torque_limit: float,
     out: dict[str, np.ndarray] | None = None,
+    states: np.ndarray | None = None,
+    end: bool = True,
 ) -> dict[str, np.ndarray]:
     """Run the compiled kernel on rows ``x0s`` (N, 4); the low-level entry point.
 
@@ -150,7 +163,7 @@ def run_rows(
     ----------
     p_rows : ndarray, shape (P, 9)
         Plant parameter vectors (``AcrobotParams.as_array``); row ``i`` uses ``p_idx[i]``.
-    specs : list of (kind, data, limit)
+    specs : list of ControllerRow
         Controllers (:func:`controller_spec`); row ``i`` uses ``c_idx[i]``.
     pushes : ndarray, shape (Q, 4)
         ``(Fx, Fy, t_start, t_end)`` [N, N, s, s] (``inf, inf`` window for none); row ``i``
@@ -167,13 +180,19 @@ def run_rows(
         Run-wide torque limit [N m] (``inf`` for none), combined with each controller's.
     out : dict, optional
         Arrays of :func:`empty_outputs` (C-contiguous, N rows) to write into.
+    states : ndarray, shape (N, s), optional
+        The rows' controller states to start from (default each controller's ``state0``).
+    end : bool
+        False for a time block of a longer run: the last sample is the next block's first
+        (neither checked nor a control update here).
 
     Returns
     -------
     dict
-        ``out``, filled.
+        ``out``, filled, with ``controller_state`` (N, s): each row's controller state at
+        the end.
     """
-    rows = kernel_rows(p_rows, p_idx, specs, c_idx, x0s, torque_limit)
+    rows = kernel_rows(p_rows, p_idx, specs, c_idx, x0s, torque_limit, states)
     if out is None:
         out = empty_outputs(x0s.shape[0], n // rec_every + 1 if rec_every > 0 else 0)
     table = np.empty((x0s.shape[0], len(ROW_OUTPUTS)))
@@ -183,33 +202,35 @@ def run_rows(
         np.ascontiguousarray(q_idx, dtype=np.int64),
         *step_args(n, dt, runaway, ang_tol, rate_tol),
         int(rec_every),
+        bool(end),
         out["x"],
         out["u"],
         out["x_final"],
         table,
     )
     unpack_table(table, ROW_OUTPUTS, into=out)
+    out["controller_state"] = rows.states
     raise_failures(specs, rows.data)
     return out
 
 
 def simulate_row(
     p: np.ndarray,
-    spec: tuple[int, np.ndarray, float],
+    spec: ControllerRow,
     x0: np.ndarray,
     n: int,
     dt: float,
     push,
     torque_limit: float,
     runaway: float,
-) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, int, np.ndarray, np.ndarray]:
     """One full trajectory by the batch kernel (the compiled engine of ``simulate``).
 
     Parameters
     ----------
     p : ndarray, shape (9,)
         Plant parameters (``AcrobotParams.as_array``).
-    spec : (kind, data, limit)
+    spec : ControllerRow
         From :func:`controller_spec`.
     x0 : ndarray, shape (4,)
         Initial state [rad, rad/s].
@@ -232,6 +253,8 @@ def simulate_row(
         Sample index of the first non-finite or runaway state, -1 if none.
     x_last : ndarray, shape (4,)
         Last state computed (the bad one if ``k_fail >= 0``).
+    state : ndarray, shape (s,)
+        The controller's state at the end (empty for a stateless one).
     """
     q = (
         (0.0, 0.0, math.inf, math.inf)
@@ -260,4 +283,5 @@ def simulate_row(
         )
     finally:
         numba.set_num_threads(previous)
-    return out["x"][0], out["u"][0], int(out["k_fail"][0]), out["x_final"][0]
+    state = out["controller_state"][0]
+    return out["x"][0], out["u"][0], int(out["k_fail"][0]), out["x_final"][0], state

@@ -11,8 +11,9 @@ from numba import types
 from numba.extending import intrinsic
 
 from .._jit import jit
-from ..controllers.base import Saturated
+from ..controllers.base import Sampled, Saturated
 from ..controllers.compiled import KIND_COMPILED, Compiled, ControllerError, _signature
+from .spec import ControllerRow
 
 # Kind 7, a user's function (:class:`~acrobot.controllers.Compiled`). Its packed ``data`` row:
 _C_ADDR = 0  # native entry address of the user's compiled function (exact in a float64)
@@ -20,9 +21,26 @@ _C_LEN = 1  # length of the user's data
 _C_CODE = 2  # failure record, written by the kernel: 0 none, 1 non-finite torque, 2 raised
 _C_T = 3  # ... the time [s] and
 _C_X = 4  # ... the state (4) at the first failure
-_C_DATA = 8  # the user's data from here on
+_C_STATEFUL = 8  # 1: the function takes the row's state after its data, 0: it does not
+_C_DATA = 9  # the user's data from here on
 
 _USER_ARGS = _signature().args
+_STATEFUL_ARGS = _signature(stateful=True).args
+
+
+def _user_call_codegen(argtys):
+    """The code of a call, with numba's calling convention, of the function whose native
+    address is the first argument and whose arguments ``argtys`` are the others."""
+
+    def codegen(context, builder, signature, args):
+        fnty = context.call_conv.get_function_type(types.float64, argtys)
+        ptr = builder.inttoptr(args[0], fnty.as_pointer())
+        status, res = context.call_conv.call_function(
+            builder, ptr, types.float64, argtys, list(args[1:])
+        )
+        return context.make_tuple(builder, signature.return_type, [res, status.is_ok])
+
+    return codegen
 
 
 @intrinsic
@@ -34,31 +52,31 @@ def _call_user(typingctx, addr, data, t, thp, tha, dthp, dtha):
     it is compiled, and cached, once for every user function."""
     if data != _USER_ARGS[0]:
         return None
-    sig = types.Tuple((types.float64, types.boolean))(
-        types.int64, data, types.float64, types.float64, types.float64, types.float64,
-        types.float64,
-    )  # fmt: skip
+    sig = types.Tuple((types.float64, types.boolean))(types.int64, *_USER_ARGS)
+    return sig, _user_call_codegen(list(_USER_ARGS))
 
-    def codegen(context, builder, signature, args):
-        argtys = list(_USER_ARGS)
-        fnty = context.call_conv.get_function_type(types.float64, argtys)
-        ptr = builder.inttoptr(args[0], fnty.as_pointer())
-        status, res = context.call_conv.call_function(
-            builder, ptr, types.float64, argtys, list(args[1:])
-        )
-        return context.make_tuple(builder, signature.return_type, [res, status.is_ok])
 
-    return sig, codegen
+@intrinsic
+def _call_user_stateful(typingctx, addr, data, state, t, thp, tha, dthp, dtha):
+    """:func:`_call_user` for a stateful function ``f(data, state, t, θp, θa, θ̇p, θ̇a)``."""
+    if data != _STATEFUL_ARGS[0] or state != _STATEFUL_ARGS[1]:
+        return None
+    sig = types.Tuple((types.float64, types.boolean))(types.int64, *_STATEFUL_ARGS)
+    return sig, _user_call_codegen(list(_STATEFUL_ARGS))
 
 
 @jit
-def _ctrl_compiled(data, t, thp, tha, dthp, dtha):
+def _ctrl_compiled(data, state, t, thp, tha, dthp, dtha):
     """Kind 7, :class:`~acrobot.controllers.Compiled`: the user's function through its
-    address. A non-finite torque or an exception gives NaN (the row then stops as diverged)
-    and, the first time, the failure record in ``data`` (layout above;
-    :func:`raise_failures` turns it into the error)."""
+    address, with the row's ``state`` if it is stateful. A non-finite torque or an exception
+    gives NaN (the row then stops as diverged) and, the first time, the failure record in
+    ``data`` (layout above; :func:`raise_failures` turns it into the error)."""
     n = int(data[_C_LEN])
-    r = _call_user(int(data[_C_ADDR]), data[_C_DATA : _C_DATA + n], t, thp, tha, dthp, dtha)
+    user = data[_C_DATA : _C_DATA + n]
+    if data[_C_STATEFUL] != 0.0:
+        r = _call_user_stateful(int(data[_C_ADDR]), user, state, t, thp, tha, dthp, dtha)
+    else:
+        r = _call_user(int(data[_C_ADDR]), user, t, thp, tha, dthp, dtha)
     u = r[0]
     if r[1] and math.isfinite(u):
         return u
@@ -72,36 +90,36 @@ def _ctrl_compiled(data, t, thp, tha, dthp, dtha):
     return math.nan
 
 
-class _CompiledSpec(tuple):
-    """``(kind, data, limit)`` of a user's function, with the :class:`Compiled` that explains
-    its failures (``.controller``)."""
+class _CompiledSpec(ControllerRow):
+    """The :class:`ControllerRow` of a user's function, with the :class:`Compiled` that
+    explains its failures (``.controller``)."""
 
     controller: Compiled
 
 
 def _compiled_spec(controller, spec, data: np.ndarray) -> _CompiledSpec:
-    """The packed ``(KIND_COMPILED, data, limit)`` of a user's function (layout at
-    :func:`_ctrl_compiled`): its native address, the data length, an empty failure record, the
-    data."""
+    """The packed :class:`ControllerRow` of a user's function (layout at
+    :func:`_ctrl_compiled`): its native address, the data length, an empty failure record,
+    whether it is stateful, the data; its state and period."""
     inner = controller
-    while isinstance(inner, Saturated):
+    while isinstance(inner, Saturated | Sampled):
         inner = inner.inner
-    user = inner if isinstance(inner, Compiled) else Compiled(spec.function, data)
     fn = spec.function
-    if user.function is not fn:
-        user = Compiled(fn, data, name=user.name)
-    cres = fn.overloads.get(_USER_ARGS)
-    if cres is None:  # Compiled compiles it; a hand-made KernelSpec may not have
-        user = Compiled(fn, data, name=user.name)
-        cres = fn.overloads[_USER_ARGS]
+    s0, period = spec.state0, spec.period
+    user = inner if isinstance(inner, Compiled) else None
+    if user is None or user.function is not fn:  # a hand-made KernelSpec: Compiled checks it
+        user = Compiled(fn, data, name=getattr(user, "name", ""), state0=s0, period=period)
+    args = _STATEFUL_ARGS if user.stateful else _USER_ARGS
+    cres = fn.overloads[args]  # Compiled compiled it
     addr = cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name)
     if not 0 < addr < 2**53:  # user-space addresses are below 2**47 on every 64-bit OS
         raise ControllerError(f"controller {user.name!r}: unusable function address {addr:#x}")
     packed = np.zeros(_C_DATA + data.size)
     packed[_C_ADDR] = float(addr)
     packed[_C_LEN] = float(data.size)
+    packed[_C_STATEFUL] = 1.0 if user.stateful else 0.0
     packed[_C_DATA:] = data
-    out = _CompiledSpec((KIND_COMPILED, packed, float(spec.limit)))
+    out = _CompiledSpec(KIND_COMPILED, packed, float(spec.limit), s0, period)
     out.controller = user
     return out
 

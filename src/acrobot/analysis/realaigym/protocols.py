@@ -42,10 +42,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...batch.kernels import controller_spec
 from ...batch.realaigym import gp_episodes
+from ...controllers.base import control_period, reset_controller
 from ...dynamics import _bias
 from ...integrate import rk4_hold_step, state_ok
+from ...kernels import controller_spec
 from ...params import AcrobotParams
 from ...simulate import RUNAWAY_RATE, simulate
 from . import scoring as rg
@@ -232,7 +233,11 @@ def global_policy(
 
 def _episode_python(p, controller, tau_limit, goals, reset_times, cfg, thr, n_rec):
     """The reference loop of one episode: the compiled kernel's steps written in Python
-    with the controller called as a Python callable (``None``: passive)."""
+    with the controller called as a Python callable (``None``: passive), reset at the start
+    and at every reset, run every ``control_period`` of its steps."""
+    period = control_period(controller)
+    reset_controller(controller)
+    wait, ua = 0, 0.0
     lp, la = p[0], p[1]
     x = X0_HANGING.copy()
     t = t_row = last_t = 0.0
@@ -248,6 +253,8 @@ def _episode_python(p, controller, tau_limit, goals, reset_times, cfg, thr, n_re
         t_row = t
         if t >= reset_times[c] and not resetting:
             resetting, g, reset_timer, c = True, goals[c], 0.0, c + 1
+            reset_controller(controller)
+            wait = 0
         if reset_timer > cfg.reset_length and resetting:
             resetting = False
         if resetting:
@@ -259,7 +266,10 @@ def _episode_python(p, controller, tau_limit, goals, reset_times, cfg, thr, n_re
             u = u + np.array(_bias(p, x[0], x[1], 0.0, 0.0))
             reset_timer += t - last_t
         else:
-            ua = 0.0 if controller is None else float(controller(t, x))
+            if wait == 0:
+                ua = 0.0 if controller is None else float(controller(t, x))
+                wait = period
+            wait -= 1
             u = np.array([0.0, ua])
         last_t = t
         u = np.clip(u, -tau_limit, tau_limit)

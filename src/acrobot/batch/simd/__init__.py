@@ -65,6 +65,7 @@ __all__ = [
     "asm_census",
     "block_asm",
     "block_kernel",
+    "lane_rows",
     "run_rows",
 ]
 
@@ -72,10 +73,18 @@ __all__ = [
 SIMD_KINDS = (0, 1, 2, 3, 4, 5, 6)
 
 
+def lane_rows(specs: list[kernels.ControllerRow], c_idx: np.ndarray) -> np.ndarray:
+    """Which rows (bool, shape (N,)) the SIMD kernels run: those whose controller's kind has
+    a lane form (:data:`SIMD_KINDS`) and which keep no state; the others run on the exact
+    kernel."""
+    ok = np.array([s.kind in SIMD_KINDS and s.state0.size == 0 for s in specs], dtype=bool)
+    return ok[np.asarray(c_idx, dtype=np.int64)]
+
+
 def run_rows(
     p_rows: np.ndarray,
     p_idx: np.ndarray,
-    specs: list[tuple[int, np.ndarray, float]],
+    specs: list[kernels.ControllerRow],
     c_idx: np.ndarray,
     pushes: np.ndarray,
     q_idx: np.ndarray,
@@ -89,6 +98,7 @@ def run_rows(
     torque_limit: float,
     out: dict[str, np.ndarray] | None = None,
     certificate: StopCertificate | None = None,
+    states: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     """:func:`acrobot.kernels.run_rows` on the SIMD kernel: same arguments, same
     outputs (to rounding; module docstring). Rows whose controller kind is not in
@@ -96,23 +106,27 @@ def run_rows(
 
     With ``certificate``, rows that enter its region with its catch controller in charge
     stop there (:class:`StopCertificate`); ``out["k_stop"]`` (created if missing) receives
-    the sample index where each row stopped, -1 for rows simulated to the end."""
+    the sample index where each row stopped, -1 for rows simulated to the end. The kinds
+    with a lane form are stateless: a stateful controller's rows run on the exact kernel,
+    with their ``states`` (``out["controller_state"]``, as there)."""
     rows = x0s.shape[0]
     if out is None:
         out = kernels.empty_outputs(rows, n // rec_every + 1 if rec_every > 0 else 0)
+    if states is None:
+        states = kernels.initial_states(specs, c_idx)
+    out["controller_state"] = states
     if "k_stop" not in out:
         out["k_stop"] = np.empty(rows, dtype=np.int64)
     out["k_stop"][:] = -1
     p_idx = np.asarray(p_idx, dtype=np.int64)
     c_idx = np.asarray(c_idx, dtype=np.int64)
     q_idx = np.asarray(q_idx, dtype=np.int64)
-    kinds = np.array([s[0] for s in specs], dtype=np.int64)
-    fast = np.isin(kinds[c_idx], SIMD_KINDS)
+    fast = lane_rows(specs, c_idx)
     slow = np.flatnonzero(~fast)
     if slow.size:
         sub = kernels.run_rows(
             p_rows, p_idx[slow], specs, c_idx[slow], pushes, q_idx[slow], x0s[slow], n, dt,
-            runaway, ang_tol, rate_tol, rec_every, torque_limit,
+            runaway, ang_tol, rate_tol, rec_every, torque_limit, states=states[slow],
         )  # fmt: skip
         for key, v in sub.items():
             out[key][slow] = v

@@ -18,8 +18,8 @@ def block_asm() -> str:
     f2 = "float64[:, ::1]"
     f3 = "float64[:, :, ::1]"
     sig = (
-        f"void(float64[::1], int64, float64[::1], float64, float64[::1], {f2}, int64, int64,"
-        f" int64, float64, float64, float64, float64, int64, {f3}, {f2}, {f2}, float64[::1])"
+        f"void(float64[::1], int64, float64[::1], float64, int64, float64[::1], {f2}, int64,"
+        f" int64, int64, float64, float64, float64, float64, int64, {f3}, {f2}, {f2}, float64[::1])"
     )
     twin.compile(sig)
     return twin.inspect_asm(twin.signatures[0])

@@ -21,8 +21,8 @@ CHUNK_ROWS = 256
 
 # slots of the scratch vector s, each LANES doubles
 (_THP, _THA, _DTHP, _DTHA, _U, _S1, _C1, _SA, _CA, _ALIVE, _LAST, _KFAIL, _UMAX, _AMIN, _AMAX,
- _KSTOP, _K, _ROW) = (i * LANES for i in range(18))  # fmt: skip
-_NSLOT = 18
+ _KSTOP, _K, _ROW, _UHELD, _UMAXHELD) = (i * LANES for i in range(20))  # fmt: skip
+_NSLOT = 20
 #: Columns of a block's per-row result table (``res`` of :func:`block_kernel`).
 BLOCK_OUTPUTS = ("x_final", "k_fail", "last_out", "max_abs_torque", "tha_min", "tha_max", "k_stop")
 #: Length of a block's stop vector: ``[ρ_stop, t_free, S (16, row-major)]``.
@@ -120,6 +120,27 @@ def _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, q, lim)
     else:  # kind 0, passive
         for j in range(LANES):
             _clip_peak(s, j, 0.0, lim)
+
+
+@vjit
+def _hold_save(m):
+    """Keep every lane's torque and peak (slots ``_U``, ``_UMAX`` of ``m``) before a control
+    evaluation that a lane between two of its control updates must not take."""
+    for j in range(LANES):
+        m[_UHELD + j] = m[_U + j]
+        m[_UMAXHELD + j] = m[_UMAX + j]
+
+
+@vjit
+def _hold_restore(m, s, pf):
+    """Put back the torque and the peak kept by :func:`_hold_save` in every lane whose
+    sample ``k`` (slot ``_K`` of ``s``) is not a multiple of the control period ``pf``
+    (a float): those lanes hold their last update's torque."""
+    for j in range(LANES):
+        kf = s[_K + j]
+        held = (kf - pf * math.floor(kf / pf)) != 0.0
+        m[_U + j] = m[_UHELD + j] if held else m[_U + j]
+        m[_UMAX + j] = m[_UMAXHELD + j] if held else m[_UMAX + j]
 
 
 @vjit
@@ -247,14 +268,15 @@ def controller_lanes(kind, cdata):
 
 @njit(cache=True, fastmath=set(FASTMATH), error_model="numpy", boundscheck=False)
 def block_kernel(
-    p, kind, cdata, lim, push, x0s, start, end, n, dt, runaway, ang_tol, rate_tol, rec_every,
-    xrec, urec, res, stop,
+    p, kind, cdata, lim, period, push, x0s, start, end, n, dt, runaway, ang_tol, rate_tol,
+    rec_every, xrec, urec, res, stop,
 ):  # fmt: skip
     """Integrate rows ``start:end`` of ``x0s`` (N, 4) for ``n`` steps through :data:`LANES`
     lanes: a lane whose row has finished (last sample reached, diverged or stopped) takes
     the next row, so lanes do not idle behind a block's slowest row.
 
-    ``p`` (13,) plant, ``(kind, cdata, lim)`` controller, ``push`` (4,) of these rows;
+    ``p`` (13,) plant, ``(kind, cdata, lim)`` controller (a stateless kind) run every
+    ``period`` steps (its torque held in between), ``push`` (4,) of these rows;
     ``xrec`` (N, n_rec, 4) and ``urec`` (N, n_rec), pre-filled with NaN, receive every
     ``rec_every``-th sample as in :mod:`acrobot.kernels`; ``res`` (N, 10) receives per row
     ``x_final (4), k_fail, last_out, umax, θa min, θa max, k_stop`` (floats). ``stop``
@@ -278,9 +300,14 @@ def block_kernel(
            stop[11], stop[12], stop[13], stop[14], stop[15], stop[16], stop[17])  # fmt: skip
     nf = float(n)
     active = min(end - start, LANES)
+    pf = float(period)
     while active > 0:
         _lanes_trig_box(s, ang_tol, rate_tol)
+        if period > 1:
+            _hold_save(s)
         _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, q, lim)
+        if period > 1:
+            _hold_restore(s, s, pf)
         if rec_every > 0:
             for j in range(LANES):
                 k = int(s[_K + j])
@@ -321,16 +348,18 @@ def block_kernel(
 
 @njit(parallel=True, cache=True, error_model="numpy", boundscheck=False)
 def _simd_kernel(
-    p_rows, b_p, kinds, data, lims, b_c, x0s, pushes, b_q, starts, ends, n, dt, runaway,
-    ang_tol, rate_tol, rec_every, xrec, urec, res, stops,
+    p_rows, b_p, kinds, data, lims, periods, b_c, x0s, states, pushes, b_q, starts, ends, n,
+    dt, runaway, ang_tol, rate_tol, rec_every, xrec, urec, res, stops,
 ):  # fmt: skip
     """All chunks in parallel: chunk ``b`` (rows ``starts[b]:ends[b]`` of ``x0s``) uses plant
     ``p_rows[b_p[b]]``, controller ``[b_c[b]]`` and push ``pushes[b_q[b]]`` (the leading
     arguments of every row kernel, :class:`acrobot.kernels.KernelRows`, with chunks for
-    rows). ``res`` (N, 10) receives :data:`BLOCK_OUTPUTS`."""
+    rows; ``states`` is unused: the lane kinds are stateless). ``res`` (N, 10) receives
+    :data:`BLOCK_OUTPUTS`."""
     for b in prange(starts.shape[0]):
         c = b_c[b]
         block_kernel(
-            p_rows[b_p[b]], kinds[c], data[c], lims[c], pushes[b_q[b]], x0s, starts[b],
-            ends[b], n, dt, runaway, ang_tol, rate_tol, rec_every, xrec, urec, res, stops[b],
+            p_rows[b_p[b]], kinds[c], data[c], lims[c], periods[c], pushes[b_q[b]], x0s,
+            starts[b], ends[b], n, dt, runaway, ang_tol, rate_tol, rec_every, xrec, urec, res,
+            stops[b],
         )  # fmt: skip
