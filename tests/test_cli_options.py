@@ -376,3 +376,17 @@ def test_kapitza_prediction_names_the_reason_it_decided(capsys):
     else:
         assert where in pred or "no fast forcing" in pred
         assert "within 2° of upright)" not in pred
+
+
+def test_design_torque_limit_override_is_printed_by_compare_and_robustness(capsys):
+    base = ["--design", str(D500), "--controllers", "lqr", "--t-final", "0.2", "--hold", "0.1"]
+    for limit in ("1000", None):
+        extra = [] if limit is None else ["--torque-limit", limit]
+        assert main(["compare", "--set", "random", "--n", "2", *base, *extra]) == 0
+        head = capsys.readouterr().out.splitlines()[0]
+        assert head.endswith(f"|τa| <= {limit or 500} N m")
+    rob = ["robustness", "--quick", "--design", str(D500), "--controllers", "lqr",
+           "--n-starts", "1", "--t-final", "0.2", "--categories", "delay",
+           "--torque-limit", "1000"]  # fmt: skip
+    assert main(rob) == 0
+    assert capsys.readouterr().out.splitlines()[0].endswith("|τa| <= 1000 N m")

@@ -132,7 +132,9 @@ def run(args: argparse.Namespace) -> int:
                               torque_limit=torque_limit_from_args(args), workers=args.workers,
                               labels=labels, grid=grid,
                               precision=precision_from_args(args))  # fmt: skip
-    print(f"acrobot compare: params {plant_label(args)}; {res.describe()}")
+    limit = torque_limit_from_args(args)  # --torque-limit, else the --design file's
+    clip = "no torque limit" if limit is None else f"|τa| <= {limit:g} N m"
+    print(f"acrobot compare: params {plant_label(args)}; {res.describe()}; {clip}")
     for name in res.names:
         print(f"  {name}: {labels[name]}")
     print()

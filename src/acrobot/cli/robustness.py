@@ -156,8 +156,9 @@ def run(args: argparse.Namespace) -> int:
     res = robustness_benchmark(ctrls, params, cfg, args.seed, workers=args.workers,
                                labels=labels, precision=precision_from_args(args))  # fmt: skip
     steps = res.info["steps"]
+    clip = "no torque limit" if cfg.torque_limit is None else f"|τa| <= {cfg.torque_limit:g} N m"
     print(f"acrobot robustness: params {plant_label(args)}"
-          f"{' (quick)' if args.quick else ''}; {res.describe()}")  # fmt: skip
+          f"{' (quick)' if args.quick else ''}; {res.describe()}; {clip}")  # fmt: skip
     for name in res.names:
         print(f"  {name}: {labels[name]}")
     print()
