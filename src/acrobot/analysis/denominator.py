@@ -1,7 +1,7 @@
 r"""The denominator ``A + Mp P`` of eq. (25) over the state space (the paper: "always nonzero").
 
 :func:`denominator_study` evaluates it with the controller's own compiled core
-(:func:`acrobot.controllers.com_sip._comsip`) on a grid of angles at rest, measures its
+(``acrobot.controllers.com_sip._comsip``) on a grid of angles at rest, measures its
 dependence on the rates, on θp, and on the variant and gains, and refines its smallest
 magnitude (``docs/reading.md``, defect 7). Analysis only: it returns data.
 """
@@ -48,7 +48,7 @@ def _denominators(p, gains, thp, tha, dthp, dtha):
 def denominator_study(
     params: AcrobotParams, n: int, samples: int, controllers: Sequence[Any] = ()
 ) -> dict[str, Any]:
-    """``A + Mp P`` on an ``n``² grid of (θp, θa) at rest, and how it depends on the rest.
+    """``A + Mp P`` on an ``n`` × ``n`` grid of (θp, θa) at rest, and how it depends on the rest.
 
     Parameters
     ----------

@@ -19,7 +19,7 @@ def closed_loop_jacobian(
 ) -> np.ndarray:
     """Jacobian of ``ẋ = f(x, ctrl(0, x))`` at ``x`` (default upright), shape (4, 4).
 
-    Central differences with step ``eps`` [rad, rad/s]: truncation error ~ eps² |f'''|.
+    Central differences with step ``eps`` [rad, rad/s]: truncation error ~ ``eps² |f'''|``.
     """
     x0 = np.zeros(4) if x is None else np.asarray(x, dtype=float)
 

@@ -1,8 +1,8 @@
 r"""Outcomes of closed-loop runs judged over a window of samples, singly and on basin grids.
 
 Whether a run "balances" is judged over a *window* of samples (every RK4 sample in it), by
-:data:`CRITERIA`: the project's joint criterion (:class:`~acrobot.criteria.
-ConvergenceCriterion`, 2° and 0.05 rad/s) and a loose one (5°, 0.2 rad/s); a CoM criterion
+:data:`CRITERIA`: the project's joint criterion (:class:`~acrobot.criteria.ConvergenceCriterion`,
+2° and 0.05 rad/s) and a loose one (5°, 0.2 rad/s); a CoM criterion
 (θs within 2° of upright and rs within 2 cm of r_des); and the CoM angle alone (θs within 2°
 or 5°, rs free: the CoM is balanced while the body may fold or the elbow spin).
 
@@ -52,8 +52,9 @@ __all__ = [
 
 #: Window criteria: name -> (one-line description, kind, angle bound [deg], second bound).
 #: "joint": both wrapped joint angles below the angle bound and both joint rates below the
-#: second bound [rad/s] (the box of ConvergenceCriterion); "com": |θs| below the angle bound
-#: and |rs - r_des| below the second bound [m]; "angle": |θs| below the angle bound only.
+#: second bound [rad/s] (the box of ConvergenceCriterion); "com": ``|θs|`` below the angle
+#: bound and ``|rs - r_des|`` below the second bound [m]; "angle": ``|θs|`` below the angle
+#: bound only.
 CRITERIA: dict[str, tuple[str, str, float, float]] = {
     "joint_2": ("joint: |θp|,|θa| < 2°, |θ̇p|,|θ̇a| < 0.05 rad/s", "joint", 2.0, 0.05),
     "joint_5": ("joint, loose: |θp|,|θa| < 5°, |θ̇p|,|θ̇a| < 0.2 rad/s", "joint", 5.0, 0.2),
@@ -111,7 +112,7 @@ def window_flags(params: AcrobotParams, x: np.ndarray, r_des: float) -> dict[str
     -------
     dict
         For each criterion name a bool array of shape (...) (True: inside at every sample);
-        ``spin`` (θa swept more than 2π within the window), ``ths_max`` (largest |θs|
+        ``spin`` (θa swept more than 2π within the window), ``ths_max`` (largest ``|θs|``
         [rad]), ``rs_min``, ``rs_max`` [m], ``tha_min``, ``tha_max`` [rad] (unwrapped),
         ``rate_max`` (largest joint rate [rad/s]), arrays of shape (...).
     """

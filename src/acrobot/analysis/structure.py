@@ -74,8 +74,8 @@ def eq17_error(
     taus : ndarray, shape (n,)
         Elbow torques [N m] driving the flow.
     h : float
-        Time step of the difference [s]: truncation ~h² |θs''''| ~ 1e-10, rounding
-        ~1e-16 |θ̇s| / h ~ 1e-11 at the default.
+        Time step of the difference [s]: truncation ~ ``h² |θs''''|`` ~ 1e-10, rounding
+        ~ ``1e-16 |θ̇s| / h`` ~ 1e-11 at the default.
 
     Returns
     -------
@@ -94,7 +94,7 @@ def eq17_error(
 
 
 def singularities(params: AcrobotParams, n: int) -> dict[str, float]:
-    """The singularities of (16) and of the radial direction on an ``n``² grid of angles.
+    """The singularities of (16) and of the radial direction on an ``n`` × ``n`` grid of angles.
 
     Returns
     -------
@@ -194,7 +194,7 @@ def linear_eigs(params: AcrobotParams, ctrl: Any) -> tuple[np.ndarray, np.ndarra
     is zero in truth (here a double zero, which the differences split into a ± pair
     proportional to the step) shrinks tenfold with the step, a true one moves by O(step²)
     only. Zero: below 1e-2 1/s at step 1e-5 and at least five times smaller at 1e-6 (rounding
-    at 1e-6, ~1e-16 |J| / 1e-6 ~ 1e-7, is far below the 2e-5 of the split pair).
+    at 1e-6, ~ ``1e-16 |J| / 1e-6`` ~ 1e-7, is far below the 2e-5 of the split pair).
 
     Returns
     -------

@@ -12,7 +12,7 @@ starts, and turns the expected failures of ``run`` into ONE line
 exit code 2 (``ValueError``: bad input; ``SimulationError``: a run that blew up;
 ``OSError``: a file that cannot be read or written), Ctrl-C into exit code 130, and a
 closed stdout pipe (``acrobot ... | head``) into a quiet exit with code 141.
-Usage errors found by argparse are one line too, exit code 2 (:class:`._common.Parser`).
+Usage errors found by argparse are one line too, exit code 2 (``_common.Parser``).
 """
 
 from __future__ import annotations

@@ -2,4 +2,5 @@
 
 from . import main
 
-raise SystemExit(main())
+if __name__ == "__main__":  # not on import (the documentation imports every module)
+    raise SystemExit(main())

@@ -1,12 +1,12 @@
 """``acrobot compare``: balance controllers side by side on one set of initial states.
 
 A thin layer over :func:`acrobot.analysis.compare.compare_controllers`. Every controller is
-built by :func:`acrobot.controllers.make_controller` on the plant's own model (``--preset``
+built by :func:`acrobot.controllers.registry.make_controller` on the plant's own model (``--preset``
 or ``--params``) and run from the same initial states: a grid of initial angles
 (``--set grid``, ``--thp LO,HI,N`` and ``--tha LO,HI,N`` in degrees, both ends
 included, at the rates ``--rates`` in deg/s) or ``--n`` random angles within the same ranges
 (``--set random``, ``--seed``). Prints the summary table (converged fraction, median and
-worst settle time, max |τa|, effort ∫τ² dt, energy ∫|τ θ̇a| dt, std(Δτ), diverged and
+worst settle time, max ``|τa|``, effort ∫τ² dt, energy ∫|τ θ̇a| dt, std(Δτ), diverged and
 helicopter counts; aggregation stated under the table) and writes it as Markdown
 (``--markdown``) and CSV (``--csv``); ``--plot`` draws one basin map per controller (grid
 sets only). ``--fast`` runs the compiled controllers on the SIMD kernel (named in the header).

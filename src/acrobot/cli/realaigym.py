@@ -6,7 +6,7 @@ Subcommands (all on :meth:`acrobot.params.AcrobotParams.realaigym`, their plant)
   their CSV format (``time,pos_meas1,…,tau_con2``; ``.csv.gz`` too), ``--plot`` their
   time-series figure;
 - ``leaderboard``: their simulation-leaderboard protocol (hanging start, 10 s, RK4 2 ms,
-  |τ| ≤ 6 N m) for our entries, printed in their table layout with their published rows
+  ``|τ|`` ≤ 6 N m) for our entries, printed in their table layout with their published rows
   (cited) below ours; ``--out DIR`` writes ``leaderboard.md``, ``leaderboard.csv`` and per
   entry ``<name>/sim_swingup.csv`` (their format) and ``<name>/timeseries.png``;
 - ``global``: their global-policy test (60 s, 15 random PID resets, score = uptime / 60 s)

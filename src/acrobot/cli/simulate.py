@@ -117,7 +117,7 @@ def _fmt_state(x: np.ndarray) -> str:
 
 
 def summary(traj: Trajectory, criterion: ConvergenceCriterion | None = None) -> list[str]:
-    """Lines of the run summary: final state, max |τa|, θs/rs ranges at the end, settling.
+    """Lines of the run summary: final state, max ``|τa|``, θs/rs ranges at the end, settling.
 
     Parameters
     ----------
