@@ -64,23 +64,23 @@ def draw_outcomes(
     t_final: float,
 ) -> Any:
     """One outcome map on ``a``: settle time of converged cells (viridis, 0..``t_final`` [s]),
-        not converged grey, diverged dark red, helicopter (not diverged) a small ``x`` (on a dense
+    not converged grey, diverged dark red, helicopter (not diverged) a small ``x`` (on a dense
     map, cells under :data:`DENSE_CELL_PT`, the helicopter region outlined instead).
 
-        Parameters
-        ----------
-        a : Axes
-        xe, ye : ndarray, shapes (P + 1,), (A + 1,)
-            Cell edges along θp and θa [deg].
-        converged, diverged, helicopter : ndarray of bool, shape (P, A)
-        settle : ndarray, shape (P, A)
-            Settle time [s] (used where converged).
-        t_final : float
-            Top of the colour scale [s].
+    Parameters
+    ----------
+    a : Axes
+    xe, ye : ndarray, shapes (P + 1,), (A + 1,)
+        Cell edges along θp and θa [deg].
+    converged, diverged, helicopter : ndarray of bool, shape (P, A)
+    settle : ndarray, shape (P, A)
+        Settle time [s] (used where converged).
+    t_final : float
+        Top of the colour scale [s].
 
-        Returns
-        -------
-        The settle-time mesh (for a colour bar).
+    Returns
+    -------
+    The settle-time mesh (for a colour bar).
     """
     from matplotlib.colors import ListedColormap
 
