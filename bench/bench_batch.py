@@ -22,7 +22,7 @@ held over each step. The unit is the *trajectory-step*: one ``dt`` of one trajec
   interleaved, best of 3, all workers, for ComSip (the random states above) and LQR (states
   within ±2° of upright, the LQR's own region): ``simulate_many`` (:mod:`acrobot.batch.simd`),
   the robustness kernel ``run_perturbed`` under velocity noise and the comparison kernel
-  ``run_metrics`` (:mod:`acrobot.batch.simd_perturbed`). Ratio fast / exact of the
+  ``run_metrics`` (:mod:`acrobot.batch.simd.perturbed`). Ratio fast / exact of the
   trajectory-steps/s.
 
 ``--full`` adds the timing of a 37 x 37 basin map (1369 rows x 30 s = 41 M steps). Every

@@ -87,8 +87,8 @@ def test_metrics_kernel_equals_simulate_many(plant):
 def test_metrics_kernel_states_equal_simulate_many():
     """The kernel's final states themselves (not only the derived outcome) equal the batch
     engine's, through the low-level entry point."""
-    from acrobot.batch.kernels import controller_spec
     from acrobot.batch.metrics import run_metrics
+    from acrobot.kernels import controller_spec
     from acrobot.simulate import RUNAWAY_RATE
 
     params = PLANTS["spong+friction"]

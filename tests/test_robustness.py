@@ -27,11 +27,12 @@ from acrobot.analysis.robustness import (
     robustness_starts,
 )
 from acrobot.batch import simulate_many
-from acrobot.batch.kernels import controller_spec
-from acrobot.batch.perturbed import _accel_tq, run_perturbed
+from acrobot.batch.perturbed import run_perturbed
 from acrobot.cli import main
 from acrobot.controllers import CONTROLLER_NAMES, make_controller
 from acrobot.dynamics import _accel, bias, mass_matrix, tip_jacobian
+from acrobot.dynamics import accel_tq_jit as _accel_tq
+from acrobot.kernels import controller_spec
 from acrobot.simulate import RUNAWAY_RATE
 
 TOL = 1e-10  # see module docstring

@@ -1,4 +1,4 @@
-"""``precision="fast"`` of the perturbed-loop and metrics kernels (``batch/simd_perturbed.py``)
+"""``precision="fast"`` of the perturbed-loop and metrics kernels (``batch/simd/perturbed.py``)
 against their exact kernels, and the analyses that use them (robustness, compare, basin)."""
 
 from __future__ import annotations

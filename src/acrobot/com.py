@@ -20,7 +20,15 @@ import numpy as np
 from ._jit import jit
 from .params import AcrobotParams
 
-__all__ = ["com_position", "com_jacobian", "com_jdot_qdot", "sip_state", "sip_apo"]
+__all__ = [
+    "com_jit",
+    "sip_jit",
+    "com_position",
+    "com_jacobian",
+    "com_jdot_qdot",
+    "sip_state",
+    "sip_apo",
+]
 
 _LP, _LA, _LCP, _LCA, _MP, _MA, _IP, _IA, _G = range(9)
 
@@ -65,6 +73,12 @@ def _sip(p, thp, tha, dthp, dtha):
     p_coef = (xc * jyp - yc * jxp) / r2  # (17): P, coefficient of θ̈p in (16)
     o_coef = (xc * hy - yc * hx) / r2 - 2.0 * cross * (xc * dxc + yc * dyc) / (r2 * r2)  # (16)-(17)
     return ths, rs, dths, drs, a_coef, p_coef, o_coef, xc, yc, jxp, jxa, jyp, jya
+
+
+#: The compiled CoM and SIP cores under public names (the same functions as ``_com``,
+#: ``_sip``), for the modules that compile their own code on them.
+com_jit = _com
+sip_jit = _sip
 
 
 def _args(params: AcrobotParams, x: np.ndarray):

@@ -26,6 +26,11 @@ from ._jit import jit
 from .params import AcrobotParams
 
 __all__ = [
+    "mass_jit",
+    "bias_jit",
+    "accel_jit",
+    "accel_tq_jit",
+    "energy_jit",
     "mass_matrix",
     "bias",
     "forward_dynamics",
@@ -134,6 +139,15 @@ def _energy(p, thp, tha, dthp, dtha):
 
 
 # ---------------------------------------------------------------------------- public API
+#: The compiled scalar cores under public names, for the modules that compile their own
+#: code on them (controllers, kernels, analysis): the same functions as ``_mass`` etc.
+mass_jit = _mass
+bias_jit = _bias
+accel_jit = _accel
+accel_tq_jit = _accel_tq
+energy_jit = _energy
+
+
 def _p(params: AcrobotParams | np.ndarray) -> np.ndarray:
     if isinstance(params, AcrobotParams):
         return params.plant_array()

@@ -43,9 +43,9 @@ import numpy as np
 
 from ..batch import simulate_many
 from ..batch.engine import BLOCK_ROWS, BLOCK_STEPS
-from ..batch.kernels import controller_spec
 from ..batch.metrics import run_metrics
 from ..criteria import ConvergenceCriterion
+from ..kernels import controller_spec
 from ..params import AcrobotParams
 from ..simulate import RUNAWAY_RATE
 

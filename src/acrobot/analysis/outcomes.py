@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from .._jit import jit
-from ..com import _sip
+from ..com import sip_jit
 from ..criteria import ConvergenceCriterion
 from ..params import AcrobotParams
 from ..simulate import Trajectory
@@ -82,7 +82,7 @@ def _polar_rows(p, x):
     ths = np.empty(m)
     rs = np.empty(m)
     for i in range(m):
-        s = _sip(p, x[i, 0], x[i, 1], x[i, 2], x[i, 3])  # (10)-(17)
+        s = sip_jit(p, x[i, 0], x[i, 1], x[i, 2], x[i, 3])  # (10)-(17)
         ths[i] = s[0]
         rs[i] = s[1]
     return ths, rs

@@ -1,7 +1,7 @@
 """Many closed-loop runs at once: :func:`simulate_many` returns a :class:`BatchResult`.
 
 Each row is the reference scheme of :func:`acrobot.simulate.simulate` (``method="rk4"``,
-zero-order hold), run by the compiled kernels of :mod:`acrobot.batch.kernels` in parallel over
+zero-order hold), run by the compiled kernels of :mod:`acrobot.kernels` in parallel over
 rows when the controller is built in (it has a ``kernel_spec()``: :class:`ComSip` in both
 variants, :class:`LQR`, :class:`Saturated` around them, a user's numba function wrapped in
 :class:`~acrobot.controllers.Compiled`, or ``None`` for the passive plant).
@@ -50,7 +50,7 @@ BLOCK_ROWS = 16384
 #: Trajectory-steps per compiled call (about 0.1-0.4 s of work on one or two cores): Python
 #: raises KeyboardInterrupt between two calls, so Ctrl-C is honoured within that time.
 BLOCK_STEPS = 1 << 19
-#: Controller kinds (:data:`acrobot.batch.kernels.CONTROL_KINDS`) whose torque does not
+#: Controller kinds (:data:`acrobot.kernels.CONTROL_KINDS`) whose torque does not
 #: depend on ``t``: runs of them may be split in time (``tests/test_batch.py`` checks that
 #: every kind listed here gives the same torque at any ``t``). A new kind that reads ``t``
 #: stays out of this set and is run in whole trajectories.

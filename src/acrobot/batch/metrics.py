@@ -2,7 +2,7 @@ r"""Compiled kernel of the side-by-side comparison: the batch scheme plus cost a
 
 One row is the scheme of :mod:`acrobot.kernels` (and so of :func:`acrobot.simulate`,
 ``method="rk4"``, zero-order hold), the same operations in the same order through the same
-compiled cores (:func:`acrobot.kernels._control` for the controller,
+compiled cores (:func:`acrobot.kernels.control_torque` for the controller,
 :func:`acrobot.integrate.rk4_hold_step` for the RK4 step of eq. (1)–(3) and
 :func:`acrobot.integrate.state_ok` for a divergence): its states equal
 :func:`acrobot.batch.simulate_many`'s bit for bit (``tests/test_compare.py``). Instead of a
@@ -37,16 +37,17 @@ from .._jit import jit
 from ..integrate import rk4_hold_step, state_ok
 from ..kernels import (
     ControllerRow,
-    _put_state,
-    _sample,
-    _store,
-    _widen,
     kernel_rows,
+    put_state,
     raise_failures,
+    sample_step,
     step_args,
+    store_row,
     unpack_table,
+    widen_range,
     worker_threads,
 )
+from .simd.perturbed import fast_rows, run_fast
 
 __all__ = ["METRIC_NAMES", "run_metrics"]
 
@@ -99,7 +100,7 @@ def _metrics_row(p, kind, data, lim, period, state, x0, n, dt, runaway, ang_tol,
     k_next = 0
     for k in range(n):
         tk = k * dt
-        u, last_out, umax, k_next = _sample(kind, data, state, lim, k, tk, thp, tha, dthp,
+        u, last_out, umax, k_next = sample_step(kind, data, state, lim, k, tk, thp, tha, dthp,
                                             dtha, ang_tol, rate_tol, last_out, umax, u,
                                             k_next, period)  # fmt: skip
         if k > 0:
@@ -113,13 +114,13 @@ def _metrics_row(p, kind, data, lim, period, state, x0, n, dt, runaway, ang_tol,
             break
         effort += u * u * dt  # ∫ τa² dt over the step (held torque)
         energy += abs(u * (tha - tha_k))  # ∫ |τa θ̇a| dt over the step
-        amin, amax = _widen(tha, amin, amax)
+        amin, amax = widen_range(tha, amin, amax)
     if k_fail < 0:
-        u, last_out, umax, k_next = _sample(kind, data, state, lim, n, n * dt, thp, tha, dthp,
+        u, last_out, umax, k_next = sample_step(kind, data, state, lim, n, n * dt, thp, tha, dthp,
                                             dtha, ang_tol, rate_tol, last_out, umax, u,
                                             k_next, period)  # fmt: skip
         d_n, d_mean, d_m2 = _welford(u - u_prev, d_n, d_mean, d_m2)
-    _put_state(xf, thp, tha, dthp, dtha)
+    put_state(xf, thp, tha, dthp, dtha)
     smooth = math.sqrt(d_m2 / d_n) if d_n > 0 else math.nan
     return k_fail, last_out, umax, amin, amax, effort, energy, smooth
 
@@ -148,7 +149,7 @@ def _metrics_kernel(p_rows, p_idx, kinds, data, lims, periods, c_idx, x0s, state
             rate_tol,
             xf[i],
         )
-        _store(out[i], r)
+        store_row(out[i], r)
 
 
 # --------------------------------------------------------------------- Python side
@@ -190,7 +191,7 @@ def run_metrics(
         numba threads (default all).
     precision : {"exact", "fast"}
         ``"exact"`` (default): this module's scalar kernel. ``"fast"``: the SIMD kernel of
-        :mod:`acrobot.batch.simd_perturbed` with no perturbation (equal to rounding; rows of
+        :mod:`acrobot.batch.simd.perturbed` with no perturbation (equal to rounding; rows of
         a controller kind without a lane form run here).
 
     Returns
@@ -205,8 +206,6 @@ def run_metrics(
         raise ValueError(f"precision must be 'exact' or 'fast', got {precision!r}")
     rows = x0s.shape[0]
     if precision == "fast":
-        from .simd_perturbed import fast_rows, run_fast
-
         fast = fast_rows(specs, c_idx)
         res = {"x_final": np.empty((rows, 4))}
         res.update({k: np.empty(rows, dtype=np.int64 if k[0] in "kl" else np.float64)

@@ -7,7 +7,7 @@ One row is the scheme of :mod:`acrobot.kernels` (classical RK4, step ``dt``, sam
 1. measurement: the state of sample ``max(k − d, 0)`` (a delay of ``d`` steps; before the
    first ``d`` steps the controller sees the initial state), plus the pre-drawn velocity
    noise ``(ν_p,k, ν_a,k)`` [rad/s] on ``(θ̇p, θ̇a)`` (angles are measured exactly);
-2. command: ``τcmd = clip(ctrl(t_k, x_meas), L)`` through :func:`acrobot.kernels._control`;
+2. command: ``τcmd = clip(ctrl(t_k, x_meas), L)`` through :func:`acrobot.kernels.control_torque`;
 3. actuator: the response lag ``τ ← τ + κ (τcmd − τ)`` (``τ = 0`` before the first step;
    ``κ = 1`` is the ideal actuator and is applied as ``τ = τcmd`` exactly, ``κ > 1``
    overshoots), then the pre-drawn torque noise ``ε_k`` [N m] is added and the result is
@@ -18,7 +18,7 @@ One row is the scheme of :mod:`acrobot.kernels` (classical RK4, step ``dt``, sam
    and held over the step like the torque;
 5. the RK4 step :func:`acrobot.integrate.rk4_hold_step` of eq. (1)–(3) with the plant's own
    parameters (per row: a model mismatch) and friction; its
-   :func:`acrobot.dynamics._accel_tq` adds the passive-joint torque to the passive row of
+   :func:`acrobot.dynamics.accel_tq_jit` adds the passive-joint torque to the passive row of
    ``M q̈ = (τp, τa) + Jᵀ F − b``; a divergence is :func:`acrobot.integrate.state_ok` failing.
 
 With no delay, no noise, ``κ = 1`` and no pulse, a row does the operations of the batch
@@ -38,56 +38,29 @@ import numpy as np
 from numba import njit, prange
 
 from .._jit import jit
-from ..dynamics import _accel_tq  # noqa: F401  (re-exported: its former home)
 from ..integrate import rk4_hold_step, state_ok
 from ..kernels import (
     ControllerRow,
-    _clip,
-    _control,
-    _inside,
-    _nan_from,
-    _put_state,
-    _record,
-    _store,
+    clip_torque,
+    control_torque,
+    in_box,
     kernel_rows,
+    nan_fill_from,
+    put_state,
     raise_failures,
+    record_sample,
     step_args,
+    store_row,
     unpack_table,
     worker_threads,
 )
+from .pulses import CHANNELS, pulses_at
+from .simd.perturbed import fast_rows, run_fast
 
 __all__ = ["CHANNELS", "PERTURBED_OUTPUTS", "run_perturbed"]
 
-#: Pulse channels: index -> (name, unit).
-CHANNELS = {0: ("tau_p", "N m"), 1: ("tau_a", "N m"), 2: ("fx", "N"), 3: ("fy", "N")}
 #: Per-row outputs of :func:`run_perturbed` besides the final state and the recording.
 PERTURBED_OUTPUTS = ("k_fail", "last_out", "max_abs_torque", "max_dev", "effort")
-
-
-@jit
-def _pulses_at(pulses, t):
-    """Sum of the Gaussian pulses ``(μ, σ, a, channel)`` (rows of ``pulses``, (m, 4)) at
-    ``t`` [s], per channel: ``(τp, τa, Fx, Fy)``. A pulse is cut beyond 8 σ (< 1e-13 a)."""
-    tp = 0.0
-    ta = 0.0
-    fx = 0.0
-    fy = 0.0
-    for j in range(pulses.shape[0]):
-        s = pulses[j, 1]
-        z = (t - pulses[j, 0]) / s
-        if abs(z) > 8.0:
-            continue
-        v = pulses[j, 2] * math.exp(-0.5 * z * z)
-        ch = int(pulses[j, 3])
-        if ch == 0:
-            tp += v
-        elif ch == 1:
-            ta += v
-        elif ch == 2:
-            fx += v
-        else:
-            fy += v
-    return tp, ta, fx, fy
 
 
 @jit
@@ -124,7 +97,7 @@ def _perturbed_row(
     dtha = x0[3]
     hist = np.empty((delay + 1, 4))  # ring buffer of the last delay + 1 samples
     for j in range(delay + 1):
-        _put_state(hist[j], thp, tha, dthp, dtha)
+        put_state(hist[j], thp, tha, dthp, dtha)
     use_v = vnoise.shape[0] > 1
     use_t = tnoise.shape[0] > 1
     has_pulses = pulses.shape[0] > 0
@@ -141,10 +114,10 @@ def _perturbed_row(
     jrec = 0
     for k in range(n + 1):
         tk = k * dt
-        if not _inside(thp, tha, dthp, dtha, ang_tol, rate_tol):
+        if not in_box(thp, tha, dthp, dtha, ang_tol, rate_tol):
             last_out = k
         # 1. measurement: delayed, noisy rates
-        _put_state(hist[k % (delay + 1)], thp, tha, dthp, dtha)
+        put_state(hist[k % (delay + 1)], thp, tha, dthp, dtha)
         if k >= delay:  # sample k - delay, written delay steps ago, not yet overwritten
             old = (k - delay) % (delay + 1)
             mp_ = hist[old, 0]
@@ -161,24 +134,24 @@ def _perturbed_row(
             mda = mda + vnoise[k, 1]
         # 2. command, 3. actuator
         if k == k_next:
-            cmd = _clip(_control(kind, data, state, tk, mp_, ma_, mdp, mda), lim)
+            cmd = clip_torque(control_torque(kind, data, state, tk, mp_, ma_, mdp, mda), lim)
             k_next += period
         if lag == 1.0:
             tau = cmd
         else:
             tau = tau + lag * (cmd - tau)
         eps = tnoise[k] if use_t else 0.0
-        u = _clip(tau + eps, lim)  # the motor's limit on what is applied
+        u = clip_torque(tau + eps, lim)  # the motor's limit on what is applied
         if abs(u) > umax:
             umax = abs(u)
         if k == rec_next:
-            jrec = _record(xrec, urec, jrec, thp, tha, dthp, dtha, u)
+            jrec = record_sample(xrec, urec, jrec, thp, tha, dthp, dtha, u)
             rec_next += rec_every
         if k == n:
             break
         # 4. disturbance, held over the step
         if has_pulses:
-            tp, ta, fx, fy = _pulses_at(pulses, tk)
+            tp, ta, fx, fy = pulses_at(pulses, tk)
         else:
             tp, ta, fx, fy = 0.0, 0.0, 0.0, 0.0
         ua = u + ta
@@ -192,8 +165,8 @@ def _perturbed_row(
                 abs(math.pi - (math.pi - tha) % (2.0 * math.pi)))  # fmt: skip
         if d > dev:
             dev = d
-    _nan_from(xrec, urec, jrec)
-    _put_state(xf, thp, tha, dthp, dtha)
+    nan_fill_from(xrec, urec, jrec)
+    put_state(xf, thp, tha, dthp, dtha)
     return k_fail, last_out, umax, dev, effort
 
 
@@ -257,7 +230,7 @@ def _perturbed_kernel(
             urec[i],
             xf[i],
         )
-        _store(out[i], r)
+        store_row(out[i], r)
 
 
 # --------------------------------------------------------------------- Python side
@@ -333,7 +306,7 @@ def run_perturbed(
         numba threads (default all).
     precision : {"exact", "fast"}
         ``"exact"`` (default): this module's scalar kernel. ``"fast"``: the SIMD kernel of
-        :mod:`acrobot.batch.simd_perturbed` (equal to rounding; rows of a controller kind
+        :mod:`acrobot.batch.simd.perturbed` (equal to rounding; rows of a controller kind
         without a lane form run here); no recording.
 
     Returns
@@ -438,8 +411,6 @@ def _run_fast(p_rows, specs, x0s, n, dt, p_idx, c_idx, delays, lags, vnoise, v_i
               workers) -> dict[str, np.ndarray]:  # fmt: skip
     """:func:`run_perturbed` with ``precision="fast"`` (validated arguments): the rows of a
     kind with a lane form on the SIMD kernel, the others on the exact one."""
-    from .simd_perturbed import fast_rows, run_fast
-
     fast = fast_rows(specs, c_idx)
     res = {"x_final": np.empty((x0s.shape[0], 4))}
     for name in PERTURBED_OUTPUTS:

@@ -40,9 +40,9 @@ import numpy as np
 from numba import njit, prange
 
 from .._jit import jit
-from ..dynamics import _bias
+from ..dynamics import bias_jit
 from ..integrate import rk4_hold_step, state_ok
-from ..kernels import _clip, _control, raise_failures
+from ..kernels import clip_torque, control_torque, raise_failures
 
 __all__ = ["gp_episodes"]
 
@@ -111,22 +111,24 @@ def _episode(p, kind, data, period, state, state0, goals, reset_times, gains, ru
                 d2 = kd * (e2 - e2_prev) / dt_pid
             e1_prev = e1
             e2_prev = e2
-            u1 = _clip(kp * e1 + ki * s1 * dt_pid + d1, tau_limit)
-            u2 = _clip(kp * e2 + ki * s2 * dt_pid + d2, tau_limit)
-            gp, ga = _bias(p, thp, tha, 0.0, 0.0)  # gravity only: holds q at rest
+            u1 = clip_torque(kp * e1 + ki * s1 * dt_pid + d1, tau_limit)
+            u2 = clip_torque(kp * e2 + ki * s2 * dt_pid + d2, tau_limit)
+            gp, ga = bias_jit(p, thp, tha, 0.0, 0.0)  # gravity only: holds q at rest
             u1 += gp
             u2 += ga
             reset_timer += t - last_t
         else:
             u1 = 0.0
             if wait == 0:
-                u_ctrl = _clip(_control(kind, data, state, t, thp, tha, dthp, dtha), lim_a)
+                u_ctrl = clip_torque(
+                    control_torque(kind, data, state, t, thp, tha, dthp, dtha), lim_a
+                )
                 wait = period
             wait -= 1
             u2 = u_ctrl
         last_t = t
-        u1 = _clip(u1, tau_limit)
-        u2 = _clip(u2, tau_limit)
+        u1 = clip_torque(u1, tau_limit)
+        u2 = clip_torque(u2, tau_limit)
         if k < n_rec:
             xrec[k, 0] = thp
             xrec[k, 1] = tha

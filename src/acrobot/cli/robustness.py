@@ -10,7 +10,7 @@ mean per controller; ``--out DIR`` writes ``scores.csv``, ``scores.md``, ``level
 small smoke-test configuration (4 starts, 3 s, two severities per category). Severity lists
 (``--velocity-noise 0,0.25,0.5`` ...) replace the defaults; impossible ones (a negative σ,
 κ <= 0, a negative delay) are refused. ``--fast`` runs every category on the SIMD form of
-the perturbed-loop kernel (:mod:`acrobot.batch.simd_perturbed`; named in the header).
+the perturbed-loop kernel (:mod:`acrobot.batch.simd.perturbed`; named in the header).
 """
 
 from __future__ import annotations

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._jit import jit
-from ..com import _sip
-from ..dynamics import _bias, _mass
+from ..com import sip_jit
+from ..dynamics import bias_jit, mass_jit
 from ..params import AcrobotParams
 from .base import KernelSpec
 
@@ -44,12 +44,12 @@ def _comsip(p, kpt, kdt, kpr, kdr, variant, th_des, r_des, thp, tha, dthp, dtha)
     """Eq. (6)–(28). Returns ``(τa [N m], θ̈a,cmd [rad/s^2], A + Mp P, Ts [N m], Rs [N],
     E [N m or N], G [N])``; E and G per ``variant`` (0 literal, 1 consistent; the literal E
     is the printed mix of a force and a torque)."""
-    mpp, mpa, maa = _mass(p, thp, tha)  # (1)
-    bp, ba = _bias(p, thp, tha, dthp, dtha)  # (1)
+    mpp, mpa, maa = mass_jit(p, thp, tha)  # (1)
+    bp, ba = bias_jit(p, thp, tha, dthp, dtha)  # (1)
     mp_v = -mpa / mpp  # (7): Mp
     bp_v = -bp / mpp  # (7): Bp
     ba_v = -ba / maa  # (6): Ba
-    ths, rs, dths, drs, a_c, p_c, o_c, xc, yc, jxp, jxa, jyp, jya = _sip(
+    ths, rs, dths, drs, a_c, p_c, o_c, xc, yc, jxp, jxa, jyp, jya = sip_jit(
         p, thp, tha, dthp, dtha
     )  # (10)-(17)
     ms = p[_MP] + p[_MA]

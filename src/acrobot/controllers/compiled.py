@@ -116,7 +116,7 @@ class ControllerError(ValueError):
     """A user-written controller is unusable or failed during a run (message names it)."""
 
 
-def _signature(stateful: bool = False):
+def user_signature(stateful: bool = False):
     """The numba signature of a user function (stateless, or with the state after ``data``)."""
     from numba import types
 
@@ -203,7 +203,7 @@ class Compiled:
         object.__setattr__(self, "stateful", stateful)
         text = STATEFUL_SIGNATURE_TEXT if stateful else SIGNATURE_TEXT
         try:
-            self.function.compile(_signature(stateful))
+            self.function.compile(user_signature(stateful))
         except Exception as e:  # numba's TypingError and friends: one line, no traceback
             raise ControllerError(
                 f"controller {self.name!r}: the function does not compile for {text}: "

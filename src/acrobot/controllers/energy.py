@@ -49,7 +49,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._jit import jit
-from ..dynamics import _bias, _energy, _mass
+from ..dynamics import bias_jit, energy_jit, mass_jit
 from ..params import AcrobotParams
 from ._quad import _cost, _wrap
 from .base import KernelSpec
@@ -63,9 +63,9 @@ _LP, _LA, _LCP, _LCA, _MP, _MA, _IP, _IA, _G = range(9)
 @jit
 def _xk(p, kp, kd, kv, kick, kick_energy, thp, tha, dthp, dtha):
     """Torque [N m] of the Xin–Kaneda swing-up law with the hanging-rest kick (docstring)."""
-    mpp, mpa, maa = _mass(p, thp, tha)  # (1)
-    bp, ba = _bias(p, thp, tha, dthp, dtha)  # (1)
-    kin, pot = _energy(p, thp, tha, dthp, dtha)
+    mpp, mpa, maa = mass_jit(p, thp, tha)  # (1)
+    bp, ba = bias_jit(p, thp, tha, dthp, dtha)  # (1)
+    kin, pot = energy_jit(p, thp, tha, dthp, dtha)
     e_r = (p[_MP] * p[_LCP] + p[_MA] * (p[_LP] + p[_LCA])) * p[_G]
     de = kin + pot - e_r
     if de < -2.0 * e_r + kick_energy:
@@ -109,7 +109,9 @@ def gain_bounds(params: AcrobotParams, n: int = 20001) -> dict[str, float]:
     p = params.as_array()
     e_r = _upright_energy(params)
     tha = np.linspace(-math.pi, math.pi, n)[1:-1]
-    ratio = [(lambda m: (m[0] * m[2] - m[1] * m[1]) / m[0])(_mass(p, 0.0, float(a))) for a in tha]
+    ratio = [
+        (lambda m: (m[0] * m[2] - m[1] * m[1]) / m[0])(mass_jit(p, 0.0, float(a))) for a in tha
+    ]
     kd_min = 2.0 * e_r * max(ratio)
     # on bp = 0 at rest the CoM is on the vertical through the base: for each θa the two
     # solutions θp are where the CoM is straight above and straight below the base
@@ -121,8 +123,8 @@ def gain_bounds(params: AcrobotParams, n: int = 20001) -> dict[str, float]:
             continue
         phi = math.atan2(a2 * math.sin(a), a1 + a2 * math.cos(a))  # CoM direction offset
         for thp in (-phi, math.pi - phi):
-            _, pot = _energy(p, thp, float(a), 0.0, 0.0)
-            _, ba = _bias(p, thp, float(a), 0.0, 0.0)
+            _, pot = energy_jit(p, thp, float(a), 0.0, 0.0)
+            _, ba = bias_jit(p, thp, float(a), 0.0, 0.0)
             kp_min = max(kp_min, (e_r - pot) * ba / a)
     return {"k_D_min": float(kd_min), "k_P_min": float(kp_min), "E_r": float(e_r)}
 
@@ -195,7 +197,7 @@ class EnergyLQR(LQRCatch):
     def lyapunov(self, x: np.ndarray) -> float:
         """``W(x)`` of the module docstring [J²]."""
         x = np.asarray(x, dtype=float)
-        kin, pot = _energy(self.params.as_array(), x[0], x[1], x[2], x[3])
+        kin, pot = energy_jit(self.params.as_array(), x[0], x[1], x[2], x[3])
         de = kin + pot - _upright_energy(self.params)
         wa = float(_wrap(x[1]))
         return 0.5 * de * de + 0.5 * self.k_d * x[3] ** 2 + 0.5 * self.k_p * wa * wa

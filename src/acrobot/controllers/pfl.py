@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._jit import jit
-from ..dynamics import _bias, _mass
+from ..dynamics import bias_jit, mass_jit
 from ..params import AcrobotParams
 from ._quad import _wrap
 from .base import KernelSpec
@@ -28,8 +28,8 @@ __all__ = ["NonCollocatedPFL"]
 @jit
 def _ncpfl(p, kp, kd, thp, tha, dthp, dtha):
     """Torque [N m]; see the module docstring."""
-    mpp, mpa, maa = _mass(p, thp, tha)  # (1)
-    bp, ba = _bias(p, thp, tha, dthp, dtha)  # (1)
+    mpp, mpa, maa = mass_jit(p, thp, tha)  # (1)
+    bp, ba = bias_jit(p, thp, tha, dthp, dtha)  # (1)
     v = -kp * _wrap(thp) - kd * dthp
     dda = -(mpp * v + bp) / mpa  # (3) solved for θ̈a
     return mpa * v + maa * dda + ba  # (2)

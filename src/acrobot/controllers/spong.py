@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._jit import jit
-from ..dynamics import _bias, _energy, _mass
+from ..dynamics import bias_jit, energy_jit, mass_jit
 from ..params import AcrobotParams
 from ._quad import _cost, _wrap
 from .base import KernelSpec
@@ -42,12 +42,12 @@ def _spong(p, k, s, ke, kp, kd, threshold, limit, thp, tha, dthp, dtha):
     if _cost(s, thp, tha, dthp, dtha) < threshold:
         u = _lqr(k, thp, tha, dthp, dtha)
     else:
-        mpp, mpa, maa = _mass(p, thp, tha)
-        bp, ba = _bias(p, thp, tha, dthp, dtha)
+        mpp, mpa, maa = mass_jit(p, thp, tha)
+        bp, ba = bias_jit(p, thp, tha, dthp, dtha)
         det = mpp * maa - mpa * mpa
         a2 = -mpa / det
         a3 = mpp / det
-        kin, pot = _energy(p, thp, tha, dthp, dtha)
+        kin, pot = energy_jit(p, thp, tha, dthp, dtha)
         e_up = (p[_MP] * p[_LCP] + p[_MA] * (p[_LP] + p[_LCA])) * p[_G]
         u_e = -ke * (kin + pot - e_up) * dtha
         y = -kp * _wrap(tha) - kd * dtha

@@ -3,8 +3,7 @@ r"""Compiled closed-loop kernels: many RK4 runs at once, one per row.
 The compiled engine of both :func:`acrobot.simulate` (``engine="compiled"``, one row) and
 :func:`acrobot.batch.simulate_many` (many rows in parallel). It sits in the simulate/batch
 layer below both: it imports the model and the controllers only, ``simulate`` imports it and
-:mod:`acrobot.batch` imports ``simulate`` and it (so the dependencies point one way;
-:mod:`acrobot.batch.kernels` re-exports it under its former name).
+:mod:`acrobot.batch` imports ``simulate`` and it (so the dependencies point one way).
 
 One row is exactly the scheme of :func:`acrobot.simulate.simulate` with ``method="rk4"``,
 ``zoh=True``, through the same compiled step, so that both give the same floating-point
@@ -112,8 +111,8 @@ unpacking of its per-row table (:func:`unpack_table`).
 
 from __future__ import annotations
 
-# the private (underscored) names are the compiled pieces that the package's other row kernels
-# (acrobot.batch.metrics, .perturbed, .realaigym) and the tests take from here
+# the compiled pieces of a row that the package's other row kernels (acrobot.batch.metrics,
+# .perturbed, .realaigym) share, under public names
 from ..controllers.compiled import KIND_COMPILED
 from .kinds import (
     CONTROL_KINDS,
@@ -124,18 +123,18 @@ from .kinds import (
     initial_states,
     pack_specs,
 )
-from .kinds import _control as _control
+from .kinds import _control as control_torque
 from .row import ROW_OUTPUTS
 from .row import _batch_kernel as _batch_kernel
-from .row import _clip as _clip
-from .row import _inside as _inside
-from .row import _nan_from as _nan_from
-from .row import _put_state as _put_state
-from .row import _record as _record
+from .row import _clip as clip_torque
+from .row import _inside as in_box
+from .row import _nan_from as nan_fill_from
+from .row import _put_state as put_state
+from .row import _record as record_sample
 from .row import _row as _row
-from .row import _sample as _sample
-from .row import _store as _store
-from .row import _widen as _widen
+from .row import _sample as sample_step
+from .row import _store as store_row
+from .row import _widen as widen_range
 from .run import (
     SAMPLE_INDEX_OUTPUTS,
     KernelRows,
@@ -148,7 +147,6 @@ from .run import (
     worker_threads,
 )
 from .spec import ControllerRow
-from .user import _ctrl_compiled as _ctrl_compiled
 from .user import raise_failures
 
 __all__ = [
@@ -172,4 +170,13 @@ __all__ = [
     "unpack_table",
     "ROW_OUTPUTS",
     "SAMPLE_INDEX_OUTPUTS",
+    "control_torque",
+    "clip_torque",
+    "in_box",
+    "nan_fill_from",
+    "put_state",
+    "record_sample",
+    "sample_step",
+    "store_row",
+    "widen_range",
 ]

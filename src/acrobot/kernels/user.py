@@ -12,7 +12,7 @@ from numba.extending import intrinsic
 
 from .._jit import jit
 from ..controllers.base import Sampled, Saturated
-from ..controllers.compiled import KIND_COMPILED, Compiled, ControllerError, _signature
+from ..controllers.compiled import KIND_COMPILED, Compiled, ControllerError, user_signature
 from .spec import ControllerRow
 
 # Kind 7, a user's function (:class:`~acrobot.controllers.Compiled`). Its packed ``data`` row:
@@ -24,8 +24,8 @@ _C_X = 4  # ... the state (4) at the first failure
 _C_STATEFUL = 8  # 1: the function takes the row's state after its data, 0: it does not
 _C_DATA = 9  # the user's data from here on
 
-_USER_ARGS = _signature().args
-_STATEFUL_ARGS = _signature(stateful=True).args
+_USER_ARGS = user_signature().args
+_STATEFUL_ARGS = user_signature(stateful=True).args
 
 
 def _user_call_codegen(argtys):

@@ -23,10 +23,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..._jit import jit
-from ...com import _com, _sip
+from ...com import com_jit, sip_jit
 from ...controllers.base import Saturated
 from ...controllers.com_sip import VARIANTS, ComSip, _comsip
-from ...dynamics import _accel
+from ...dynamics import accel_jit
 from ...simulate import Trajectory
 
 __all__ = ["FORCE_KINDS", "com_forces"]
@@ -50,11 +50,11 @@ def _realised_forces(p, t, x, u, push):
         fx, fy = 0.0, 0.0
         if push[2] <= t[k] < push[3]:
             fx, fy = push[0], push[1]
-        ddp, dda = _accel(p, thp, tha, dthp, dtha, u[k], fx, fy)  # (1)-(3)
-        ths, rs, dths, drs, a_c, p_c, o_c, xc, yc, jxp, jxa, jyp, jya = _sip(
+        ddp, dda = accel_jit(p, thp, tha, dthp, dtha, u[k], fx, fy)  # (1)-(3)
+        ths, rs, dths, drs, a_c, p_c, o_c, xc, yc, jxp, jxa, jyp, jya = sip_jit(
             p, thp, tha, dthp, dtha
         )  # (10)-(17)
-        hx, hy = _com(p, thp, tha, dthp, dtha)[6:8]  # (12): J̇ q̇
+        hx, hy = com_jit(p, thp, tha, dthp, dtha)[6:8]  # (12): J̇ q̇
         ddths = a_c * dda + p_c * ddp + o_c  # (17)
         dxc = jxp * dthp + jxa * dtha  # (11)
         dyc = jyp * dthp + jya * dtha  # (11)
@@ -78,7 +78,7 @@ def _commanded_forces(p, kpt, kdt, kpr, kdr, variant, th_des, r_des, x):
         ts, rs_f, e, gg = _comsip(
             p, kpt, kdt, kpr, kdr, variant, th_des, r_des, thp, tha, dthp, dtha
         )[3:7]  # (27): Ts, (28): Rs, (25): E, (22): G, per variant
-        rs = _sip(p, thp, tha, dthp, dtha)[1]  # (10)-(11)
+        rs = sip_jit(p, thp, tha, dthp, dtha)[1]  # (10)-(11)
         ft[k] = (e + ts) / rs  # (18): Is θ̈s,des / rs
         fr[k] = rs_f + gg  # (21)-(22): magnitude of the virtual radial force
     return ft, fr

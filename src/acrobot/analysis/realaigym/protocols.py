@@ -44,7 +44,7 @@ import numpy as np
 
 from ...batch.realaigym import gp_episodes
 from ...controllers.base import control_period, reset_controller
-from ...dynamics import _bias
+from ...dynamics import bias_jit
 from ...integrate import rk4_hold_step, state_ok
 from ...kernels import controller_spec
 from ...params import AcrobotParams
@@ -263,7 +263,7 @@ def _episode_python(p, controller, tau_limit, goals, reset_times, cfg, thr, n_re
             s = s + e
             d = cfg.kd * (errs[-1] - errs[-2]) / cfg.dt_pid if len(errs) > 2 else np.zeros(2)
             u = np.clip(cfg.kp * e + cfg.ki * s * cfg.dt_pid + d, -tau_limit, tau_limit)
-            u = u + np.array(_bias(p, x[0], x[1], 0.0, 0.0))
+            u = u + np.array(bias_jit(p, x[0], x[1], 0.0, 0.0))
             reset_timer += t - last_t
         else:
             if wait == 0:

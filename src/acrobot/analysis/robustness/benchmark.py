@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 
 from ...batch.engine import BLOCK_ROWS, BLOCK_STEPS
-from ...batch.kernels import controller_spec
 from ...batch.perturbed import run_perturbed
 from ...criteria import ConvergenceCriterion
+from ...kernels import controller_spec
 from ...params import AcrobotParams
 from ...simulate import RUNAWAY_RATE
 from .cases import _STREAM, _Case, _cases, _model_plant, _pulse_rows, _rng, robustness_starts
@@ -81,7 +81,7 @@ def robustness_benchmark(
     precision : {"exact", "fast"}
         The perturbed-loop kernel (:func:`acrobot.batch.perturbed.run_perturbed`):
         ``"exact"`` (default) the scalar one, ``"fast"`` the SIMD one of
-        :mod:`acrobot.batch.simd_perturbed` (every category; equal to rounding, so a run on
+        :mod:`acrobot.batch.simd.perturbed` (every category; equal to rounding, so a run on
         the edge of being held may differ). ``info["precision"]`` and :meth:`describe`
         say which ran.
 

@@ -54,6 +54,7 @@ import numpy as np
 from ... import kernels
 from .asm import asm_census, block_asm
 from .block import BLOCK_OUTPUTS, CHUNK_ROWS, LANES, STOP_LEN, _simd_kernel, block_kernel
+from .kinds import SIMD_KINDS, lane_rows
 from .stop import StopCertificate
 
 __all__ = [
@@ -68,17 +69,6 @@ __all__ = [
     "lane_rows",
     "run_rows",
 ]
-
-#: Controller kinds with a lane form (others fall back to the exact kernel).
-SIMD_KINDS = (0, 1, 2, 3, 4, 5, 6)
-
-
-def lane_rows(specs: list[kernels.ControllerRow], c_idx: np.ndarray) -> np.ndarray:
-    """Which rows (bool, shape (N,)) the SIMD kernels run: those whose controller's kind has
-    a lane form (:data:`SIMD_KINDS`) and which keep no state; the others run on the exact
-    kernel."""
-    ok = np.array([s.kind in SIMD_KINDS and s.state0.size == 0 for s in specs], dtype=bool)
-    return ok[np.asarray(c_idx, dtype=np.int64)]
 
 
 def run_rows(

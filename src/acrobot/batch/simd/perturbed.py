@@ -18,7 +18,7 @@ Per step ``k`` of a lane, in the order of :mod:`acrobot.batch.perturbed`:
 3. command ``clip(ctrl(x_meas), L)`` (:func:`acrobot.batch.simd.block._lanes_control`), the lag
    ``τ ← τ + κ (τcmd − τ)`` (``κ = 1``: ``τ = τcmd``), the torque noise, ``u = clip(τ + ε,
    L)``; the peak ``|u|`` and Welford's update of ``std(Δu)``;
-4. the pulses at ``t_k`` (:func:`acrobot.batch.perturbed._pulses_at` in a scalar loop over
+4. the pulses at ``t_k`` (:func:`acrobot.batch.pulses.pulses_at` in a scalar loop over
    the lanes, libm's ``exp`` included, only in blocks that have pulses);
 5. the RK4 step with the passive-joint torque, the elbow torque ``u + τa,pulse`` and the tip
    force held (:func:`acrobot.batch.simd.lanes._accel_tq`), the divergence test, then on a good
@@ -38,12 +38,11 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from ..integrate import rk4_point, rk4_update
-from ..kernels import ControllerRow, pack_specs, worker_threads
-from ._fastmath import FASTMATH, sincos, vjit, wrap
-from .perturbed import _pulses_at
-from .simd import lane_rows
-from .simd.block import (
+from ...integrate import rk4_point, rk4_update
+from ...kernels import ControllerRow, pack_specs, worker_threads
+from .._fastmath import FASTMATH, sincos, vjit, wrap
+from ..pulses import pulses_at
+from .block import (
     _ALIVE,
     _AMAX,
     _AMIN,
@@ -71,7 +70,8 @@ from .simd.block import (
     _load,
     controller_lanes,
 )
-from .simd.lanes import _accel_tq
+from .kinds import lane_rows
+from .lanes import _accel_tq
 
 __all__ = ["FAST_OUTPUTS", "fast_rows", "run_fast"]
 
@@ -266,7 +266,7 @@ def perturbed_block(
             for j in range(LANES):
                 r = int(s[_ROW + j])
                 if r >= 0 and s[_ALIVE + j] > 0.0:
-                    tp, ta, fx, fy = _pulses_at(pulses[q_idx[r]], s[_K + j] * dt)
+                    tp, ta, fx, fy = pulses_at(pulses[q_idx[r]], s[_K + j] * dt)
                     s[_TP + j] = tp
                     s[_TA + j] = ta
                     s[_FX + j] = fx
@@ -316,7 +316,7 @@ def _fast_kernel(
 # --------------------------------------------------------------------- Python side
 def fast_rows(specs: list, c_idx: np.ndarray) -> np.ndarray:
     """Which rows (bool, shape (N,)) have a stateless controller kind with a lane form
-    (:func:`acrobot.batch.simd.lane_rows`); the others run on the exact kernel."""
+    (:func:`acrobot.batch.simd.kinds.lane_rows`); the others run on the exact kernel."""
     return lane_rows(specs, c_idx)
 
 
