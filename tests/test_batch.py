@@ -294,10 +294,10 @@ def test_registry_is_wired():
     for kind, (_, fn) in CONTROL_KINDS.items():
         for x in rng.uniform(-1, 1, (5, 4)):
             args = (datas[kind], st) if kind in kernels.STATEFUL_KINDS else (datas[kind],)
-            assert kernels._control(kind, datas[kind], st, 0.0, *x) == fn(*args, 0.0, *x)
+            assert kernels.control_torque(kind, datas[kind], st, 0.0, *x) == fn(*args, 0.0, *x)
     for kind, name in KIND_NAMES.items():
         assert CONTROL_KINDS[kind][0] == name
-    assert math.isnan(kernels._control(99, datas[1], st, 0.0, 0.1, 0.1, 0.0, 0.0))
+    assert math.isnan(kernels.control_torque(99, datas[1], st, 0.0, 0.1, 0.1, 0.0, 0.0))
 
 
 @pytest.mark.parametrize(

@@ -12,7 +12,8 @@ import pytest
 from acrobot import LQR, AcrobotParams, ComSip
 from acrobot.batch import engine, simulate_many
 from acrobot.controllers import make_controller
-from acrobot.kernels import CONTROL_KINDS, _control
+from acrobot.kernels import CONTROL_KINDS
+from acrobot.kernels import control_torque as _control
 from acrobot.simulate import Push
 
 P = AcrobotParams.paper()

@@ -248,7 +248,7 @@ def test_the_kernel_dispatches_kind_7_to_the_user_function():
     spec = kernels.controller_spec(_user(0.5))
     assert spec[0] == kernels.KIND_COMPILED
     for x in np.random.default_rng(0).uniform(-1, 1, (5, 4)):
-        u = kernels._control(spec[0], spec[1], np.zeros(0), 0.7, *x)
+        u = kernels.control_torque(spec[0], spec[1], np.zeros(0), 0.7, *x)
         assert u == python_law(0.7, x, (*K, 0.5))
 
 
