@@ -100,3 +100,12 @@ def test_elbow_goal_stays_within_the_bound():
     assert goal[1] == pytest.approx(4 * math.pi)  # no bound: the nearest copy
     M._goal_from(end, 0.0, 1.5 * math.pi, goal)
     assert goal[1] == 0.0  # only the copy 0 is within 1.5π of θa(0) = 0
+
+
+def test_a_run_from_t0_without_reset_starts_a_new_row():
+    c = MPC(PAPER, torque_limit=150.0, **SMALL)
+    x0 = np.array([1.0, 2.0, 0.0, 0.0])
+    first = simulate(PAPER, c, x0, 0.3, dt=1e-3)
+    second = simulate(PAPER, c, x0, 0.3, dt=1e-3)  # no reset in between
+    assert np.array_equal(first.u, second.u)
+    assert c.stats["cold_starts"] == 1.0

@@ -108,13 +108,15 @@ _S_NUP = 11  # plan updates so far
 _S_NCOLD = 12  # cold starts so far
 _S_JN = 13  # terminal cost-to-go of the last plan, e_Hᵀ S_c e_H
 _S_MU = 14  # regularisation carried between updates
+_S_TLAST = 15  # time of the last call [s]: an earlier time starts a new row
 _S_PLAN = 16  # xs (H+1, 4), then us (H,), then K (H, 4)
 
 #: Names of the per-row state's slots.
 STATE_LAYOUT = {
     _S_FLAG: "flag", _S_T0: "t0", _S_U: "held torque", _S_KH: "held knot", _S_A0: "θa(0)",
     _S_GOAL: "goal (4)", _S_MODE: "mode", _S_TBAD: "t_bad", _S_NUP: "updates",
-    _S_NCOLD: "cold starts", _S_JN: "terminal J", _S_MU: "μ", _S_PLAN: "plan",
+    _S_NCOLD: "cold starts", _S_JN: "terminal J", _S_MU: "μ", _S_TLAST: "t_last",
+    _S_PLAN: "plan",
 }  # fmt: skip
 
 _ALPHAS = (1.0, 0.5, 0.25, 0.1, 0.03)
@@ -513,8 +515,13 @@ def _mpc(data, state, t, thp, tha, dthp, dtha):
     """Elbow torque [N m] of the receding-horizon iLQR at ``(t, x)`` (module docstring).
 
     ``data``: the packed parameters (:data:`DATA_LAYOUT`); ``state``: the row's state
-    (:data:`STATE_LAYOUT`, all zeros at a row start), updated in place."""
+    (:data:`STATE_LAYOUT`, all zeros at a row start), updated in place. A call at an earlier
+    time than the last one starts a new row (a loop that does not reset the state between
+    runs still gets each run right)."""
     lim = data[_D_LIM]
+    if state[_S_FLAG] != 0.0 and t < state[_S_TLAST]:  # time went back: a new row
+        state[:] = 0.0
+    state[_S_TLAST] = t
     if state[_S_FLAG] == 0.0:
         state[_S_A0] = tha
         state[_S_FLAG] = 1.0
