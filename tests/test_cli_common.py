@@ -23,6 +23,7 @@ from acrobot.cli.options import (
 )
 from acrobot.controllers import (
     LQR,
+    MPC,
     PAPER_GAINS,
     ComSip,
     ComSipThenLQR,
@@ -43,6 +44,7 @@ TYPES = {
     "ncpfl": NonCollocatedPFL,
     "comsip_then_lqr": ComSipThenLQR,
     "energy_lqr": EnergyLQR,
+    "mpc": MPC,
 }
 
 
@@ -59,7 +61,8 @@ def _parser(**controller_kwargs) -> Parser:
 def test_make_controller_builds_each_name_with_its_kernel_kind(name):
     ctrl = make_controller(name, PAPER)
     assert type(ctrl) is TYPES[name]
-    assert KIND_NAMES[ctrl.kernel_spec().kind] == name  # the batch engine's name for it
+    # the batch engine's name for it; mpc runs as a stateful compiled function
+    assert KIND_NAMES[ctrl.kernel_spec().kind] == ("compiled" if name == "mpc" else name)
 
 
 def test_make_controller_passes_gains_variant_threshold_and_refuses_the_rest():

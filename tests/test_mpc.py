@@ -8,8 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from acrobot.controllers import MPC
+from acrobot.controllers import MPC, family
 from acrobot.controllers import mpc as M
+from acrobot.design import Design
 from acrobot.params import AcrobotParams
 from acrobot.simulate import simulate
 
@@ -109,3 +110,13 @@ def test_a_run_from_t0_without_reset_starts_a_new_row():
     second = simulate(PAPER, c, x0, 0.3, dt=1e-3)  # no reset in between
     assert np.array_equal(first.u, second.u)
     assert c.stats["cold_starts"] == 1.0
+
+
+def test_family_builds_the_controller_and_a_design_loads():
+    fam = family("mpc")
+    ctrl = fam.build(PAPER, {"limit": 100.0, "horizon": 80.0})
+    assert isinstance(ctrl, MPC) and ctrl.torque_limit == 100.0 and ctrl.horizon == 80
+    d = Design.from_dict(
+        Design("mpc", {"limit": 100.0, "horizon": 80.0}, PAPER, torque_limit=100.0).to_dict()
+    )
+    assert d.values["horizon"] == 80.0 and d.torque_limit == 100.0

@@ -49,6 +49,7 @@ place, and :class:`MPC` is the Python object (``reset()``, ``__call__(t, x)``) a
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -58,6 +59,8 @@ from .._jit import jit
 from ..derivatives import _jac_into
 from ..integrate import rk4_hold_step
 from ..params import AcrobotParams
+from .base import KernelSpec
+from .compiled import Compiled
 from .lqr import lqr_gain
 from .planning import _rollout
 
@@ -694,6 +697,14 @@ class MPC:
     def reset(self) -> None:
         """Forget the plan and ``θa(0)``: the next call starts a new row."""
         self._state[:] = 0.0
+
+    def kernel_spec(self) -> KernelSpec:
+        """The stateful compiled function :func:`_mpc` with :attr:`data` and a zero
+        :attr:`state0` (:class:`~acrobot.controllers.Compiled`, period 1: the controller holds
+        its torque between knots itself and runs the catch at every step), limited to
+        :attr:`torque_limit`."""
+        spec = Compiled(_mpc, self.data, name="mpc", state0=self.state0).kernel_spec()
+        return dataclasses.replace(spec, limit=min(spec.limit, float(self.torque_limit)))
 
     def __call__(self, t: float, x: np.ndarray) -> float:
         """Elbow torque [N m] at time ``t`` [s] and state ``x`` (4,), updating the state."""

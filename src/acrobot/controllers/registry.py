@@ -32,6 +32,7 @@ from .base import Controller
 from .com_sip import PAPER_GAINS, VARIANTS, ComSip
 from .energy import EnergyLQR, gain_bounds
 from .lqr import LQR
+from .mpc import MPC
 from .pfl import NonCollocatedPFL
 from .spong import SpongSwingUp
 from .switching import ComSipThenLQR
@@ -483,6 +484,117 @@ register(
         describe=_describe_energy_lqr,
     )
 )
+
+
+def _build_mpc(params, limit, horizon, dt_plan, iterations, cold_iterations, guesses, seed,
+               q_p, q_a, q_dp, q_da, r, elbow_bound, elbow_weight, rho, knot, amplitude,
+               recold_interval):  # fmt: skip
+    return MPC(params, torque_limit=limit, horizon=int(round(horizon)), dt_plan=dt_plan,
+               iterations=int(round(iterations)), cold_iterations=int(round(cold_iterations)),
+               guesses=int(round(guesses)), seed=int(round(seed)), q=(q_p, q_a, q_dp, q_da),
+               r=r, elbow_bound=elbow_bound, elbow_weight=elbow_weight, rho=rho, knot=knot,
+               amplitude=amplitude, recold_interval=recold_interval)  # fmt: skip
+
+
+def _describe_mpc(c: MPC) -> str:
+    bound = f", |θa − θa(0)| bound {c.elbow_bound:.3g} rad" if c.elbow_bound > 0 else ""
+    return (
+        f"mpc (iLQR, H = {c.horizon} × {c.dt_plan * 1e3:g} ms, {c.iterations} it/update, "
+        f"|τa| ≤ {c.torque_limit:g} N m{bound}; LQR when x̃ᵀ S x̃ < {c.rho:g})"
+    )
+
+
+register(
+    Family(
+        "mpc",
+        "receding-horizon iLQR → LQR",
+        "iLQR re-planned every plan step on the protocol's RK4 step, LQR inside its region",
+        (
+            Parameter(
+                "limit", 150.0, 1.0, 1e4, "log", "N m", "the plan's torque box", searched=False
+            ),
+            Parameter("horizon", 200.0, 50.0, 400.0, "linear", "steps", "plan steps H"),
+            Parameter(
+                "dt_plan",
+                0.02,
+                0.005,
+                0.05,
+                "log",
+                "s",
+                "plan step and update period",
+                searched=False,
+            ),
+            Parameter(
+                "iterations",
+                2.0,
+                1.0,
+                10.0,
+                "linear",
+                "",
+                "iLQR iterations per update",
+                searched=False,
+            ),
+            Parameter(
+                "cold_iterations",
+                60.0,
+                10.0,
+                200.0,
+                "linear",
+                "",
+                "iLQR iterations per cold-start guess",
+                searched=False,
+            ),
+            Parameter(
+                "guesses", 6.0, 1.0, 20.0, "linear", "", "cold-start guesses", searched=False
+            ),
+            Parameter("seed", 0.0, 0.0, 1e6, "linear", "", "seed of the guesses", searched=False),
+            Parameter("q_p", 1.0, 0.01, 100.0, "log", "1/rad²", "plan weight on θp"),
+            Parameter("q_a", 1.0, 0.01, 100.0, "log", "1/rad²", "plan weight on θa"),
+            Parameter("q_dp", 0.05, 1e-3, 10.0, "log", "s²/rad²", "plan weight on θ̇p"),
+            Parameter("q_da", 0.05, 1e-3, 10.0, "log", "s²/rad²", "plan weight on θ̇a"),
+            Parameter("r", 10.0, 0.01, 1e3, "log", "", "plan weight on (τa / limit)²"),
+            Parameter(
+                "elbow_bound",
+                0.0,
+                0.0,
+                20.0,
+                "linear",
+                "rad",
+                "bound on |θa − θa(0)| (0: none)",
+                searched=False,
+            ),
+            Parameter(
+                "elbow_weight",
+                1e3,
+                1.0,
+                1e6,
+                "log",
+                "",
+                "weight of the elbow penalty",
+                searched=False,
+            ),
+            Parameter(
+                "rho", 0.99, 1e-3, 1e3, "log", "", "verified level of the catch LQR", searched=False
+            ),
+            Parameter("knot", 0.5, 0.05, 2.0, "log", "s", "knot spacing of the guesses"),
+            Parameter("amplitude", 0.3, 0.01, 1.0, "log", "", "guess amplitude / limit"),
+            Parameter(
+                "recold_interval",
+                1.0,
+                0.1,
+                10.0,
+                "log",
+                "s",
+                "a plan missing the catch this long is replaced",
+                searched=False,
+            ),
+        ),  # fmt: skip
+        _build_mpc,
+        cls=MPC,
+        describe=_describe_mpc,
+    )
+)
+
 
 #: Names of the registered families (``--controller`` choices), in registry order.
 CONTROLLER_NAMES: tuple[str, ...] = tuple(FAMILIES)
