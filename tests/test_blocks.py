@@ -107,5 +107,5 @@ def test_robustness_blocks_give_the_same_runs(monkeypatch):
         assert whole.runs[k].dtype == blocked.runs[k].dtype, k
         np.testing.assert_array_equal(whole.runs[k], blocked.runs[k], err_msg=k)
     size = rb.robustness_size(cfg, P, len(ctrls))
-    assert size["runs"] == len(whole.runs["held"]) and size["steps"] == whole.info["steps"]
+    assert size.runs == len(whole.runs["held"]) and size.steps == whole.info["steps"]
     assert not whole.runs["held"].all() and whole.runs["held"].any()

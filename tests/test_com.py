@@ -74,11 +74,10 @@ def test_eq17_theta_s_acceleration_identity(params):
         assert predicted == pytest.approx(fd, abs=1e-6 * max(1.0, abs(fd)))
 
 
-def test_printed_c_coefficients_equal_jt_over_diag_m_for_point_masses():
+def test_printed_c_coefficients_equal_jt_over_diag_m_for_point_masses(paper):
     """The paper's C coefficients under eq. (20), with defect 3 of docs/reading.md corrected
     (the factor la in D), equal J[:, k] / M_kk; the D as printed does not."""
-    params = AcrobotParams.paper()
-    lp, la, mp, ma = params.lp, params.la, params.mp, params.ma
+    lp, la, mp, ma = paper.lp, paper.la, paper.mp, paper.ma
     ms = mp + ma
     mismatch_printed = 0.0
     for x in random_states(50, seed=14):
@@ -91,8 +90,8 @@ def test_printed_c_coefficients_equal_jt_over_diag_m_for_point_masses():
         d_fixed = common + 2 * lp * la * mp * ma * np.cos(t2)
         d_printed = common + 2 * lp * mp * ma * np.cos(t2)
         printed = np.array([-c12 / (la * ms), -s12 / (la * ms), -num_x / d_fixed, -num_y / d_fixed])
-        j = com.com_jacobian(params, x[:2])
-        m = dyn.mass_matrix(params, x[:2])
+        j = com.com_jacobian(paper, x[:2])
+        m = dyn.mass_matrix(paper, x[:2])
         ours = np.array(
             [j[0, 1] / m[1, 1], j[1, 1] / m[1, 1], j[0, 0] / m[0, 0], j[1, 0] / m[0, 0]]
         )

@@ -100,11 +100,10 @@ def test_metrics_kernel_states_equal_simulate_many():
         np.testing.assert_allclose(out["x_final"], ref.x_final, rtol=0, atol=TOL)
 
 
-def test_lqr_from_upright_costs_nothing():
+def test_lqr_from_upright_costs_nothing(paper):
     """From exactly upright, LQR's torque is -K 0 = 0 at every step: zero effort, energy,
     smoothness and peak torque, converged at t = 0 (exact: no rounding enters)."""
-    params = AcrobotParams.paper()
-    cmp = compare_controllers({"lqr": make_controller("lqr", params)}, params,
+    cmp = compare_controllers({"lqr": make_controller("lqr", paper)}, paper,
                               np.zeros((1, 4)), 3.0)  # fmt: skip
     (s,) = cmp.summary
     assert s["converged_fraction"] == 1.0
@@ -113,12 +112,13 @@ def test_lqr_from_upright_costs_nothing():
         assert s[key] == 0.0, key
 
 
-def test_summary_aggregates_over_converged_rows():
+def test_summary_aggregates_over_converged_rows(spong_plant):
     """The summary is the stated aggregation of the per-row values (medians, maxima over the
     converged rows; fraction and counts over all rows)."""
-    params = AcrobotParams.spong()
     x0s, _ = grid_states((-6.0, 6.0, 3), (-6.0, 6.0, 3))
-    cmp = compare_controllers({"spong": make_controller("spong", params)}, params, x0s, 6.0)
+    cmp = compare_controllers(
+        {"spong": make_controller("spong", spong_plant)}, spong_plant, x0s, 6.0
+    )
     r, s = cmp.rows["spong"], cmp.summary[0]
     conv = r["converged"]
     assert conv.any()  # something to aggregate
@@ -132,14 +132,13 @@ def test_summary_aggregates_over_converged_rows():
     assert set(r) == set(ROW_METRICS)
 
 
-def test_python_fallback_gives_the_same_metrics():
+def test_python_fallback_gives_the_same_metrics(spong_plant):
     """A controller without a compiled twin runs through simulate_many with recording; the
     same sums taken on its trajectories equal the compiled kernel's (SUM_RTOL; TOL for
     the peak torque)."""
-    params = AcrobotParams.spong()
-    lqr = make_controller("lqr", params)
+    lqr = make_controller("lqr", spong_plant)
     x0s = _x0s(2, seed=1)
-    cmp = compare_controllers({"compiled": lqr, "python": lambda t, x: lqr(t, x)}, params,
+    cmp = compare_controllers({"compiled": lqr, "python": lambda t, x: lqr(t, x)}, spong_plant,
                               x0s, 0.5)  # fmt: skip
     assert cmp.info["engine"] == {"compiled": "compiled", "python": "python"}
     a, b = cmp.rows["compiled"], cmp.rows["python"]
@@ -161,12 +160,11 @@ def test_grid_order_and_endpoints():
         grid_states((10.0, -10.0, 3), (0.0, 0.0, 1))
 
 
-def test_tables_and_writers(tmp_path):
+def test_tables_and_writers(paper, tmp_path):
     """Terminal, Markdown and CSV carry every summary column; Markdown escapes the | of
     |τa|; the CSV values are the summary's, at full precision."""
-    params = AcrobotParams.paper()
-    cmp = compare_grid({"lqr": make_controller("lqr", params), "comsip":
-                        make_controller("comsip", params)}, params, (-0.2, 0.2, 2),
+    cmp = compare_grid({"lqr": make_controller("lqr", paper), "comsip":
+                        make_controller("comsip", paper)}, paper, (-0.2, 0.2, 2),
                        (0.0, 0.0, 1), t_final=3.0)  # fmt: skip
     text = cmp.table()
     for _key, title, _unit, _how in SUMMARY_COLUMNS:
@@ -182,10 +180,9 @@ def test_tables_and_writers(tmp_path):
             assert (math.isnan(s[key]) and v == "nan") or float(v) == s[key]
 
 
-def test_plot_one_basin_per_controller():
-    params = AcrobotParams.spong()
-    ctrls = {n: make_controller(n, params) for n in ("lqr", "spong", "ncpfl")}
-    cmp = compare_grid(ctrls, params, (-4.0, 4.0, 3), (-4.0, 4.0, 2), t_final=2.5)
+def test_plot_one_basin_per_controller(spong_plant):
+    ctrls = {n: make_controller(n, spong_plant) for n in ("lqr", "spong", "ncpfl")}
+    cmp = compare_grid(ctrls, spong_plant, (-4.0, 4.0, 3), (-4.0, 4.0, 2), t_final=2.5)
     from acrobot.viz.compare import plot_compare_basins
 
     fig = plot_compare_basins(cmp)

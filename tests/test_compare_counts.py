@@ -10,17 +10,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from acrobot import LQR, AcrobotParams
+from acrobot import LQR
 from acrobot.analysis.compare import compare_controllers
 
-P = AcrobotParams.paper()
 ROOT = Path(__file__).parents[1]
 
 
-def test_a_diverged_row_is_not_also_counted_as_helicopter():
+def test_a_diverged_row_is_not_also_counted_as_helicopter(paper):
     rng = np.random.default_rng(1)
     x0s = np.column_stack([rng.uniform(-1.5, 1.5, (20, 2)), np.zeros((20, 2))])
-    res = compare_controllers({"lqr": LQR(P)}, P, x0s, 3.0)
+    res = compare_controllers({"lqr": LQR(paper)}, paper, x0s, 3.0)
     rows = res.rows["lqr"]
     both = rows["diverged"] & rows["helicopter"]
     assert both.any()  # the case of the defect: runaway rows sweep θa too

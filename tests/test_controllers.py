@@ -79,10 +79,9 @@ def test_lqr_closed_loop_is_hurwitz(params):
 
 
 @pytest.mark.parametrize("offset", [(5, 0), (0, 5), (5, -5), (-5, 5)])
-def test_lqr_settles_from_5_degree_offsets_on_spong_acrobot(offset):
-    params = AcrobotParams.spong()
+def test_lqr_settles_from_5_degree_offsets_on_spong_acrobot(spong_plant, offset):
     x0 = np.radians([offset[0], offset[1], 0.0, 0.0])
-    tr = simulate(params, LQR(params), x0, t_final=6.0, dt=1e-3)
+    tr = simulate(spong_plant, LQR(spong_plant), x0, t_final=6.0, dt=1e-3)
     converged, settle = ConvergenceCriterion().evaluate(tr.t, tr.x)
     assert converged and settle < 4.0
 

@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from acrobot import AcrobotParams, simulate
+from acrobot import simulate
 from acrobot.analysis.roa import cost_to_go, estimate_lqr_roa, mode_switches, sample_shell
 from acrobot.analysis.tune import Score, closeness, design_set, evaluate, tune_design
 from acrobot.batch import simulate_many
@@ -23,36 +23,34 @@ from acrobot.controllers.registry import family, family_of
 from acrobot.design import Design, load, save
 from acrobot.dynamics import _bias, _energy, _mass
 
-PAPER = AcrobotParams.paper()
-
 
 # ------------------------------------------------------------------------ the registry
 @pytest.mark.parametrize("name", list(FAMILIES))
-def test_every_family_builds_from_defaults_and_from_a_vector(name):
+def test_every_family_builds_from_defaults_and_from_a_vector(paper, name):
     fam = family(name)
-    c = fam.build(PAPER)
+    c = fam.build(paper)
     assert family_of(c) is fam
-    vec = fam.vector(None, PAPER)
-    c2 = fam.build(PAPER, vec)
+    vec = fam.vector(None, paper)
+    c2 = fam.build(paper, vec)
     x = np.array([0.3, -0.2, 0.1, 0.4])
     assert c(0.0, x) == c2(0.0, x)
     for p in fam.parameters:  # every default lies in its search range on this plant
-        lo, hi = p.bounds(PAPER)
-        assert lo <= p.default_on(PAPER) <= hi, p.name
+        lo, hi = p.bounds(paper)
+        assert lo <= p.default_on(paper) <= hi, p.name
 
 
 @pytest.mark.parametrize("name", list(FAMILIES))
-def test_compiled_twin_equals_the_python_form(name):
+def test_compiled_twin_equals_the_python_form(paper, name):
     """The batch kernel (kind of kernel_spec) gives the same run as simulate's Python RK4."""
-    ctrl = make_controller(name, PAPER)
+    ctrl = make_controller(name, paper)
     x0 = np.array([[2.0, -1.0, 0.5, -0.3], [0.05, 0.02, 0.0, 0.0]])
-    res = simulate_many(PAPER, ctrl, x0, 0.5, record_every=1, torque_limit=200.0)
+    res = simulate_many(paper, ctrl, x0, 0.5, record_every=1, torque_limit=200.0)
     for i in range(2):
-        tr = simulate(PAPER, ctrl, x0[i], 0.5, method="rk4", torque_limit=200.0)
+        tr = simulate(paper, ctrl, x0[i], 0.5, method="rk4", torque_limit=200.0)
         np.testing.assert_allclose(res.x[i], tr.x, rtol=0, atol=1e-10)
 
 
-def test_values_refuse_unknown_names_wrong_lengths_and_non_finite():
+def test_values_refuse_unknown_names_wrong_lengths_and_non_finite(paper):
     fam = family("comsip_then_lqr")
     with pytest.raises(ValueError, match="no parameter 'Kq'"):
         fam.values({"Kq": 1.0})
@@ -61,14 +59,14 @@ def test_values_refuse_unknown_names_wrong_lengths_and_non_finite():
     with pytest.raises(ValueError, match="finite"):
         fam.values({"threshold": math.nan})
     with pytest.raises(ValueError, match="unknown variant"):
-        fam.build(PAPER, None, variant="sideways")
+        fam.build(paper, None, variant="sideways")
 
 
-def test_search_coordinates_round_trip():
+def test_search_coordinates_round_trip(paper):
     for name in FAMILIES:
         for p in family(name).parameters:
-            lo, hi = p.bounds(PAPER)
-            for v in (lo, hi, p.default_on(PAPER)):
+            lo, hi = p.bounds(paper)
+            for v in (lo, hi, p.default_on(paper)):
                 if p.scale == "log" and v <= 0:
                     continue
                 assert p.from_search(p.to_search(v), 12) == pytest.approx(v, rel=1e-9)
@@ -79,12 +77,12 @@ def _w(ctrl: EnergyLQR, x) -> float:
     return ctrl.lyapunov(np.asarray(x))
 
 
-def test_energy_law_makes_w_non_increasing_without_saturation():
+def test_energy_law_makes_w_non_increasing_without_saturation(paper):
     """Along the unsaturated swing-up law (LQR switched off), W decreases at rate k_V θ̇a²:
     checked with the adaptive integrator (1e-10 tolerances), sampled every 10 ms."""
-    ctrl = EnergyLQR(PAPER, threshold=-1.0, kick_energy=0.0)  # never LQR, no kick
+    ctrl = EnergyLQR(paper, threshold=-1.0, kick_energy=0.0)  # never LQR, no kick
     for x0 in ([2.5, 0.5, 0.0, 0.0], [1.0, -1.0, 0.3, 0.0], [-2.0, 2.0, 0.0, 1.0]):
-        tr = simulate(PAPER, ctrl, np.array(x0), 3.0, dt=1e-2, method="adaptive",
+        tr = simulate(paper, ctrl, np.array(x0), 3.0, dt=1e-2, method="adaptive",
                       rtol=1e-10, atol=1e-10)  # fmt: skip
         w = np.array([_w(ctrl, x) for x in tr.x])
         # wrapped θa is constant in sign over these runs (no wrap crossing): W is smooth
@@ -92,9 +90,9 @@ def test_energy_law_makes_w_non_increasing_without_saturation():
         assert w[-1] < w[0]
 
 
-def test_energy_law_denominator_is_positive_with_kd_above_its_bound():
-    b = gain_bounds(PAPER)
-    p = PAPER.as_array()
+def test_energy_law_denominator_is_positive_with_kd_above_its_bound(paper):
+    b = gain_bounds(paper)
+    p = paper.as_array()
     rng = np.random.default_rng(3)
     kd = 1.001 * b["k_D_min"]
     for _ in range(2000):
@@ -106,13 +104,13 @@ def test_energy_law_denominator_is_positive_with_kd_above_its_bound():
         assert den > 0
 
 
-def test_energy_law_kp_bound_leaves_only_straight_equilibria():
+def test_energy_law_kp_bound_leaves_only_straight_equilibria(paper):
     """Above k_P_min, no rest state with bp = 0 and θa ≠ 0 satisfies k_P θa = (E_r − V) ba;
     just below it, one does (the bound is tight on the grid)."""
-    b = gain_bounds(PAPER)
-    p = PAPER.as_array()
-    a1 = PAPER.mp * PAPER.lcp + PAPER.ma * PAPER.lp
-    a2 = PAPER.ma * PAPER.lca
+    b = gain_bounds(paper)
+    p = paper.as_array()
+    a1 = paper.mp * paper.lcp + paper.ma * paper.lp
+    a2 = paper.ma * paper.lca
 
     def residual_sign_changes(kp):
         changes = 0
@@ -137,32 +135,32 @@ def test_energy_law_kp_bound_leaves_only_straight_equilibria():
     assert residual_sign_changes(0.9 * b["k_P_min"]) > 0
 
 
-def test_energy_law_refuses_gains_below_the_bounds():
-    b = gain_bounds(PAPER)
+def test_energy_law_refuses_gains_below_the_bounds(paper):
+    b = gain_bounds(paper)
     with pytest.raises(ValueError, match="k_d must exceed"):
-        EnergyLQR(PAPER, k_d=0.5 * b["k_D_min"])
+        EnergyLQR(paper, k_d=0.5 * b["k_D_min"])
     with pytest.raises(ValueError, match="k_p must exceed"):
-        EnergyLQR(PAPER, k_p=0.5 * b["k_P_min"])
+        EnergyLQR(paper, k_p=0.5 * b["k_P_min"])
 
 
-def test_kick_moves_the_hanging_rest_state():
+def test_kick_moves_the_hanging_rest_state(paper):
     x = np.array([math.pi, 0.0, 0.0, 0.0])
-    c = EnergyLQR(PAPER, kick=25.0)
+    c = EnergyLQR(paper, kick=25.0)
     assert c(0.0, x) == 25.0
-    off = EnergyLQR(PAPER, kick_energy=0.0)
+    off = EnergyLQR(paper, kick_energy=0.0)
     assert abs(off(0.0, x)) < 1e-9  # an equilibrium of the bare law
 
 
 # ----------------------------------------------------------------------- design files
-def test_design_file_round_trips_and_refuses_bad_content(tmp_path):
-    d = Design("comsip_then_lqr", {"threshold": 300.0}, PAPER, 500.0,
+def test_design_file_round_trips_and_refuses_bad_content(paper, tmp_path):
+    d = Design("comsip_then_lqr", {"threshold": 300.0}, paper, 500.0,
                {"variant": "consistent"}, {"design_set": "torus 3"}, {"fraction": 0.5})  # fmt: skip
     path = save(d, tmp_path / "d.json")
     back = load(path)
     assert back == d and back.values["threshold"] == 300.0
     x = np.array([0.2, 0.1, 0.0, 0.0])
     assert back.controller(0.0, x) == d.controller(0.0, x)
-    assert back.torque_limit == 500.0 and back.params == PAPER
+    assert back.torque_limit == 500.0 and back.params == paper
     bad = json.loads(path.read_text())
     bad["colour"] = "red"
     (tmp_path / "bad.json").write_text(json.dumps(bad))
@@ -202,55 +200,55 @@ def test_graded_objective_ranks_designs_that_converge_nowhere():
     assert one.graded_value > near.graded_value  # one more converged row always wins
 
 
-def test_graded_evaluation_prefers_the_controller_that_holds_closer():
+def test_graded_evaluation_prefers_the_controller_that_holds_closer(paper):
     """On the toy case of LQR near upright, a start nearer upright is closer on average."""
-    lqr_near = evaluate("lqr", PAPER, None, np.array([[0.001, 0.0, 0.0, 0.0]]), 3.0)
-    lqr_far = evaluate("lqr", PAPER, None, np.array([[0.2, 0.3, 0.0, 0.0]]), 3.0)
+    lqr_near = evaluate("lqr", paper, None, np.array([[0.001, 0.0, 0.0, 0.0]]), 3.0)
+    lqr_far = evaluate("lqr", paper, None, np.array([[0.2, 0.3, 0.0, 0.0]]), 3.0)
     assert lqr_near.converged == 1 and lqr_far.converged == 0
     assert lqr_far.closeness < 1.0 and lqr_near.closeness == 1.0  # C = 1 when all converge
 
 
 # ------------------------------------------------------------------------- the search
 @pytest.mark.parametrize("sampler", ["tpe", "cmaes"])
-def test_searches_are_reproducible_per_seed_and_resume_bit_for_bit(sampler, tmp_path):
+def test_searches_are_reproducible_per_seed_and_resume_bit_for_bit(paper, sampler, tmp_path):
     x0s = design_set("torus", n=2)
     kw = dict(sampler=sampler, torque_limit=300.0, t_final=2.5, n_startup=2,
               search=("Kpt", "threshold"))  # fmt: skip
-    a = tune_design("comsip_then_lqr", PAPER, x0s, 4, seed=3, **kw)
-    b = tune_design("comsip_then_lqr", PAPER, x0s, 4, seed=3, **kw)
+    a = tune_design("comsip_then_lqr", paper, x0s, 4, seed=3, **kw)
+    b = tune_design("comsip_then_lqr", paper, x0s, 4, seed=3, **kw)
     np.testing.assert_array_equal(a.history["vectors"], b.history["vectors"])
     url = f"sqlite:///{tmp_path / 's.db'}"
-    tune_design("comsip_then_lqr", PAPER, x0s, 2, seed=3, storage=url, **kw)
-    c = tune_design("comsip_then_lqr", PAPER, x0s, 4, seed=3, storage=url, **kw)
+    tune_design("comsip_then_lqr", paper, x0s, 2, seed=3, storage=url, **kw)
+    c = tune_design("comsip_then_lqr", paper, x0s, 4, seed=3, storage=url, **kw)
     np.testing.assert_array_equal(a.history["vectors"], c.history["vectors"])
     assert c.resumed_from == 2 and a.history["reference"][0]
     assert a.values["threshold"] > 0 and set(a.values) == set(family("comsip_then_lqr").names)
 
 
-def test_search_refuses_a_reference_outside_its_range():
+def test_search_refuses_a_reference_outside_its_range(paper):
     with pytest.raises(ValueError, match="outside the search ranges of threshold"):
-        tune_design("comsip_then_lqr", PAPER, design_set("torus", n=2), 1, t_final=2.5,
+        tune_design("comsip_then_lqr", paper, design_set("torus", n=2), 1, t_final=2.5,
                     search=("threshold",), ranges={"threshold": (1.0, 10.0)})  # fmt: skip
 
 
 # ------------------------------------------------------------------------- the ROA
-def test_shell_samples_lie_on_the_level():
+def test_shell_samples_lie_on_the_level(paper):
     rng = np.random.default_rng(0)
-    S = make_controller("lqr", PAPER).S
+    S = make_controller("lqr", paper).S
     x = sample_shell(S, 2.5, 50, rng)
     np.testing.assert_allclose(cost_to_go(S, x), 2.5, rtol=1e-9)
 
 
-def test_roa_estimate_is_conservative_on_fresh_samples():
+def test_roa_estimate_is_conservative_on_fresh_samples(paper):
     """No fresh sample inside the estimated level fails (LQR, 300 N m)."""
-    est = estimate_lqr_roa(PAPER, torque_limit=300.0, rho_max=20.0, n_samples=200,
+    est = estimate_lqr_roa(paper, torque_limit=300.0, rho_max=20.0, n_samples=200,
                            t_final=6.0, seed=1)  # fmt: skip
     assert 0 < est.rho < 20.0 and len(est.counterexamples) >= 1
     assert np.all(cost_to_go(est.S, est.counterexamples) > est.rho)
     rng = np.random.default_rng(99)
     x = sample_shell(est.S, est.rho * np.sqrt(rng.random(200)), 200, rng)
-    lqr = make_controller("lqr", PAPER)
-    res = simulate_many(PAPER, lqr, x, 6.0, torque_limit=300.0)
+    lqr = make_controller("lqr", paper)
+    res = simulate_many(paper, lqr, x, 6.0, torque_limit=300.0)
     assert res.converged.all()
 
 

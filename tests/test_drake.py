@@ -82,11 +82,10 @@ def test_dynamics_equal_drake_acrobot_plant(name):
     assert all(v < TOL for v in worst.values()), worst
 
 
-def test_drake_input_sign_and_damping():
+def test_drake_input_sign_and_damping(spong_plant):
     """Differentiating in τ: Drake's B = (0, 1) and ours agree (the sign of τa). And the
     comparison can fail: Drake's default damping (b1 = b2 = 0.1 N m s) is seen."""
-    params = AcrobotParams.spong()
-    plant, context = _drake(params)
+    plant, context = _drake(spong_plant)
     x = np.array([0.4, -1.1, 7.0, -5.0])
     context.SetContinuousState(to_hanging(x))
     port = plant.get_input_port(0)
@@ -94,8 +93,8 @@ def test_drake_input_sign_and_damping():
     for tau in (0.0, 1.0):
         port.FixValue(context, [tau])
         d.append(plant.EvalTimeDerivatives(context).CopyToVector())
-    ours = forward_dynamics(params, x, 1.0) - forward_dynamics(params, x, 0.0)
-    want = np.linalg.solve(mass_matrix(params, x[:2]), [0.0, 1.0])  # M⁻¹ (0, 1)
+    ours = forward_dynamics(spong_plant, x, 1.0) - forward_dynamics(spong_plant, x, 0.0)
+    want = np.linalg.solve(mass_matrix(spong_plant, x[:2]), [0.0, 1.0])  # M⁻¹ (0, 1)
     np.testing.assert_allclose(d[1] - d[0], ours, rtol=0, atol=TOL)
     np.testing.assert_allclose(ours[2:], want, rtol=0, atol=TOL)
     damped = examples.AcrobotPlant()
@@ -104,4 +103,4 @@ def test_drake_input_sign_and_damping():
     dctx.SetContinuousState(to_hanging(x))
     damped.get_input_port(0).FixValue(dctx, [0.0])
     xdot = damped.EvalTimeDerivatives(dctx).CopyToVector()
-    assert np.abs(xdot - forward_dynamics(params, x, 0.0)).max() > 1e-2
+    assert np.abs(xdot - forward_dynamics(spong_plant, x, 0.0)).max() > 1e-2

@@ -133,19 +133,18 @@ def test_linearisation_equals_finite_differences(name):
     np.testing.assert_allclose(b.ravel(), b_fd, atol=1e-6 * np.abs(b).max())
 
 
-def test_energy_split_and_upright_potential():
-    params = AcrobotParams.paper()
+def test_energy_split_and_upright_potential(paper):
     x = np.array([0.3, -0.7, 1.1, -2.0])
-    t = dyn.kinetic_energy(params, x)
-    v = dyn.potential_energy(params, x)
-    m = dyn.mass_matrix(params, x[:2])
+    t = dyn.kinetic_energy(paper, x)
+    v = dyn.potential_energy(paper, x)
+    m = dyn.mass_matrix(paper, x[:2])
     assert t == pytest.approx(0.5 * x[2:] @ m @ x[2:], rel=1e-14)
     # at upright the potential is Σ m g y of the two point masses
-    v0 = dyn.potential_energy(params, np.zeros(4))
+    v0 = dyn.potential_energy(paper, np.zeros(4))
     assert v0 == pytest.approx(9.81 * (7 * 0.75 + 8 * 1.25), rel=1e-14)
-    assert dyn.total_energy(params, x) == pytest.approx(t + v, rel=1e-14)
+    assert dyn.total_energy(paper, x) == pytest.approx(t + v, rel=1e-14)
     xs = random_states(5)
-    assert dyn.total_energy(params, xs).shape == (5,)
+    assert dyn.total_energy(paper, xs).shape == (5,)
 
 
 def test_hanging_convention_round_trip():

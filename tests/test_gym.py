@@ -17,10 +17,9 @@ gymnasium = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 import acrobot.gym as agym  # noqa: E402
-from acrobot import LQR, AcrobotParams, ConvergenceCriterion, simulate  # noqa: E402
+from acrobot import LQR, ConvergenceCriterion, simulate  # noqa: E402
 from acrobot.dynamics import linearize_upright  # noqa: E402
-
-PAPER = AcrobotParams.paper()
+from acrobot.extras import MissingExtra  # noqa: E402
 
 
 def _angles(obs: np.ndarray) -> np.ndarray:
@@ -138,7 +137,8 @@ def test_import_without_gymnasium_names_the_extra(monkeypatch):
     monkeypatch.delitem(sys.modules, "acrobot.gym")
     with pytest.raises(ImportError) as err:
         importlib.import_module("acrobot.gym")
-    assert str(err.value) == "gymnasium is not installed: pip install 'acrobot[gym]'"
+    assert isinstance(err.value, MissingExtra)
+    assert str(err.value) == "acrobot.gym needs gymnasium: pip install 'acrobot[gym]'"
 
 
 @pytest.mark.parametrize(
@@ -175,7 +175,7 @@ def test_bad_reset_options_and_actions_are_rejected():
 
 
 # ------------------------------------------------------------------ physics
-def test_step_matches_simulate_bit_for_bit():
+def test_step_matches_simulate_bit_for_bit(paper):
     # the env's compiled RK4 performs simulate()'s operations in the same order, in IEEE
     # double precision with fastmath off, so the states must be identical, not just close
     env = agym.BalanceEnv(dt=1e-3, frame_skip=10)
@@ -185,7 +185,7 @@ def test_step_matches_simulate_bit_for_bit():
         tau = float(np.float32(rng.uniform(-150.0, 150.0)))  # exactly representable action
         env.reset(options={"state": x0})
         _, _, _, _, info = env.step(np.array([tau], dtype=np.float32))
-        ref = simulate(PAPER, lambda t, x, u=tau: u, x0, t_final=env.control_period, dt=env.dt)
+        ref = simulate(paper, lambda t, x, u=tau: u, x0, t_final=env.control_period, dt=env.dt)
         np.testing.assert_array_equal(info["state"], ref.x[-1])
         assert info["t"] == pytest.approx(ref.t[-1], abs=1e-15)  # sum of 10 ms steps
 
@@ -201,19 +201,19 @@ def test_actions_are_clipped_to_the_box():
     np.testing.assert_array_equal(over["state"], at["state"])
 
 
-def test_reward_definition():
+def test_reward_definition(paper):
     w, tmax = 0.3, 200.0
     env = agym.BalanceEnv(reward_torque_weight=w, max_torque=tmax)
     env.reset(options={"state": [0.1, -0.2, 0.0, 0.0]})
     _, r, _, _, info = env.step(np.array([50.0], dtype=np.float32))
     thp, tha = info["state"][:2]
     # tip height over its upright value, from the link geometry of acrobot.dynamics
-    height = agym.tip_position(PAPER, info["state"][:2])[1, 1] / (PAPER.lp + PAPER.la)
+    height = agym.tip_position(paper, info["state"][:2])[1, 1] / (paper.lp + paper.la)
     assert r == pytest.approx(height - w * (50.0 / tmax) ** 2, rel=1e-12)  # rounding only
     assert height == pytest.approx((0.75 * math.cos(thp) + 0.5 * math.cos(thp + tha)) / 1.25)
 
 
-def test_upright_is_an_equilibrium_and_unstable():
+def test_upright_is_an_equilibrium_and_unstable(paper):
     env = gymnasium.make(agym.ENV_ID)
     env.reset(options={"state": np.zeros(4)})
     for _ in range(agym.MAX_EPISODE_STEPS):
@@ -224,7 +224,7 @@ def test_upright_is_an_equilibrium_and_unstable():
     assert trunc  # the TimeLimit of the registration
     # a tiny perturbation grows at most like κ(V) |x0| e^{λmax t} while linear (V the
     # eigenvectors of the linearisation), which bounds the time to termination from below
-    a, _ = linearize_upright(PAPER)
+    a, _ = linearize_upright(paper)
     lam, vec = np.linalg.eig(a)
     delta = 1e-6  # [rad]
     bound = math.log(math.radians(60.0) / (np.linalg.cond(vec) * delta)) / lam.real.max()
@@ -238,10 +238,10 @@ def test_upright_is_an_equilibrium_and_unstable():
     assert info["t"] > bound
 
 
-def test_lqr_through_the_observation_balances_for_the_episode():
+def test_lqr_through_the_observation_balances_for_the_episode(paper):
     # The LQR's region of attraction on the paper's plant is small (about 1° of initial
     # tilt; its elbow swings ~45x the initial tilt): 0.5° starts are inside it.
-    ctrl = LQR(PAPER)
+    ctrl = LQR(paper)
     env = gymnasium.make(agym.ENV_ID, init_noise=0.5)
     crit = ConvergenceCriterion()
     for seed in range(3):
@@ -325,17 +325,17 @@ def test_delay_shifts_the_observations():
 
 
 # ------------------------------------------------------------------ rendering
-def test_render_rgb_array():
+def test_render_rgb_array(paper):
     env = agym.BalanceEnv(render_mode="rgb_array")
     n = env.RENDER_SIZE
     env.reset(options={"state": np.zeros(4)})
     up = env.render()
     assert up.shape == (n, n, 3) and up.dtype == np.uint8
-    scale = 0.45 * n / (PAPER.lp + PAPER.la)  # the drawing's scale [px/m]
-    mid_up = up[int(n / 2 - scale * PAPER.lp / 2), n // 2]  # halfway up the base link
+    scale = 0.45 * n / (paper.lp + paper.la)  # the drawing's scale [px/m]
+    mid_up = up[int(n / 2 - scale * paper.lp / 2), n // 2]  # halfway up the base link
     assert tuple(mid_up) != (255, 255, 255)  # the link is drawn where the geometry says
     env.reset(options={"state": [math.pi / 2, 0.0, 0.0, 0.0]})  # lying to the left (−x)
     left = env.render()
-    assert tuple(left[n // 2, int(n / 2 - scale * PAPER.lp / 2)]) != (255, 255, 255)
-    assert tuple(left[int(n / 2 - scale * PAPER.lp / 2), n // 2]) != tuple(mid_up)
+    assert tuple(left[n // 2, int(n / 2 - scale * paper.lp / 2)]) != (255, 255, 255)
+    assert tuple(left[int(n / 2 - scale * paper.lp / 2), n // 2]) != tuple(mid_up)
     assert agym.BalanceEnv().render() is None  # no render mode, no image

@@ -155,12 +155,12 @@ def test_binned_effective_potential_of_the_kapitza_pendulum(kapitza_pendulum):
     # amplitude softens the sin² term by ~X²/3 ≈ 1.3 %; allow 5 %.
     slow, _ = split_slow_fast(t, phi, w)
     env = envelope_decay(t, slow, 2 * math.pi / w)
-    k_motion = m * (2 * math.pi * env["lobe_frequency"]) ** 2
+    k_motion = m * (2 * math.pi * env.lobe_frequency) ** 2
     k_theory = m * amp**2 * w**2 / (2 * length**2) - m * g / length
     assert d.stiffness["effective"] == pytest.approx(k_theory, rel=0.05)
     assert k_motion == pytest.approx(k_theory, rel=0.05)
     # no damping: the envelope neither grows nor decays on the slow time scale (|rate| << Ω)
-    assert abs(env["decay_rate"]) < 0.05 * math.sqrt(k_theory / m)
+    assert abs(env.decay_rate) < 0.05 * math.sqrt(k_theory / m)
 
 
 def test_select_peaks_skips_harmonics_and_orders_fast_slow():
@@ -178,9 +178,9 @@ def test_envelope_decay_of_a_damped_oscillation():
     t = np.arange(0.0, 30.0, 1e-3)
     sigma, big_omega = 0.3, 2 * math.pi * 0.25
     env = envelope_decay(t, np.exp(-sigma * t) * np.cos(big_omega * t), period=0.1, tail=0.1)
-    assert env["decays"]
-    assert env["decay_rate"] == pytest.approx(sigma, rel=0.01)
-    assert env["lobe_frequency"] == pytest.approx(0.25, rel=0.01)
+    assert env.decays
+    assert env.decay_rate == pytest.approx(sigma, rel=0.01)
+    assert env.lobe_frequency == pytest.approx(0.25, rel=0.01)
 
 
 # ----------------------------------------------------------------------- the Acrobot
@@ -202,7 +202,7 @@ def test_fig2_has_two_separated_frequencies(fig2):
     assert fig2.fast[0] / fig2.slow[0] > 10
     assert r.fast_forcing
     # the paper: the slow waveform "seems to be diminishing as time increases"
-    assert fig2.envelope["decays"]
+    assert fig2.envelope.decays
     assert fig2.freq.shape == fig2.amplitude.shape
 
 
@@ -244,14 +244,14 @@ def test_confusion_matrix_sums_to_the_grid():
         PAPER, ComSip(PAPER, gains=FIG2_GAINS), x0s, 4.0, dt=2e-4, record_every=5
     )
     for key, actual in (("confusion", "converged"), ("confusion_slow", "slow_upright")):
-        c = out[key]
+        c = getattr(out, key)
         assert sum(c.values()) == len(x0s)
-        assert c["TP"] == int(np.sum(out["predicted"] & out[actual]))
-        assert c["TN"] == int(np.sum(~out["predicted"] & ~out[actual]))
+        assert c["TP"] == int(np.sum(out.predicted & getattr(out, actual)))
+        assert c["TN"] == int(np.sum(~out.predicted & ~getattr(out, actual)))
     for key in ("predicted", "converged", "slow_upright", "fast_forcing", "x_min", "status"):
-        assert out[key].shape == (len(x0s),)
+        assert getattr(out, key).shape == (len(x0s),)
     # the rule: a row predicted stable has a fast forcing
-    assert np.all(out["fast_forcing"][out["predicted"]])
+    assert np.all(out.fast_forcing[out.predicted])
 
 
 def test_bad_arguments_raise_value_error(fig2):

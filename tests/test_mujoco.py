@@ -127,21 +127,20 @@ def test_passive_motion_agrees_after_1s(name):
     np.testing.assert_allclose(e, total_energy(_as_in_mujoco(params), mj.x), atol=1e-12 * scale)
 
 
-def test_elbow_motor_sign_and_record_every():
+def test_elbow_motor_sign_and_record_every(spong_plant):
     """A state-dependent torque, same on both engines: the motor's gear is +1 in our sign."""
-    params = AcrobotParams.spong()
 
     def ctrl(t, x):
         return 3.0 - 2.0 * x[1] - 0.5 * x[3] + np.sin(7.0 * t)
 
-    mj = mj_simulate(params, ctrl, X0, 0.5, dt=DT)
-    ours = simulate(params, ctrl, X0, 0.5, dt=DT, method="rk4", zoh=True)
+    mj = mj_simulate(spong_plant, ctrl, X0, 0.5, dt=DT)
+    ours = simulate(spong_plant, ctrl, X0, 0.5, dt=DT, method="rk4", zoh=True)
     # same zero-order-hold RK4 on the same ODE: roundoff only (see the passive test)
     assert np.abs(mj.x - ours.x).max() < 1e-10
     np.testing.assert_allclose(mj.u, ours.u, rtol=0, atol=1e-9)
-    flipped = mj_simulate(params, lambda t, x: -ctrl(t, x), X0, 0.5, dt=DT)
+    flipped = mj_simulate(spong_plant, lambda t, x: -ctrl(t, x), X0, 0.5, dt=DT)
     assert np.abs(flipped.x - ours.x).max() > 1e-2  # the torque matters at this size
-    sub = mj_simulate(params, ctrl, X0, 0.5, dt=DT, record_every=10)
+    sub = mj_simulate(spong_plant, ctrl, X0, 0.5, dt=DT, record_every=10)
     np.testing.assert_array_equal(sub.x, mj.x[::10])
     np.testing.assert_array_equal(sub.t, mj.t[::10])
 
@@ -167,15 +166,14 @@ def test_tip_push_agrees_with_exact_integration(name):
     assert np.abs(free.x - mj.x).max() > 0.1  # the push does move the Acrobot
 
 
-def test_fig3_outcome_is_the_same_on_both_engines():
+def test_fig3_outcome_is_the_same_on_both_engines(paper):
     """Fig. 3: ComSip(paper, (900, 900, 350, -900), literal) from θp = 10°, θa = -35° at
     rest over 10 s. docs/reading.md (defect 14): θs stays within about 2° of upright and rs keeps
     oscillating. Both engines must give that outcome, with the same ranges."""
-    params = AcrobotParams.paper()
-    ctrl = ComSip(params, (900.0, 900.0, 350.0, -900.0), "literal")
+    ctrl = ComSip(paper, (900.0, 900.0, 350.0, -900.0), "literal")
     x0 = np.array([np.radians(10.0), np.radians(-35.0), 0.0, 0.0])
-    mj = mj_simulate(params, ctrl, x0, 10.0, dt=DT)
-    ours = simulate(params, ctrl, x0, 10.0, dt=DT, method="rk4")
+    mj = mj_simulate(paper, ctrl, x0, 10.0, dt=DT)
+    ours = simulate(paper, ctrl, x0, 10.0, dt=DT, method="rk4")
     first = mj.t <= 1.0
     # as the passive case: the 1e-9 inertia is the only difference (measured 1.3e-8)
     assert np.abs(mj.x[first] - ours.x[first]).max() < 1e-6
@@ -214,22 +212,21 @@ def test_viscous_damping_agrees_after_1s(name):
     assert np.abs(undamped.x - ours.x).max() > 0.1  # the damping does act (measured ~3.7)
 
 
-def test_coulomb_friction_is_refused_or_approximated():
+def test_coulomb_friction_is_refused_or_approximated(spong_plant):
     """No exact MuJoCo model of -c sign(θ̇): refused by default; frictionloss on request."""
-    free = AcrobotParams.spong()
-    params = free.replace(coulomb_p=0.2, coulomb_a=0.2)
+    params = spong_plant.replace(coulomb_p=0.2, coulomb_a=0.2)
     with pytest.raises(ValueError, match="Coulomb"):
         mjcf(params)
     with pytest.raises(ValueError, match="Coulomb"):
         mj_simulate(params, None, X0, 1.0)
     with pytest.raises(ValueError, match="coulomb must be one of"):
-        mjcf(free, coulomb="exact")
+        mjcf(spong_plant, coulomb="exact")
     m = mujoco.MjModel.from_xml_string(mjcf(params, coulomb="frictionloss"))
     np.testing.assert_array_equal(m.dof_frictionloss, [params.coulomb_p, params.coulomb_a])
     mj = mj_simulate(params, None, X0, 1.0, dt=DT, coulomb="frictionloss")
     assert mj.info["coulomb"] == "frictionloss"
     ours = simulate(params, None, X0, 1.0, dt=DT, method="rk4")
-    frictionless = simulate(free, None, X0, 1.0, dt=DT, method="rk4")
+    frictionless = simulate(spong_plant, None, X0, 1.0, dt=DT, method="rk4")
     effect = np.abs(ours.x - frictionless.x).max()  # what the friction does (measured 0.77)
     # an approximation, not the same model: it must capture most of the friction's effect
     # (measured error 0.044, 6 % of the effect; a missing friction would be 100 %)
@@ -237,18 +234,17 @@ def test_coulomb_friction_is_refused_or_approximated():
 
 
 # ------------------------------------------------------------------------- bad input
-def test_bad_input_and_missing_mujoco(monkeypatch):
-    params = AcrobotParams.paper()
+def test_bad_input_and_missing_mujoco(paper, monkeypatch):
     with pytest.raises(ValueError, match="x0"):
-        mj_simulate(params, None, [0.0, 0.0], 1.0)
+        mj_simulate(paper, None, [0.0, 0.0], 1.0)
     with pytest.raises(ValueError, match="dt"):
-        mj_simulate(params, None, X0, 1.0, dt=0.0)
+        mj_simulate(paper, None, X0, 1.0, dt=0.0)
     with pytest.raises(ValueError, match="record_every"):
-        mj_simulate(params, None, X0, 1.0, record_every=0)
+        mj_simulate(paper, None, X0, 1.0, record_every=0)
     with pytest.raises(ValueError, match="timestep"):
-        mjcf(params, timestep=-1.0)
+        mjcf(paper, timestep=-1.0)
     monkeypatch.setitem(sys.modules, "mujoco", None)  # `import mujoco` now fails
     with pytest.raises(MujocoNotInstalled, match=r"pip install 'acrobot\[mujoco\]'") as e:
-        mj_simulate(params, None, X0, 1.0)
+        mj_simulate(paper, None, X0, 1.0)
     assert isinstance(e.value, ImportError) and "\n" not in str(e.value)
-    assert "<mujoco" in mjcf(params)  # writing the model does not need MuJoCo
+    assert "<mujoco" in mjcf(paper)  # writing the model does not need MuJoCo

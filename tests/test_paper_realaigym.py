@@ -10,20 +10,17 @@ from acrobot.analysis import realaigym as rg
 from acrobot.design import Design
 from acrobot.paper import ORDER, ReproConfig
 from acrobot.paper.realaigym import DESIGN_DIR, committed_designs, section_realaigym
-from acrobot.params import AcrobotParams
-
-P2 = AcrobotParams.realaigym("v2")
 
 
-def test_committed_designs_reproduce_their_scores():
+def test_committed_designs_reproduce_their_scores(realaigym_v2):
     """Every design file of ``designs/realaigym`` is on their v2 plant and its committed
     global-policy score is what the protocol gives on the same episodes."""
     designs = committed_designs()
     assert designs, f"no design files in {DESIGN_DIR}"
     for name, d in designs.items():
-        assert d.params == P2, name
+        assert d.params == realaigym_v2, name
         sc = d.scores["global_policy"]
-        res = rg.global_policy(P2, d.controller, sc["episodes"], sc["seed"])
+        res = rg.global_policy(realaigym_v2, d.controller, sc["episodes"], sc["seed"])
         assert res.mean == pytest.approx(sc["mean"], abs=1e-12), name
         assert res.std == pytest.approx(sc["std"], abs=1e-12), name
     # the committed spong design is the v3 entry of the CLI: the two cannot drift apart
@@ -31,12 +28,12 @@ def test_committed_designs_reproduce_their_scores():
     assert {k: designs["global_spong"].values[k] for k in v3} == v3
 
 
-def test_section_tables_put_ours_beside_theirs():
+def test_section_tables_put_ours_beside_theirs(realaigym_v2):
     cfg = replace(ReproConfig.quick_run(), realaigym_episodes=2, realaigym_seed=3)
-    spong = rg.make_entry("spong", P2, "v3")
-    res = rg.global_policy(P2, spong, 2, 3)
+    spong = rg.make_entry("spong", realaigym_v2, "v3")
+    res = rg.global_policy(realaigym_v2, spong, 2, 3)
     values = {("r" if k == "R" else k): v for k, v in rg.TUNED_SPONG["v3"].items()}
-    d = Design("spong", values, P2, 6.0,
+    d = Design("spong", values, realaigym_v2, 6.0,
                scores={"global_policy": {"seed": 3, "episodes": 2, "mean": res.mean,
                                          "std": res.std}})  # fmt: skip
     sec = section_realaigym(cfg, {"mine": d})

@@ -135,12 +135,13 @@ def test_preset_against_their_equations(version):
     assert AcrobotParams.preset("realaigym-v2") == AcrobotParams.realaigym("v2")
 
 
-def test_preset_v1_negative_inertia_kept_and_invalid_rejected():
-    p = AcrobotParams.realaigym("v1")
-    assert p.Ia == pytest.approx(0.053878129629650884 - 0.563935954099688 * 0.3212669909674605**2)
-    assert p.Ia < 0
+def test_preset_v1_negative_inertia_kept_and_invalid_rejected(realaigym_v1):
+    assert realaigym_v1.Ia == pytest.approx(
+        0.053878129629650884 - 0.563935954099688 * 0.3212669909674605**2
+    )
+    assert realaigym_v1.Ia < 0
     with pytest.raises(ValueError, match="positive definite"):
-        p.replace(Ia=-p.ma * p.lca**2)
+        realaigym_v1.replace(Ia=-realaigym_v1.ma * realaigym_v1.lca**2)
     with pytest.raises(ValueError, match="unknown RealAIGym version"):
         AcrobotParams.realaigym("v9")
 

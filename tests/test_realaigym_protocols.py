@@ -12,21 +12,22 @@ from acrobot.controllers.spong import SpongSwingUp
 from acrobot.dynamics import _accel_tq, bias, mass_matrix
 from acrobot.params import AcrobotParams
 
-P2 = AcrobotParams.realaigym("v2")
 SHORT = rg.GlobalPolicyConfig(n_disturbances=2, t_final=6.0)
 
 
-def test_shoulder_torque_acceleration_is_the_solve():
+def test_shoulder_torque_acceleration_is_the_solve(realaigym_v2):
     rng = np.random.default_rng(3)
     for x in rng.uniform(-3, 3, (10, 4)):
         tp, ta = rng.uniform(-6, 6, 2)
-        want = np.linalg.solve(mass_matrix(P2, x), np.array([tp, ta]) - bias(P2, x[:2], x[2:]))
-        got = _accel_tq(P2.plant_array(), *x, tp, ta, 0.0, 0.0)
+        want = np.linalg.solve(
+            mass_matrix(realaigym_v2, x), np.array([tp, ta]) - bias(realaigym_v2, x[:2], x[2:])
+        )
+        got = _accel_tq(realaigym_v2.plant_array(), *x, tp, ta, 0.0, 0.0)
         np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
 
 
-def test_leaderboard_run_layout_and_swingup():
-    run = rg.leaderboard_run(P2, SpongSwingUp(P2, limit=6.0), "v2")
+def test_leaderboard_run_layout_and_swingup(realaigym_v2):
+    run = rg.leaderboard_run(realaigym_v2, SpongSwingUp(realaigym_v2, limit=6.0), "v2")
     tr = run.trajectory
     assert tr.t.shape == (5000,) and tr.t[0] == 0.0 and tr.t[-1] == pytest.approx(9.998)
     np.testing.assert_array_equal(tr.x[0], [-math.pi, 0, 0, 0])
@@ -34,7 +35,7 @@ def test_leaderboard_run_layout_and_swingup():
     assert run.criteria.success == 1  # Spong's default gains swing their plant up and hold
     assert run.score == rg.real_ai_score(run.criteria, "v2")
     with pytest.raises(ValueError, match="v1 or v2"):
-        rg.leaderboard_run(P2, None, "v3")
+        rg.leaderboard_run(realaigym_v2, None, "v3")
 
 
 def test_reset_draws():
@@ -56,10 +57,10 @@ def test_reset_draws():
     np.testing.assert_array_equal(lt[0, :15], jitter)
 
 
-def test_global_policy_compiled_equals_python():
-    ctrl = SpongSwingUp(P2, limit=6.0)
-    a = rg.global_policy(P2, ctrl, n_episodes=2, seed=4, cfg=SHORT, engine="compiled")
-    b = rg.global_policy(P2, ctrl, n_episodes=2, seed=4, cfg=SHORT, engine="python")
+def test_global_policy_compiled_equals_python(realaigym_v2):
+    ctrl = SpongSwingUp(realaigym_v2, limit=6.0)
+    a = rg.global_policy(realaigym_v2, ctrl, n_episodes=2, seed=4, cfg=SHORT, engine="compiled")
+    b = rg.global_policy(realaigym_v2, ctrl, n_episodes=2, seed=4, cfg=SHORT, engine="python")
     np.testing.assert_array_equal(a.uptime, b.uptime)
     np.testing.assert_array_equal(a.record.x, b.record.x)
     np.testing.assert_array_equal(a.record.u, b.record.u)
@@ -68,13 +69,13 @@ def test_global_policy_compiled_equals_python():
         t, n = t + SHORT.dt, n + 1
     assert a.record.t.shape == (n,) == (3001,)
     # the uptime is their get_uptime on the record
-    assert a.uptime[0] == pytest.approx(rg.uptime(P2, a.record), abs=1e-9)
+    assert a.uptime[0] == pytest.approx(rg.uptime(realaigym_v2, a.record), abs=1e-9)
 
 
-def test_global_policy_resets_drive_both_joints_for_their_length():
+def test_global_policy_resets_drive_both_joints_for_their_length(realaigym_v2):
     """Passive plant: the only torques are the resets' PID + gravity compensation, on both
     joints, for ``reset_length`` (101 steps of 2 ms: the timer must exceed 0.2 s)."""
-    res = rg.global_policy(P2, None, n_episodes=1, seed=2, cfg=SHORT, engine="python")
+    res = rg.global_policy(realaigym_v2, None, n_episodes=1, seed=2, cfg=SHORT, engine="python")
     on = np.any(res.record.u != 0.0, axis=1)
     edges = np.flatnonzero(np.diff(on.astype(int)))
     assert res.resets[0] == 2 and len(edges) == 4
@@ -84,24 +85,26 @@ def test_global_policy_resets_drive_both_joints_for_their_length():
     assert list(edges[1::2] - edges[::2]) == [101, 101]
     assert np.max(np.abs(res.record.u)) <= 6.0
     with pytest.raises(ValueError, match="compiled"):
-        rg.global_policy(P2, lambda t, x: 0.0, n_episodes=1, engine="compiled")
+        rg.global_policy(realaigym_v2, lambda t, x: 0.0, n_episodes=1, engine="compiled")
 
 
-def test_planned_swingup_is_followed_exactly_and_swings_up():
+def test_planned_swingup_is_followed_exactly_and_swings_up(realaigym_v2):
     """The iLQR plan is made on the protocol's own step, so the closed loop reproduces it
     (TVLQR corrections zero); it ends near upright and LQR holds it."""
     from acrobot.controllers.planning import planned_swingup
 
-    warm = rg.leaderboard_run(P2, rg.make_entry("spong", P2, "v2"), "v2")
-    ctrl = planned_swingup(P2, t_plan=2.0, r=8.0, limit=2.5, us0=warm.trajectory.u[:1000, 1])
+    warm = rg.leaderboard_run(realaigym_v2, rg.make_entry("spong", realaigym_v2, "v2"), "v2")
+    ctrl = planned_swingup(
+        realaigym_v2, t_plan=2.0, r=8.0, limit=2.5, us0=warm.trajectory.u[:1000, 1]
+    )
     assert ctrl.info["cost"][-1] < ctrl.info["cost"][0]
-    run = rg.leaderboard_run(P2, ctrl, "v2")
+    run = rg.leaderboard_run(realaigym_v2, ctrl, "v2")
     x = run.trajectory.x[:1001]
     np.testing.assert_allclose(x, ctrl.xs, atol=1e-9)
     assert np.max(np.abs(run.trajectory.u[:, 1])) <= 2.5
     assert run.criteria.success == 1 and run.criteria.swingup_time < 2.0
     with pytest.raises(ValueError, match="leaderboard"):
-        rg.make_entry("ilqr", P2, "v3")
+        rg.make_entry("ilqr", realaigym_v2, "v3")
 
 
 @pytest.mark.parametrize("entry, version", [("spong", "v1"), ("ilqr", "v1"), ("ilqr", "v2")])

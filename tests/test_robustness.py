@@ -37,7 +37,6 @@ from acrobot.simulate import RUNAWAY_RATE
 
 TOL = 1e-10  # see module docstring
 PROBE_TOL = 1e-9  # see module docstring
-SPONG = AcrobotParams.spong()
 N = 1000  # steps of 1 ms
 
 
@@ -47,11 +46,11 @@ def _run(params, ctrl, x0s, n=N, **kw):
 
 
 # ------------------------------------------------------------------ the compiled loop
-def test_accel_tq_is_accel_plus_a_passive_torque():
+def test_accel_tq_is_accel_plus_a_passive_torque(spong_plant):
     """With τp = 0 it is _accel bit for bit; with τp it solves M q̈ = (τp, τa) + Jᵀ F − b
     (residual 1e-12: M of order 1-10 times q̈ of order 10-100, rounding of a 2x2 solve)."""
     rng = np.random.default_rng(0)
-    for params in (SPONG.replace(damping_p=0.1, coulomb_a=0.2), AcrobotParams.paper()):
+    for params in (spong_plant.replace(damping_p=0.1, coulomb_a=0.2), AcrobotParams.paper()):
         for p in (params.plant_array(), params.as_array()):
             for x in rng.uniform(-3, 3, (20, 4)):
                 tau, fx, fy = rng.uniform(-5, 5, 3)
@@ -66,9 +65,9 @@ def test_accel_tq_is_accel_plus_a_passive_torque():
 
 
 @pytest.mark.parametrize("name", CONTROLLER_NAMES)
-def test_unperturbed_rows_equal_simulate_many(name):
+def test_unperturbed_rows_equal_simulate_many(spong_plant, name):
     """No delay, noise, lag or pulse: the recorded states and torques are simulate_many's."""
-    params = SPONG.replace(damping_a=0.05, coulomb_p=0.02)
+    params = spong_plant.replace(damping_a=0.05, coulomb_p=0.02)
     ctrl = make_controller(name, params)
     x0s = np.random.default_rng(1).uniform(-0.05, 0.05, (4, 4))
     ref = simulate_many(params, ctrl, x0s, 1.0, record_every=1)
@@ -84,33 +83,33 @@ def _lqr_cmd(k: np.ndarray, x: np.ndarray) -> np.ndarray:
     return -(ang @ k[:2] + x[..., 2:] @ k[2:])
 
 
-def test_delay_lag_and_noise_follow_their_definitions():
+def test_delay_lag_and_noise_follow_their_definitions(spong_plant):
     """LQR as a probe: u_k = -K x_{k-d} (delay), u_k = u_{k-1} + κ (cmd_k − u_{k-1}) from
     u_{-1} = 0 (lag), u_k = -K (x_k + (0, 0, ν_k)) + ε_k (noise)."""
-    lqr = make_controller("lqr", SPONG)
+    lqr = make_controller("lqr", spong_plant)
     x0 = np.array([[0.01, -0.01, 0.0, 0.0]])
     d = 7
-    out = _run(SPONG, lqr, x0, delays=d)
+    out = _run(spong_plant, lqr, x0, delays=d)
     x, u = out["x"][0], out["u"][0]
     cmd = _lqr_cmd(lqr.K, x)
     np.testing.assert_allclose(u[d:], cmd[:-d], rtol=0, atol=PROBE_TOL)
     np.testing.assert_allclose(u[:d], cmd[0], rtol=0, atol=PROBE_TOL)  # sees x0 until then
     for kappa in (0.3, 1.7):
-        out = _run(SPONG, lqr, x0, lags=kappa)
+        out = _run(spong_plant, lqr, x0, lags=kappa)
         x, u = out["x"][0], out["u"][0]
         cmd = _lqr_cmd(lqr.K, x)
         prev = np.concatenate([[0.0], u[:-1]])
         np.testing.assert_allclose(u, prev + kappa * (cmd - prev), rtol=0, atol=PROBE_TOL)
     rng = np.random.default_rng(5)
     nu, eps = 0.05 * rng.standard_normal((1, N + 1, 2)), 0.3 * rng.standard_normal((1, N + 1))
-    out = _run(SPONG, lqr, x0, vnoise=nu, tnoise=eps)
+    out = _run(spong_plant, lqr, x0, vnoise=nu, tnoise=eps)
     x, u = out["x"][0], out["u"][0]
     seen = x.copy()
     seen[:, 2:] += nu[0]
     np.testing.assert_allclose(u, _lqr_cmd(lqr.K, seen) + eps[0], rtol=0, atol=PROBE_TOL)
 
 
-def test_a_shoulder_pulse_moves_the_passive_joint():
+def test_a_shoulder_pulse_moves_the_passive_joint(spong_plant):
     """A Gaussian generalised-torque pulse on the PASSIVE joint, at exactly upright where the
     unpushed plant stays at rest: the rate change right after it is the impulse through
     M(0)⁻¹ (1 % tolerance: during the ±6σ = ±12 ms window gravity acts on the O(5e-3 rad)
@@ -119,48 +118,50 @@ def test_a_shoulder_pulse_moves_the_passive_joint():
     x0 = np.zeros((1, 4))
     mu, sigma, amp = 0.5, 0.002, 50.0  # [s, s, N m]
     pulse = np.array([[[mu, sigma, amp, 0.0]]])  # channel 0: the passive joint
-    free = _run(SPONG, None, x0)
-    pushed = _run(SPONG, None, x0, pulses=pulse)
+    free = _run(spong_plant, None, x0)
+    pushed = _run(spong_plant, None, x0, pulses=pulse)
     assert np.all(free["x"] == 0.0)  # an equilibrium: the unpushed plant does not move
     k = int(round((mu + 6 * sigma) / 1e-3))
     impulse = amp * sigma * math.sqrt(2 * math.pi)  # ∫ a exp(-(t-μ)²/2σ²) dt [N m s]
-    expected = np.linalg.solve(mass_matrix(SPONG, (0.0, 0.0)), [impulse, 0.0])
+    expected = np.linalg.solve(mass_matrix(spong_plant, (0.0, 0.0)), [impulse, 0.0])
     np.testing.assert_allclose(pushed["x"][0, k, 2:], expected, rtol=0.01)
     assert abs(expected[0]) > 0.1  # [rad/s]: not a tiny effect
     assert np.max(np.abs(pushed["x"][0, :, 0] - free["x"][0, :, 0])) > math.radians(5.0)
     # under LQR the same pulse pushes the passive joint away from where it is held
-    lqr = make_controller("lqr", SPONG)
-    held = _run(SPONG, lqr, x0)
-    hit = _run(SPONG, lqr, x0, pulses=pulse)
+    lqr = make_controller("lqr", spong_plant)
+    held = _run(spong_plant, lqr, x0)
+    hit = _run(spong_plant, lqr, x0, pulses=pulse)
     assert np.max(np.abs(hit["x"][0, :, 0] - held["x"][0, :, 0])) > math.radians(0.5)
 
 
-def test_benchmark_pulses_reach_both_joints():
+def test_benchmark_pulses_reach_both_joints(spong_plant):
     """The pulses category draws pulses on channel 0 (passive) and 1 (elbow), each with the
     configured peak; with one controller the passive angle's excursion grows with the
     severity."""
     from acrobot.analysis.robustness import _cases, _pulse_rows
 
     cfg = RobustnessConfig(n_starts=3, t_final=4.0, categories=("pulses",), pulse=(0.0, 0.2))
-    cases = [c for c in _cases(cfg, SPONG, cfg.dt) if c.category == "pulses"]
+    cases = [c for c in _cases(cfg, spong_plant, cfg.dt) if c.category == "pulses"]
     rows = _pulse_rows(cfg, cases[1], seed=3, starts=range(3), t_final=4.0)
     assert sorted(set(rows[:, :, 3].ravel())) == [0.0, 1.0]
-    peak = 0.2 * gravity_torque_scale(SPONG)
+    peak = 0.2 * gravity_torque_scale(spong_plant)
     assert np.all(np.abs(rows[:, :, 2]) <= peak) and np.all(np.abs(rows[:, :, 2]) >= peak / 2)
-    res = robustness_benchmark({"lqr": make_controller("lqr", SPONG)}, SPONG, cfg, seed=3)
+    res = robustness_benchmark(
+        {"lqr": make_controller("lqr", spong_plant)}, spong_plant, cfg, seed=3
+    )
     dev = {i: res.runs["max_dev_deg"][(res.runs["category"] == "pulses")
                                       & (res.runs["index"] == i)] for i in (0, 1)}  # fmt: skip
     assert np.all(dev[1] > dev[0])
 
 
 # --------------------------------------------------------------------- the benchmark
-def test_seed_decides_everything():
+def test_seed_decides_everything(spong_plant):
     """Same seed: identical runs. Other seed: other starts and noise, other outcomes."""
-    ctrls = {n: make_controller(n, SPONG) for n in ("lqr", "comsip_then_lqr")}
+    ctrls = {n: make_controller(n, spong_plant) for n in ("lqr", "comsip_then_lqr")}
     cfg = RobustnessConfig.quick(n_starts=2)
-    a = robustness_benchmark(ctrls, SPONG, cfg, seed=1)
-    b = robustness_benchmark(ctrls, SPONG, cfg, seed=1)
-    c = robustness_benchmark(ctrls, SPONG, cfg, seed=2)
+    a = robustness_benchmark(ctrls, spong_plant, cfg, seed=1)
+    b = robustness_benchmark(ctrls, spong_plant, cfg, seed=1)
+    c = robustness_benchmark(ctrls, spong_plant, cfg, seed=2)
     for key in a.runs:
         np.testing.assert_array_equal(a.runs[key], b.runs[key])
     assert a.scores() == b.scores()
@@ -174,14 +175,14 @@ def test_seed_decides_everything():
     )
 
 
-def test_held_rule_and_nominal_column():
+def test_held_rule_and_nominal_column(spong_plant):
     """Nominal runs are simulate_many's from the same starts; held is: not diverged and both
     wrapped angles below hold_deg at every sample (recomputed from the trajectories)."""
-    ctrls = {n: make_controller(n, SPONG) for n in ("lqr", "ncpfl")}
+    ctrls = {n: make_controller(n, spong_plant) for n in ("lqr", "ncpfl")}
     cfg = RobustnessConfig(n_starts=4, t_final=2.0, categories=("lag",), lag=(1.0,))
-    res = robustness_benchmark(ctrls, SPONG, cfg, seed=4)
+    res = robustness_benchmark(ctrls, spong_plant, cfg, seed=4)
     for name, ctrl in ctrls.items():
-        ref = simulate_many(SPONG, ctrl, res.starts, 2.0, record_every=1)
+        ref = simulate_many(spong_plant, ctrl, res.starts, 2.0, record_every=1)
         ang = np.abs(np.pi - np.mod(np.pi - ref.x[:, :, :2], 2 * np.pi))
         with np.errstate(invalid="ignore"):
             within = np.all(np.nan_to_num(ang, nan=np.inf) < math.radians(30.0), axis=(1, 2))
@@ -211,12 +212,12 @@ def test_config_rejects_impossible_severities(changes, match):
         RobustnessConfig(**changes)
 
 
-def test_inertia_cases_skipped_for_point_masses():
+def test_inertia_cases_skipped_for_point_masses(spong_plant):
     from acrobot.analysis.robustness import _cases
 
     cfg = RobustnessConfig(categories=("model",))
     paper = {c.case for c in _cases(cfg, AcrobotParams.paper(), cfg.dt)}
-    spong = {c.case for c in _cases(cfg, SPONG, cfg.dt)}
+    spong = {c.case for c in _cases(cfg, spong_plant, cfg.dt)}
     assert "Ip" not in paper and "Ia" not in paper and {"Ip", "Ia"} <= spong
 
 

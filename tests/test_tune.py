@@ -175,14 +175,13 @@ def test_score_counts_settle_times_in_whole_steps():
     assert s.max_torque == 30.0 and s.diverged == 1 and s.fraction == 0.75
 
 
-def test_evaluate_gains_matches_a_direct_batch_run():
+def test_evaluate_gains_matches_a_direct_batch_run(paper):
     from acrobot.batch import simulate_many
     from acrobot.controllers import ComSip
 
-    p = AcrobotParams.paper()
     x0s = design_set(n=3)
-    s = evaluate_gains(p, PAPER_GAINS, x0s, T_FINAL, DT, variant="consistent")
-    r = simulate_many(p, ComSip(p, PAPER_GAINS, "consistent"), x0s, T_FINAL, DT)
+    s = evaluate_gains(paper, PAPER_GAINS, x0s, T_FINAL, DT, variant="consistent")
+    r = simulate_many(paper, ComSip(paper, PAPER_GAINS, "consistent"), x0s, T_FINAL, DT)
     assert s.converged == int(r.converged.sum()) and s.n == 9
     assert s.max_torque == float(np.max(r.max_abs_torque))
 

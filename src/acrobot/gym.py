@@ -40,11 +40,13 @@ from typing import Any
 
 import numpy as np
 
+from .extras import MissingExtra
+
 try:
     import gymnasium as gym
     from gymnasium import spaces
 except ImportError:
-    raise ImportError("gymnasium is not installed: pip install 'acrobot[gym]'") from None
+    raise MissingExtra("gymnasium", "gym", "acrobot.gym") from None
 
 from ._jit import jit
 from .dynamics import tip_position

@@ -29,7 +29,22 @@ import numpy as np
 from ._jit import jit
 from .dynamics import _accel_tq
 
-__all__ = ["rk4_hold_step", "rk4_point", "rk4_update", "rk4_step_reevaluated", "state_ok"]
+__all__ = [
+    "steps",
+    "rk4_hold_step",
+    "rk4_point",
+    "rk4_update",
+    "rk4_step_reevaluated",
+    "state_ok",
+]
+
+
+def steps(t_final: float, dt: float) -> int:
+    """Number of fixed steps ``n`` of ``dt`` [s] in a run of ``t_final`` [s]: the nearest
+    whole number to ``t_final / dt`` (Python's ``round``, halves to even), so a ``dt`` that
+    does not divide ``t_final`` ends the run at ``n dt``, within ``dt / 2`` of ``t_final``.
+    Every fixed-step path of the package counts its steps with this function."""
+    return int(round(t_final / dt))
 
 
 @jit

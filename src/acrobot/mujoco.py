@@ -58,6 +58,8 @@ from typing import Any
 import numpy as np
 
 from .controllers.base import Controller
+from .extras import MissingExtra, require
+from .integrate import steps
 from .params import AcrobotParams
 from .simulate import Push, SimulationError, Trajectory
 
@@ -72,19 +74,12 @@ COULOMB_MODES = ("raise", "frictionloss")
 #: Joint rates beyond this [rad/s] count as a blow-up (as in :mod:`acrobot.simulate`).
 RUNAWAY_RATE = 1e5
 
-_INSTALL_MSG = "MuJoCo is not installed: pip install 'acrobot[mujoco]'"
-
-
-class MujocoNotInstalled(ImportError):
-    """The optional dependency ``mujoco`` is missing."""
+#: The optional dependency ``mujoco`` is missing (the package's :class:`MissingExtra`).
+MujocoNotInstalled = MissingExtra
 
 
 def _import_mujoco() -> Any:
-    try:
-        import mujoco
-    except ImportError:
-        raise MujocoNotInstalled(_INSTALL_MSG) from None
-    return mujoco
+    return require("mujoco", "mujoco", "the MuJoCo check")
 
 
 def _f(v: float) -> str:
@@ -191,7 +186,7 @@ def _check_run(x0, t_final, dt, record_every, torque_limit):
         raise ValueError(f"t_final must be positive, got {t_final}")
     if not (math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be positive, got {dt}")
-    n = int(round(t_final / dt))
+    n = steps(t_final, dt)
     if n < 1:
         raise ValueError(f"t_final = {t_final} is shorter than one step dt = {dt}")
     if isinstance(record_every, bool) or int(record_every) != record_every or record_every < 1:

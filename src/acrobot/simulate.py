@@ -30,7 +30,7 @@ import numpy as np
 from .com import sip_state
 from .controllers.base import Controller, control_period, reset_controller
 from .dynamics import _accel, total_energy
-from .integrate import rk4_hold_step, rk4_step_reevaluated, state_ok
+from .integrate import rk4_hold_step, rk4_step_reevaluated, state_ok, steps
 from .kernels import controller_spec, simulate_row
 from .params import AcrobotParams
 
@@ -338,7 +338,7 @@ def simulate(
         raise ValueError(f"torque limit must be positive, got {torque_limit}")
     lim = math.inf if torque_limit is None else float(torque_limit)
     p = params.plant_array()
-    n = int(round(t_final / dt))
+    n = steps(t_final, dt)
     if n < 1:
         raise ValueError(f"t_final = {t_final} is shorter than one step dt = {dt}")
     if engine not in ("python", "compiled", "auto"):

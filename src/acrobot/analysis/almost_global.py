@@ -36,8 +36,10 @@ from typing import Any
 import numpy as np
 
 from ..batch import simulate_many
+from ..controllers.base import Controller
 from ..criteria import ConvergenceCriterion
 from ..params import AcrobotParams
+from ..records import Record
 
 __all__ = [
     "FAILURE_KINDS",
@@ -48,6 +50,7 @@ __all__ = [
     "evaluate_set",
     "verify_design",
     "mujoco_agreement",
+    "MujocoAgreement",
 ]
 
 #: The kinds of failure :func:`failure_kind` assigns, in report order.
@@ -189,7 +192,7 @@ class SetResult:
 def evaluate_set(
     name: str,
     params: AcrobotParams,
-    controller: Any,
+    controller: Controller | None,
     x0: np.ndarray,
     t_final: float = 30.0,
     dt: float = 1e-3,
@@ -242,7 +245,7 @@ class Verification:
 
 def verify_design(
     params: AcrobotParams,
-    controller: Any,
+    controller: Controller | None,
     *,
     torque_limit: float | None = None,
     n_torus: int = 73,
@@ -303,24 +306,38 @@ def verify_design(
                                "precision": precision, "stopped": stop is not None})  # fmt: skip
 
 
+@dataclass(frozen=True)
+class MujocoAgreement(Record):
+    """Outcomes in this package's RK4 and under MuJoCo (:func:`mujoco_agreement`).
+
+    Attributes
+    ----------
+    ours, mujoco : ndarray of bool, shape (N,)
+        Converged per row.
+    agree : float
+        Fraction of rows with the same outcome.
+    disagree : ndarray of int
+        Rows with different outcomes.
+    """
+
+    ours: np.ndarray
+    mujoco: np.ndarray
+    agree: float
+    disagree: np.ndarray
+
+
 def mujoco_agreement(
     params: AcrobotParams,
-    controller: Any,
+    controller: Controller | None,
     x0: np.ndarray,
     *,
     t_final: float = 30.0,
     dt: float = 1e-3,
     criterion: ConvergenceCriterion | None = None,
     torque_limit: float | None = None,
-) -> dict[str, Any]:
+) -> MujocoAgreement:
     """Outcome (converged or not) of each row of ``x0`` in this package's RK4 and under
-    MuJoCo's integrator (:func:`acrobot.mujoco.simulate`, same step and hold).
-
-    Returns
-    -------
-    dict
-        ``ours``, ``mujoco`` (bool arrays), ``agree`` (fraction), ``disagree`` (indices).
-    """
+    MuJoCo's integrator (:func:`acrobot.mujoco.simulate`, same step and hold)."""
     from ..mujoco import simulate as mj_simulate
 
     crit = ConvergenceCriterion() if criterion is None else criterion
@@ -331,5 +348,5 @@ def mujoco_agreement(
         tr = mj_simulate(params, controller, x, t_final, dt=dt, torque_limit=torque_limit)
         theirs[i] = crit.evaluate(tr.t, tr.x)[0]
     agree = ours == theirs
-    return {"ours": ours, "mujoco": theirs, "agree": float(agree.mean()),
-            "disagree": np.flatnonzero(~agree)}  # fmt: skip
+    return MujocoAgreement(ours=ours, mujoco=theirs, agree=float(agree.mean()),
+                           disagree=np.flatnonzero(~agree))  # fmt: skip

@@ -37,9 +37,10 @@ import numpy as np
 
 from .. import __version__
 from ..controllers import LQR, Compiled, ComSip, KernelSpec, Saturated
-from ..controllers.base import KIND_NAMES
+from ..controllers.base import KIND_NAMES, Controller
 from ..controllers.compiled import KIND_COMPILED, ControllerError, resolve
 from ..criteria import ConvergenceCriterion
+from ..integrate import steps
 from ..params import AcrobotParams
 from .sweep import DEFAULT_CHUNK_ROWS, Output, Sweep, SweepResult, run_sweep
 
@@ -153,12 +154,12 @@ def _limit(value: float) -> float | None:
     return None if math.isinf(value) else float(value)
 
 
-def controller_config(controller: Any) -> dict[str, Any]:
+def controller_config(controller: Controller | None) -> Mapping[str, Any]:
     """JSON description of a controller the batch engine compiles.
 
     Returns
     -------
-    dict
+    mapping
         ``name``, ``description`` (one line), the controller's own fields (``gains``,
         ``variant``, ... for ComSip; ``K``, ``Q``, ``R`` for LQR; ``limit`` and ``inner`` for
         Saturated), and ``kernel_spec`` = ``{"kind", "kind_name", "data", "limit"}`` (limit
@@ -294,7 +295,7 @@ def _velocities(value: Any) -> list[list[float]]:
 
 def basin_sweep(
     params: AcrobotParams,
-    controller: Any,
+    controller: Controller | None,
     thp_deg: Sequence[float] = (-180.0, 180.0, 37),
     tha_deg: Sequence[float] = (-180.0, 180.0, 37),
     velocities: Sequence[Sequence[float]] = ((0.0, 0.0),),
@@ -332,7 +333,7 @@ def basin_sweep(
     t_final, dt = float(t_final), float(dt)
     if not (math.isfinite(t_final) and t_final > 0 and math.isfinite(dt) and dt > 0):
         raise ValueError(f"t_final and dt must be positive, got {t_final}, {dt}")
-    n_steps = int(round(t_final / dt))
+    n_steps = steps(t_final, dt)
     if n_steps < 1:
         raise ValueError(f"t_final = {t_final} is shorter than one step dt = {dt}")
     axes = {"theta_p_deg": _grid_axis(thp_deg, "theta_p"),
@@ -403,7 +404,7 @@ class _KernelController:
 
 def basin_rows(
     config: Mapping[str, Any], start: int, stop: int, workers: int | None = None
-) -> dict[str, np.ndarray]:
+) -> Mapping[str, np.ndarray]:
     """Rows ``start:stop`` of the basin described by ``config`` (the Dask/chunk task).
 
     A pure function of its arguments: the plant, the controller's kernel data, the grid
@@ -412,8 +413,8 @@ def basin_rows(
 
     Returns
     -------
-    dict
-        Arrays of :data:`OUTPUTS`, each of length ``stop - start``.
+    mapping
+        Arrays of :data:`OUTPUTS` by name, each of length ``stop - start``.
     """
     from ..batch import simulate_many
 
@@ -539,7 +540,7 @@ def basin_dataset(sweep: Sweep, data: Mapping[str, np.ndarray] | None):
 
 def basin_map(
     params: AcrobotParams,
-    controller: Any,
+    controller: Controller | None,
     thp_deg: Sequence[float] = (-180.0, 180.0, 37),
     tha_deg: Sequence[float] = (-180.0, 180.0, 37),
     velocities: Sequence[Sequence[float]] = ((0.0, 0.0),),

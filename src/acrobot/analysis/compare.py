@@ -45,9 +45,11 @@ from ..batch import simulate_many
 from ..batch.engine import BLOCK_ROWS, BLOCK_STEPS
 from ..batch.metrics import run_metrics
 from ..criteria import ConvergenceCriterion
+from ..integrate import steps
 from ..kernels import controller_spec
 from ..params import AcrobotParams
 from ..simulate import RUNAWAY_RATE
+from ..tables import markdown_table
 
 __all__ = [
     "SUMMARY_COLUMNS",
@@ -175,15 +177,11 @@ class CompareResult:
     def to_markdown(self) -> str:
         """The summary as a Markdown table, with the set and the aggregation stated."""
         head, body = self._cells()
-        head = [_md(c) for c in head]
-        body = [[_md(c) for c in r] for r in body]
         out = [
             f"Plant: {_plant_line(self.params)}. {self.describe()}.",
             "",
-            "| " + " | ".join(head) + " |",
-            "|" + "|".join(["---"] + ["---:"] * (len(head) - 1)) + "|",
+            markdown_table(head, body, numeric=True),
         ]
-        out += ["| " + " | ".join(r) + " |" for r in body]
         out += ["", "Aggregation: " + "; ".join(
             f"{title}: {how}" for _k, title, _u, how in SUMMARY_COLUMNS) + "."]  # fmt: skip
         return "\n".join(out) + "\n"
@@ -204,11 +202,6 @@ def _plant_line(p: AcrobotParams) -> str:
         f"lp = {p.lp:g} m, la = {p.la:g} m, lcp = {p.lcp:g} m, lca = {p.lca:g} m, "
         f"mp = {p.mp:g} kg, ma = {p.ma:g} kg, Ip = {p.Ip:g}, Ia = {p.Ia:g} kg m², g = {p.g:g}"
     )
-
-
-def _md(cell: str) -> str:
-    """A table cell for Markdown (a literal ``|`` would end the cell)."""
-    return cell.replace("|", "\\|")
 
 
 def _format(key: str, v: Any) -> str:
@@ -287,7 +280,7 @@ def _python_rows(params, ctrl, x0s, t_final, dt, crit, torque_limit, workers) ->
     """``simulate_many`` with recording, in row blocks; the sums of the module docstring on
     the recorded trajectories (samples after a divergence are NaN and left out)."""
     rows = x0s.shape[0]
-    n = int(round(t_final / dt))
+    n = steps(t_final, dt)
     block = max(1, _FALLBACK_SAMPLES // (n + 1))
     parts = []
     for b0 in range(0, rows, block):
@@ -408,7 +401,7 @@ def compare_controllers(
     t_final, dt = float(t_final), float(dt)
     if not (math.isfinite(t_final) and t_final > 0 and math.isfinite(dt) and dt > 0):
         raise ValueError(f"t_final and dt must be positive, got {t_final}, {dt}")
-    n = int(round(t_final / dt))
+    n = steps(t_final, dt)
     if n < 1:
         raise ValueError(f"t_final = {t_final} is shorter than one step dt = {dt}")
     if torque_limit is not None and not float(torque_limit) > 0:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -17,9 +18,10 @@ import numpy as np
 from .._jit import jit
 from ..controllers.com_sip import PAPER_GAINS, _comsip
 from ..params import AcrobotParams
+from ..records import Record
 from .structure import random_states
 
-__all__ = ["denominator_study"]
+__all__ = ["DenominatorStudy", "denominator_study"]
 
 
 @jit
@@ -45,9 +47,53 @@ def _denominators(p, gains, thp, tha, dthp, dtha):
     return out  # fmt: skip
 
 
+@dataclass(frozen=True)
+class DenominatorStudy(Record):
+    """What :func:`denominator_study` measures.
+
+    Attributes
+    ----------
+    ang : ndarray, shape (n,)
+        Grid angles [rad].
+    den : ndarray, shape (n, n)
+        ``A + Mp P`` at θp = ang[i], θa = ang[j].
+    min_grid, min_thp_deg, min_tha_deg : float
+        Smallest magnitude on the grid and where [deg].
+    min_refined, min_refined_tha_deg : float
+        Bounded scalar minimisation in θa around it, and where [deg].
+    max, max_tha_deg : float
+        Largest magnitude and where [deg].
+    sign : str
+        ``"negative"``, ``"positive"`` or ``"mixed"`` over the grid.
+    rate_dependence : float
+        Largest change with the rates.
+    thp_dependence : float
+        Largest spread along θp at fixed θa.
+    variant_gain_dependence : float
+        Largest difference to the controllers' ``terms(x).denominator``.
+    fraction_below_twice_min : float
+        Fraction of the grid below twice the refined minimum.
+    """
+
+    ang: np.ndarray
+    den: np.ndarray
+    min_grid: float
+    min_thp_deg: float
+    min_tha_deg: float
+    min_refined: float
+    min_refined_tha_deg: float
+    max: float
+    max_tha_deg: float
+    sign: str
+    rate_dependence: float
+    thp_dependence: float
+    variant_gain_dependence: float
+    fraction_below_twice_min: float
+
+
 def denominator_study(
     params: AcrobotParams, n: int, samples: int, controllers: Sequence[Any] = ()
-) -> dict[str, Any]:
+) -> DenominatorStudy:
     """``A + Mp P`` on an ``n`` × ``n`` grid of (θp, θa) at rest, and how it depends on the rest.
 
     Parameters
@@ -63,13 +109,7 @@ def denominator_study(
 
     Returns
     -------
-    dict
-        ``ang`` (n,) [rad] and ``den`` (n, n) (``den[i, j]`` at θp = ang[i], θa = ang[j]);
-        ``min_grid``, ``min_thp_deg``, ``min_tha_deg`` (smallest magnitude on the grid and
-        where), ``min_refined``, ``min_refined_tha_deg`` (bounded scalar minimisation in θa
-        around it), ``max``, ``max_tha_deg``, ``sign`` (``"negative"``, ``"positive"`` or
-        ``"mixed"``), ``rate_dependence``, ``thp_dependence`` (largest spread along θp at
-        fixed θa), ``variant_gain_dependence`` and ``fraction_below_twice_min``.
+    DenominatorStudy
     """
     from scipy.optimize import minimize_scalar
 
@@ -100,19 +140,19 @@ def denominator_study(
         f, bounds=(a0 - step, a0 + step), method="bounded", options={"xatol": 1e-12}
     )
     imax = np.unravel_index(int(np.argmax(mag)), mag.shape)
-    return {
-        "ang": ang,
-        "den": den,
-        "min_grid": float(mag[i, j]),
-        "min_thp_deg": math.degrees(float(ang[i])),
-        "min_tha_deg": math.degrees(a0),
-        "min_refined": float(opt.fun),
-        "min_refined_tha_deg": math.degrees(float(opt.x)),
-        "max": float(mag[imax]),
-        "max_tha_deg": math.degrees(float(ang[imax[1]])),
-        "sign": "negative" if np.all(den < 0) else "positive" if np.all(den > 0) else "mixed",
-        "rate_dependence": float(np.max(np.abs(with_rates - at_rest))),
-        "thp_dependence": float(np.max(np.ptp(den, axis=0))),
-        "variant_gain_dependence": other,
-        "fraction_below_twice_min": float(np.mean(mag < 2.0 * float(opt.fun))),
-    }
+    return DenominatorStudy(
+        ang=ang,
+        den=den,
+        min_grid=float(mag[i, j]),
+        min_thp_deg=math.degrees(float(ang[i])),
+        min_tha_deg=math.degrees(a0),
+        min_refined=float(opt.fun),
+        min_refined_tha_deg=math.degrees(float(opt.x)),
+        max=float(mag[imax]),
+        max_tha_deg=math.degrees(float(ang[imax[1]])),
+        sign="negative" if np.all(den < 0) else "positive" if np.all(den > 0) else "mixed",
+        rate_dependence=float(np.max(np.abs(with_rates - at_rest))),
+        thp_dependence=float(np.max(np.ptp(den, axis=0))),
+        variant_gain_dependence=other,
+        fraction_below_twice_min=float(np.mean(mag < 2.0 * float(opt.fun))),
+    )

@@ -21,7 +21,7 @@ the caller.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,12 +30,16 @@ import numpy as np
 
 from .._jit import jit
 from ..com import sip_jit
+from ..controllers.base import Controller
+from ..controllers.com_sip import ComSip
 from ..criteria import ConvergenceCriterion
 from ..params import AcrobotParams
+from ..records import Record
 from ..simulate import Trajectory
 from .basin import basin_dataset, basin_sweep, run_basin
 
 __all__ = [
+    "RunSummary",
     "CRITERIA",
     "CRITERION_LABELS",
     "BasinRun",
@@ -96,7 +100,7 @@ def polar(params: AcrobotParams, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return ths.reshape(shape), rs.reshape(shape)
 
 
-def window_flags(params: AcrobotParams, x: np.ndarray, r_des: float) -> dict[str, np.ndarray]:
+def window_flags(params: AcrobotParams, x: np.ndarray, r_des: float) -> Mapping[str, np.ndarray]:
     """Every criterion of :data:`CRITERIA` over windows of samples, and window statistics.
 
     Parameters
@@ -110,7 +114,7 @@ def window_flags(params: AcrobotParams, x: np.ndarray, r_des: float) -> dict[str
 
     Returns
     -------
-    dict
+    mapping
         For each criterion name a bool array of shape (...) (True: inside at every sample);
         ``spin`` (θa swept more than 2π within the window), ``ths_max`` (largest ``|θs|``
         [rad]), ``rs_min``, ``rs_max`` [m], ``tha_min``, ``tha_max`` [rad] (unwrapped),
@@ -142,14 +146,14 @@ def window_flags(params: AcrobotParams, x: np.ndarray, r_des: float) -> dict[str
 
 def tail_pass(
     params: AcrobotParams,
-    controller: Any,
+    controller: Controller | None,
     x_start: np.ndarray,
     valid: np.ndarray,
     hold: float,
     dt: float,
     r_des: float,
     workers: int | None = None,
-) -> dict[str, np.ndarray]:
+) -> Mapping[str, np.ndarray]:
     """Continue each run from ``x_start`` for ``hold`` seconds and judge that window.
 
     The closed loop is autonomous (no push, a time-invariant controller), so continuing from
@@ -172,7 +176,7 @@ def tail_pass(
 
     Returns
     -------
-    dict
+    mapping
         :func:`window_flags` of every row (NaN statistics for the rows not continued), and
         ``diverged`` (the continuation diverged).
     """
@@ -199,7 +203,7 @@ def tail_pass(
     return out
 
 
-def trajectory_flags(traj: Trajectory, hold: float, r_des: float) -> dict[str, Any]:
+def trajectory_flags(traj: Trajectory, hold: float, r_des: float) -> Mapping[str, bool | float]:
     """:func:`window_flags` over the last ``hold`` seconds of a trajectory (scalars)."""
     sel = traj.t >= traj.t[-1] - hold - 1e-9
     flags = window_flags(traj.params, traj.x[sel][None], r_des)
@@ -226,7 +230,7 @@ class BasinRun:
 
 def judged_basin(
     params: AcrobotParams,
-    ctrl: Any,
+    ctrl: ComSip,
     label: str,
     thp: tuple[float, float, int],
     tha: tuple[float, float, int],
@@ -286,7 +290,78 @@ def outcome_categories(run: BasinRun) -> np.ndarray:
     return cat
 
 
-def run_summary(traj: Trajectory, r_des: float, hold: float, last: float) -> dict[str, Any]:
+@dataclass(frozen=True)
+class RunSummary(Record):
+    """What :func:`run_summary` reports of one run.
+
+    Attributes
+    ----------
+    converged : bool
+        The project's criterion (:class:`~acrobot.criteria.ConvergenceCriterion`).
+    settle : float
+        Its settle time [s].
+    converged5 : bool
+        Joint box 5°, 0.2 rad/s.
+    settle5 : float
+        Its settle time [s].
+    window : Mapping[str, bool | float]
+        :func:`trajectory_flags` over the last ``hold`` seconds.
+    ths_min, ths_max : float
+        Range of θs over the last ``last`` seconds [rad].
+    rs_min, rs_max : float
+        Range of rs [m].
+    rs_mean : float
+        Mean rs [m].
+    tha_min, tha_max : float
+        Range of θa (unwrapped) [rad].
+    thp_min, thp_max : float
+        Range of θp [rad].
+    rate_max : float
+        Largest joint rate [rad/s].
+    tha_turns : float
+        Turns swept by θa over the run.
+    helicopter : bool
+        θa swept more than a turn.
+    tau_peak : float
+        Peak |τa| [N m].
+    tau_first : float
+        Peak |τa| over the first 2 s [N m].
+    tau_last : float
+        Peak |τa| over the last 2 s [N m].
+    t_tha_pos : float
+        First time θa > 0 [s] (NaN if never).
+    t_thp_neg : float
+        First time θp < 0 [s] (NaN if never).
+    last : float
+        The span of the ranges [s].
+    """
+
+    converged: bool
+    settle: float
+    converged5: bool
+    settle5: float
+    window: Mapping[str, bool | float]
+    ths_min: float
+    ths_max: float
+    rs_min: float
+    rs_max: float
+    rs_mean: float
+    tha_min: float
+    tha_max: float
+    thp_min: float
+    thp_max: float
+    rate_max: float
+    tha_turns: float
+    helicopter: bool
+    tau_peak: float
+    tau_first: float
+    tau_last: float
+    t_tha_pos: float
+    t_thp_neg: float
+    last: float
+
+
+def run_summary(traj: Trajectory, r_des: float, hold: float, last: float) -> RunSummary:
     """Convergence, the window criteria and what the run does over its last seconds.
 
     ``r_des`` [m] is the CoM criterion's radius, ``hold`` [s] the window of the criteria at
@@ -305,36 +380,36 @@ def run_summary(traj: Trajectory, r_des: float, hold: float, last: float) -> dic
     end = t >= t[-1] - 2.0 - 1e-9
     th_a_pos = np.flatnonzero(x[:, 1] > 0)
     th_p_neg = np.flatnonzero(x[:, 0] < 0)
-    return {
-        "converged": conv,
-        "settle": settle,
-        "converged5": conv5,
-        "settle5": settle5,
-        "window": trajectory_flags(traj, hold, r_des),
-        "ths_min": float(np.min(sip[sel, 0])),
-        "ths_max": float(np.max(sip[sel, 0])),
-        "rs_min": float(np.min(sip[sel, 1])),
-        "rs_max": float(np.max(sip[sel, 1])),
-        "rs_mean": float(np.mean(sip[sel, 1])),
-        "tha_min": float(np.min(x[sel, 1])),
-        "tha_max": float(np.max(x[sel, 1])),
-        "thp_min": float(np.min(x[sel, 0])),
-        "thp_max": float(np.max(x[sel, 0])),
-        "rate_max": float(np.max(np.abs(x[sel, 2:]))),
-        "tha_turns": float(np.ptp(x[:, 1]) / _TWO_PI),
-        "helicopter": bool(np.ptp(x[:, 1]) > _TWO_PI),
-        "tau_peak": float(np.max(np.abs(u))),
-        "tau_first": float(np.max(np.abs(u[first]))),
-        "tau_last": float(np.max(np.abs(u[end]))),
-        "t_tha_pos": float(t[th_a_pos[0]]) if th_a_pos.size else math.nan,
-        "t_thp_neg": float(t[th_p_neg[0]]) if th_p_neg.size else math.nan,
-        "last": last,
-    }
+    return RunSummary(
+        converged=conv,
+        settle=settle,
+        converged5=conv5,
+        settle5=settle5,
+        window=trajectory_flags(traj, hold, r_des),
+        ths_min=float(np.min(sip[sel, 0])),
+        ths_max=float(np.max(sip[sel, 0])),
+        rs_min=float(np.min(sip[sel, 1])),
+        rs_max=float(np.max(sip[sel, 1])),
+        rs_mean=float(np.mean(sip[sel, 1])),
+        tha_min=float(np.min(x[sel, 1])),
+        tha_max=float(np.max(x[sel, 1])),
+        thp_min=float(np.min(x[sel, 0])),
+        thp_max=float(np.max(x[sel, 0])),
+        rate_max=float(np.max(np.abs(x[sel, 2:]))),
+        tha_turns=float(np.ptp(x[:, 1]) / _TWO_PI),
+        helicopter=bool(np.ptp(x[:, 1]) > _TWO_PI),
+        tau_peak=float(np.max(np.abs(u))),
+        tau_first=float(np.max(np.abs(u[first]))),
+        tau_last=float(np.max(np.abs(u[end]))),
+        t_tha_pos=float(t[th_a_pos[0]]) if th_a_pos.size else math.nan,
+        t_thp_neg=float(t[th_p_neg[0]]) if th_p_neg.size else math.nan,
+        last=last,
+    )
 
 
 def mirror_check(
     params: AcrobotParams,
-    ctrl: Any,
+    ctrl: ComSip,
     n: int,
     velocity: Sequence[float],
     t_final: float,

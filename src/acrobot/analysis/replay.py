@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from ..controllers.base import Controller
 from ..params import AcrobotParams
 
 __all__ = ["Replays", "replay_rows", "subset_rows", "basin_states", "basin_replays",
@@ -83,7 +84,7 @@ def subset_rows(shape: Sequence[int], max_cells: int | None) -> np.ndarray:
 
 def replay_rows(
     params: AcrobotParams,
-    controller: Any,
+    controller: Controller | None,
     x0s: np.ndarray,
     t_final: float,
     dt: float,
@@ -146,7 +147,7 @@ def basin_states(ds: Any) -> np.ndarray:
 
 def basin_replays(
     ds: Any,
-    controller: Any,
+    controller: Controller | None,
     *,
     frame_dt: float = DEFAULT_FRAME_DT,
     max_cells: int | None = DEFAULT_MAX_CELLS,
@@ -189,7 +190,7 @@ def compare_replays(
     max_cells: int | None = DEFAULT_MAX_CELLS,
     torque_limit: float | None = None,
     workers: int | None = None,
-) -> dict[str, Replays]:
+) -> Mapping[str, Replays]:
     """Replays of a grid comparison's cells, one :class:`Replays` per controller.
 
     Parameters

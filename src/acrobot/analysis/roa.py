@@ -34,6 +34,7 @@ import numpy as np
 
 from ..batch import StopCertificate, simulate_many
 from ..controllers import LQR, Saturated
+from ..controllers.base import Controller
 from ..controllers.lqr import LQRCatch
 from ..criteria import ConvergenceCriterion
 from ..params import AcrobotParams
@@ -244,7 +245,7 @@ STOP_CHECK: dict[str, float] = {"n_samples": 100, "confirm": 1, "t_final": 3.0}
 
 def box_stop_certificate(
     params: AcrobotParams,
-    controller: Any,
+    controller: Controller | None,
     torque_limit: float | None = None,
     dt: float = 1e-3,
     criterion: ConvergenceCriterion | None = None,
@@ -271,7 +272,7 @@ def box_level(S: np.ndarray, criterion: ConvergenceCriterion | None = None) -> f
     return float(np.min(b**2 / np.diag(np.linalg.inv(np.asarray(S, dtype=float)))))
 
 
-def catch_lqr(controller: Any) -> LQR | None:
+def catch_lqr(controller: Controller | None) -> LQR | None:
     """The LQR that ``controller`` hands over to (itself if it is one; through
     :class:`~acrobot.controllers.Saturated` wrappers), or None if it has none."""
     c = controller
@@ -288,7 +289,7 @@ def catch_lqr(controller: Any) -> LQR | None:
 
 def stop_certificate(
     params: AcrobotParams,
-    controller: Any,
+    controller: Controller | None,
     torque_limit: float | None = None,
     **roa: Any,
 ) -> tuple[StopCertificate | None, RoaEstimate | None]:

@@ -42,7 +42,9 @@ VALIDATION_KINDS: tuple[str, ...] = ("slices", "random")
 VALIDATION_SEED = 1
 
 
-def validation_states(kinds: Sequence[str], n: int, rate_max: float = 3.0) -> dict[str, Any]:
+def validation_states(
+    kinds: Sequence[str], n: int, rate_max: float = 3.0
+) -> Mapping[str, np.ndarray]:
     """Held-out initial states to choose a design with.
 
     Parameters
@@ -58,7 +60,7 @@ def validation_states(kinds: Sequence[str], n: int, rate_max: float = 3.0) -> di
 
     Returns
     -------
-    dict of str to ndarray, shape (M, 4)
+    mapping of str to ndarray, shape (M, 4)
         One named set per slice or sample [rad, rad/s].
     """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:

@@ -18,16 +18,21 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..com import com_jacobian, sip_apo, sip_state
+from ..controllers.base import Controller
 from ..dynamics import forward_dynamics, mass_matrix
 from ..params import AcrobotParams
+from ..records import Record
 from .outcomes import polar
 
 __all__ = [
+    "Singularities",
+    "PrintedCErrors",
     "coupling_zeros",
     "eq17_error",
     "linear_eigs",
@@ -93,26 +98,37 @@ def eq17_error(
     return err17, scale17
 
 
-def singularities(params: AcrobotParams, n: int) -> dict[str, float]:
-    """The singularities of (16) and of the radial direction on an ``n`` × ``n`` grid of angles.
+@dataclass(frozen=True)
+class Singularities(Record):
+    """The singularities of (16) and of the radial direction (:func:`singularities`).
 
-    Returns
-    -------
-    dict
-        ``rs_min`` (smallest CoM radius, the denominator of (16)) [m]; ``rs_min_exact``, its
-        bound ``|k1 - k2|`` [m] (``rs = |k1 e1 + k2 e12|``, reached at ``θa = ±π``);
-        ``ap_min``, the smallest ``hypot(A, P)`` (some joint always moves θs);
-        ``radial_aligned``, the largest ``|∂rs/∂q|`` with aligned links ``θa = 0`` [m/rad].
+    Attributes
+    ----------
+    rs_min : float
+        Smallest CoM radius, the denominator of (16) [m].
+    rs_min_exact : float
+        Its bound ``|k1 - k2|`` [m] (``rs = |k1 e1 + k2 e12|``, reached at ``θa = ±π``).
+    ap_min : float
+        Smallest ``hypot(A, P)`` (some joint always moves θs).
+    radial_aligned : float
+        Largest ``|∂rs/∂q|`` with aligned links ``θa = 0`` [m/rad].
     """
+
+    rs_min: float
+    rs_min_exact: float
+    ap_min: float
+    radial_aligned: float
+
+
+def singularities(params: AcrobotParams, n: int) -> Singularities:
+    """The singularities of (16) and of the radial direction on an ``n``² grid of angles."""
     ang = np.radians(np.linspace(-180.0, 180.0, n, endpoint=False))
     P_, A_ = np.meshgrid(ang, ang, indexing="ij")
     grid = np.stack([P_.ravel(), A_.ravel(), np.zeros(P_.size), np.zeros(P_.size)], axis=1)
     _, rs = polar(params, grid)
     k1 = (params.mp * params.lcp + params.ma * params.lp) / params.ms
     k2 = params.ma * params.lca / params.ms
-    out = {"rs_min": float(np.min(rs)), "rs_min_exact": abs(k1 - k2)}
     apo = np.array([sip_apo(params, row)[:2] for row in grid[:: max(1, grid.shape[0] // 20000)]])
-    out["ap_min"] = float(np.min(np.hypot(apo[:, 0], apo[:, 1])))
     # radial Jacobian ∂rs/∂q = (xc Jx + yc Jy) / rs at aligned links θa = 0
     aligned = 0.0
     for thp in ang:
@@ -122,8 +138,12 @@ def singularities(params: AcrobotParams, n: int) -> dict[str, float]:
         xc, yc = -s[1] * math.sin(s[0]), s[1] * math.cos(s[0])
         drs = (xc * jac[0] + yc * jac[1]) / s[1]
         aligned = max(aligned, float(np.max(np.abs(drs))))
-    out["radial_aligned"] = aligned
-    return out
+    return Singularities(
+        rs_min=float(np.min(rs)),
+        rs_min_exact=abs(k1 - k2),
+        ap_min=float(np.min(np.hypot(apo[:, 0], apo[:, 1]))),
+        radial_aligned=aligned,
+    )
 
 
 def coupling_zeros(params: AcrobotParams, n: int = 3601) -> tuple[float, list[float]]:
@@ -143,16 +163,28 @@ def coupling_zeros(params: AcrobotParams, n: int = 3601) -> tuple[float, list[fl
     return float(np.min(np.abs(mpa))), zeros
 
 
-def printed_c_errors(params: AcrobotParams, xs: np.ndarray) -> dict[str, float]:
-    """The C coefficients as printed under eq. (20) against ``Jᵀ / diag(M)`` (point masses).
+@dataclass(frozen=True)
+class PrintedCErrors(Record):
+    """Largest relative errors of the printed C coefficients (:func:`printed_c_errors`).
 
-    Returns
-    -------
-    dict
-        Largest relative errors over the states ``xs`` (shape (n, 4)): ``Ca_err`` (Cafx,
-        Cafy), ``C_printed_err`` (Cpfx, Cpfy with the printed D) and ``C_fixed_err`` (with
-        D's term ``2 lp mp ma c(θa)`` times ``la``, i.e. ``D = ms Mpp``: defect 3).
+    Attributes
+    ----------
+    C_printed_err : float
+        Cpfx, Cpfy with the printed D.
+    C_fixed_err : float
+        With D's term ``2 lp mp ma c(θa)`` times ``la``, i.e. ``D = ms Mpp`` (defect 3).
+    Ca_err : float
+        Cafx, Cafy.
     """
+
+    C_printed_err: float
+    C_fixed_err: float
+    Ca_err: float
+
+
+def printed_c_errors(params: AcrobotParams, xs: np.ndarray) -> PrintedCErrors:
+    """The C coefficients as printed under eq. (20) against ``Jᵀ / diag(M)`` (point masses),
+    over the states ``xs`` (shape (n, 4))."""
     lp, la, mp, ma, ms = params.lp, params.la, params.mp, params.ma, params.ms
     worst_printed, worst_fixed, worst_a = 0.0, 0.0, 0.0
     for x in xs:
@@ -184,10 +216,10 @@ def printed_c_errors(params: AcrobotParams, xs: np.ndarray) -> dict[str, float]:
             else:
                 worst_fixed = max(worst_fixed, rel)
         worst_a = max(worst_a, float(np.max(np.abs(printed_a - truth_a)) / np.max(np.abs(truth_a))))
-    return {"C_printed_err": worst_printed, "C_fixed_err": worst_fixed, "Ca_err": worst_a}
+    return PrintedCErrors(C_printed_err=worst_printed, C_fixed_err=worst_fixed, Ca_err=worst_a)
 
 
-def linear_eigs(params: AcrobotParams, ctrl: Any) -> tuple[np.ndarray, np.ndarray]:
+def linear_eigs(params: AcrobotParams, ctrl: Controller | None) -> tuple[np.ndarray, np.ndarray]:
     """Closed-loop eigenvalues at upright and which of them are zero.
 
     Central differences (``closed_loop_jacobian``) at steps 1e-5 and 1e-6: an eigenvalue that

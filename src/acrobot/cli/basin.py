@@ -20,6 +20,7 @@ import time
 from typing import Any
 
 from ..controllers import Saturated
+from ..integrate import steps
 from ._common import number_list, parse_numbers, positive_int
 from ._html import add_html_arguments, write_html
 from .options import (
@@ -168,7 +169,7 @@ def run(args: argparse.Namespace) -> int:
         velocities_deg = [(0.0, 0.0)]
     n_rows = len(velocities_deg) * args.thp[2] * args.tha[2]
     check_request(args, states=n_rows, bytes_per_state=BYTES_PER_RUN,
-                  steps_per_state=round(args.t_final / args.dt), max_steps=MAX_TOTAL_STEPS,
+                  steps_per_state=steps(args.t_final, args.dt), max_steps=MAX_TOTAL_STEPS,
                   what="grid points")  # fmt: skip
     params = plant_from_args(args)
     source = plant_label(args)
@@ -239,9 +240,9 @@ def run(args: argparse.Namespace) -> int:
     heli = ds.helicopter.values
     print(f"helicopter:  {_pct(heli.mean())} ({int(heli.sum())} of {heli.size})")
     print(f"diverged:    {int(ds.diverged.values.sum())}")
-    steps = rep.rows_computed * n_steps
-    rate = f", {steps / rep.elapsed:.3g} steps/s" if steps and rep.elapsed > 0 else ""
-    print(f"wall time:   {wall:.2f} s ({steps:.3g} steps computed{rate})")
+    done = rep.rows_computed * n_steps
+    rate = f", {done / rep.elapsed:.3g} steps/s" if done and rep.elapsed > 0 else ""
+    print(f"wall time:   {wall:.2f} s ({done:.3g} steps computed{rate})")
     if "t_stopped" in ds:
         import numpy as np
 

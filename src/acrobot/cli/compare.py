@@ -108,6 +108,7 @@ def _random_states(args: argparse.Namespace, rates: tuple[float, float]) -> np.n
 def run(args: argparse.Namespace) -> int:
     """Build the controllers, run the comparison, print the table, write the outputs."""
     from ..analysis.compare import compare_controllers, grid_states
+    from ..integrate import steps
 
     if args.plot is not None and args.set != "grid":
         raise ValueError("--plot draws basin maps: it needs --set grid")
@@ -115,9 +116,9 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--html shows basin maps: it needs --set grid")
     n_states = args.n if args.set == "random" else args.thp[2] * args.tha[2]
     n_ctrl = len(args.controllers) + (args.design is not None)
-    steps = n_states * n_ctrl * round(args.t_final / args.dt)
+    total = n_states * n_ctrl * steps(args.t_final, args.dt)
     check_request(args, states=n_states * n_ctrl, bytes_per_state=BYTES_PER_RUN,
-                  steps_per_state=round(args.t_final / args.dt), max_steps=MAX_TOTAL_STEPS,
+                  steps_per_state=steps(args.t_final, args.dt), max_steps=MAX_TOTAL_STEPS,
                   what="runs")  # fmt: skip
     params = plant_from_args(args)
     ctrls = controllers_from_args(args, params)
@@ -142,7 +143,7 @@ def run(args: argparse.Namespace) -> int:
     print()
     print("converged: fraction of all runs; settle times, max |τa| over converged runs; "
           "effort, energy, std(Δτ): medians over converged runs.")  # fmt: skip
-    print(f"wall time: {res.info['elapsed']:.2f} s ({steps:.3g} steps)")
+    print(f"wall time: {res.info['elapsed']:.2f} s ({total:.3g} steps)")
     with Outputs() as out:
         if args.markdown is not None:
             out.write_text(args.markdown, res.to_markdown())

@@ -167,10 +167,8 @@ def report(data: Fig2Data, criterion: ConvergenceCriterion | None = None) -> lis
     converged, settle = crit.evaluate(data.traj.t, data.traj.x)
     fast = "n/a" if data.fast is None else f"{data.fast[0]:.4g} Hz, amplitude {_deg(data.fast[1])}"
     slow = "n/a" if data.slow is None else f"{data.slow[0]:.4g} Hz, amplitude {_deg(data.slow[1])}"
-    rate = _num(env["decay_rate"], ".3g", " 1/s")
-    trend = (
-        "decays" if env["decays"] else "does not decay" if math.isfinite(env["decay_rate"]) else ""
-    )
+    rate = _num(env.decay_rate, ".3g", " 1/s")
+    trend = "decays" if env.decays else "does not decay" if math.isfinite(env.decay_rate) else ""
     lines = [
         f"ω:              {_num(r.omega, '.5g', ' rad/s')} = "
         f"{_num(r.omega / (2 * math.pi), '.5g', ' Hz')}"
@@ -183,8 +181,8 @@ def report(data: Fig2Data, criterion: ConvergenceCriterion | None = None) -> lis
         f"(ω/ω0 = {_num(r.omega / r.omega0, '.3g')}, line prominence "
         f"{_num(r.fast_prominence, '.3g')}; rule: helicopter, or ω >= 3 ω0 with a θs line "
         "of amplitude >= 0.057° and prominence >= 5)",
-        f"slow envelope:  decay rate {rate} {trend} ({len(env['t_peaks'])} lobes), "
-        f"lobe frequency {_num(env['lobe_frequency'], '.3g', ' Hz')}",
+        f"slow envelope:  decay rate {rate} {trend} ({len(env.t_peaks)} lobes), "
+        f"lobe frequency {_num(env.lobe_frequency, '.3g', ' Hz')}",
         f"tangential:     U_eff min at θs = {_deg(tg.X_min)}"
         + ("" if tg.interior else " (edge of the visited range)")
         + f", simulated slow equilibrium {_deg(tg.X_sim)}; stiffness [N/m] gravity "

@@ -24,6 +24,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ..tables import markdown_table
 from ._common import byte_size, positive_float, positive_int
 from .options import DEFAULT_MAX_MEMORY, add_output, check_design_plant
 from .validate import Outputs, check_request
@@ -135,9 +136,7 @@ def _table(header: list[str], rows: list[list[str]], fmt: str) -> str:
         w.writerows(rows)
         return buf.getvalue()
     if fmt == "md":
-        lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-        lines += ["| " + " | ".join(r) + " |" for r in rows]
-        return "\n".join(lines) + "\n"
+        return markdown_table(header, rows) + "\n"
     widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
     out = ["  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True))]
     out += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]

@@ -155,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
     labels = {k: controller_label(c) for k, c in ctrls.items()}
     res = robustness_benchmark(ctrls, params, cfg, args.seed, workers=args.workers,
                                labels=labels, precision=precision_from_args(args))  # fmt: skip
-    steps = res.info["steps"]
+    total = res.info["steps"]
     clip = "no torque limit" if cfg.torque_limit is None else f"|τa| <= {cfg.torque_limit:g} N m"
     print(f"acrobot robustness: params {plant_label(args)}"
           f"{' (quick)' if args.quick else ''}; {res.describe()}; {clip}")  # fmt: skip
@@ -171,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
     print("categories: " + "; ".join(f"{CATEGORY_TITLES[c]} ({c})" for c in cfg.categories))
     if res.info["skipped"]:
         print(f"model cases skipped (zero nominal value): {', '.join(res.info['skipped'])}")
-    print(f"wall time: {res.info['elapsed']:.2f} s ({steps:.3g} steps)")
+    print(f"wall time: {res.info['elapsed']:.2f} s ({total:.3g} steps)")
     if args.out is not None:
         for path in write_result(res, args.out, figures=not args.no_plots):
             print(f"wrote {path}")
@@ -181,6 +181,7 @@ def run(args: argparse.Namespace) -> int:
 def _check_size(args: argparse.Namespace, cfg: Any, params: Any, n_ctrl: int) -> None:
     """The size bound of the benchmark, before any work (:func:`.validate.check_request`)."""
     from ..analysis.robustness import _cases
+    from ..integrate import steps
 
     delay_steps = max((round(d / cfg.dt) for d in cfg.delay), default=0)
     if "delay" in cfg.categories and delay_steps * cfg.dt >= cfg.t_final:
@@ -205,7 +206,7 @@ def _check_size(args: argparse.Namespace, cfg: Any, params: Any, n_ctrl: int) ->
         states=runs,
         bytes_per_state=BYTES_PER_RUN,
         fixed_bytes=buffers,
-        steps_per_state=round(cfg.t_final / cfg.dt),
+        steps_per_state=steps(cfg.t_final, cfg.dt),
         max_steps=MAX_TOTAL_STEPS,
     )
 

@@ -30,6 +30,7 @@ from typing import Any
 
 from ..analysis.tune import HEARTBEAT_S, OBJECTIVES, SAMPLERS
 from ..controllers.registry import FAMILIES
+from ..extras import require
 from ._common import number_list, positive_int
 from .options import (
     add_criterion,
@@ -414,10 +415,7 @@ def run(args: argparse.Namespace) -> int:
     crit = criterion_from_args(args)
     x0s = design_set(args.kind, axes["thp"], axes["tha"], axes["dthp"], axes["dtha"], n=n,
                      seed=args.set_seed)  # fmt: skip
-    try:
-        import optuna  # noqa: F401
-    except ImportError:
-        raise ValueError("acrobot tune needs optuna: pip install 'acrobot[tune]'") from None
+    require("optuna", "tune", "acrobot tune")
 
     set_desc = (
         f"{args.kind} of {x0s.shape[0]} states: θp {_fmt_range(axes['thp'], '°')}, "

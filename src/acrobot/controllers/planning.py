@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._jit import jit
-from ..integrate import rk4_hold_step
+from ..integrate import rk4_hold_step, steps
 from ..params import AcrobotParams
 from .lqr import LQR
 
@@ -253,7 +253,7 @@ def planned_swingup(
     wrap it as :class:`PlannedSwingUp` (TVLQR weights ``Q = diag(10, 10, 1, 1)``, ``r = 1``,
     terminal the plan's ``Q_f``; LQR with ``R = lqr_r``). ``us0``: initial torques (n,),
     e.g. another swing-up's; default a sine pulse."""
-    n = int(round(t_plan / dt))
+    n = steps(t_plan, dt)
     x0 = np.array([-math.pi, 0.0, 0.0, 0.0])
     t = np.arange(n) * dt
     if us0 is None:

@@ -35,30 +35,30 @@ def section_denominator(cfg: ReproConfig, params: AcrobotParams) -> Section:
     rows = [
         [
             "min abs(A + Mp P) on the grid",
-            md.g(d["min_grid"], 6),
-            f"θp = {d['min_thp_deg']:.4g}°, θa = {d['min_tha_deg']:.4g}°",
+            md.g(d.min_grid, 6),
+            f"θp = {d.min_thp_deg:.4g}°, θa = {d.min_tha_deg:.4g}°",
         ],
         [
             "refined minimum (bounded search in θa)",
-            md.g(d["min_refined"], 6),
-            f"θa = {round(d['min_refined_tha_deg'], 4) + 0.0:.4f}° (links aligned)",
+            md.g(d.min_refined, 6),
+            f"θa = {round(d.min_refined_tha_deg, 4) + 0.0:.4f}° (links aligned)",
         ],
-        ["max abs(A + Mp P)", md.g(d["max"], 4), f"θa = {d['max_tha_deg']:.4g}°"],
-        ["sign over the grid", d["sign"], ""],
+        ["max abs(A + Mp P)", md.g(d.max, 4), f"θa = {d.max_tha_deg:.4g}°"],
+        ["sign over the grid", d.sign, ""],
         [
             "max change with the rates (±10 rad/s)",
-            md.g(d["rate_dependence"]),
+            md.g(d.rate_dependence),
             f"{cfg.den_samples} states",
         ],
-        ["max spread along θp at fixed θa", md.g(d["thp_dependence"]), "depends on θa only"],
+        ["max spread along θp at fixed θa", md.g(d.thp_dependence), "depends on θa only"],
         [
             "max difference to ComSip.terms (both variants, printed and Fig. 2 gains)",
-            md.g(d["variant_gain_dependence"]),
+            md.g(d.variant_gain_dependence),
             "independent of variant and gains",
         ],
-        ["fraction of the grid below twice the minimum", md.pct(d["fraction_below_twice_min"]), ""],
+        ["fraction of the grid below twice the minimum", md.pct(d.fraction_below_twice_min), ""],
     ]
-    figures = {"denominator.png": plot_denominator(d["ang"], d["den"])}
+    figures = {"denominator.png": plot_denominator(d.ang, d.den)}
     body = [
         f"`A + Mp P` (the denominator of (25); dimensionless) computed by the controller's own "
         f"compiled core on a {cfg.den_n} × {cfg.den_n} grid of (θp, θa) over [−180°, 180°) "
@@ -68,7 +68,9 @@ def section_denominator(cfg: ReproConfig, params: AcrobotParams) -> Section:
         "",
         md.figure("denominator.png", "abs(A + Mp P) over (θp, θa), and against θa."),
     ]
-    return Section("denominator", "The denominator of eq. (25)", "\n".join(body), figures, d)
+    return Section(
+        "denominator", "The denominator of eq. (25)", "\n".join(body), figures, d.to_dict()
+    )
 
 
 SPEC = SectionSpec("denominator", lambda ctx: section_denominator(ctx.cfg, ctx.params))

@@ -15,7 +15,14 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis.kapitza.fig2 import FIG2_GAINS, FIG2_X0_DEG, Fig2Data, fig2_spectrum, step_check
+from ..analysis.kapitza.fig2 import (
+    FIG2_GAINS,
+    FIG2_X0_DEG,
+    Fig2Data,
+    StepCheck,
+    fig2_spectrum,
+    step_check,
+)
 from ..controllers import ComSip
 from ..params import AcrobotParams
 from . import markdown as md
@@ -55,24 +62,24 @@ def _info(d: Fig2Data) -> dict[str, Any]:
         "ratio": fast[0] / slow[0] if slow[0] > 0 else math.nan,
         "theta_a_rate": d.theta_a_rate,
         "tha_turns": float(np.ptp(d.traj.x[:, 1])) / _TWO_PI,
-        "decay_rate": env["decay_rate"],
-        "decays": bool(env["decays"]),
-        "lobe_hz": env["lobe_frequency"],
-        "n_lobes": int(len(env["peaks"])),
+        "decay_rate": env.decay_rate,
+        "decays": bool(env.decays),
+        "lobe_hz": env.lobe_frequency,
+        "n_lobes": int(len(env.peaks)),
         "two_peaks": d.fast is not None and d.slow is not None,
     }
 
 
-def _row(cfg: ReproConfig, variant: str, info: dict[str, Any], c: dict[str, Any]) -> list[str]:
+def _row(cfg: ReproConfig, variant: str, info: dict[str, Any], c: StepCheck) -> list[str]:
     coarse_txt = (
-        f"the CoM falls (abs(θs) > 90°) at t = {c['t_fell']:.3g} s, joint rates up to "
-        f"{md.g(c['rate_max'])} rad/s"
-        if math.isfinite(c["t_fell"])
-        else f"stays up, joint rates up to {md.g(c['rate_max'])} rad/s"
-    ) + (" (diverged)" if c["diverged"] else "")
+        f"the CoM falls (abs(θs) > 90°) at t = {c.t_fell:.3g} s, joint rates up to "
+        f"{md.g(c.rate_max)} rad/s"
+        if math.isfinite(c.t_fell)
+        else f"stays up, joint rates up to {md.g(c.rate_max)} rad/s"
+    ) + (" (diverged)" if c.diverged else "")
     coarse_txt += (
-        f"; at dt = {cfg.fig2_dt:g} s: max abs(θs) {md.deg(c['fine_ths_max'])}, rates up to "
-        f"{md.g(c['fine_rate_max'])} rad/s"
+        f"; at dt = {cfg.fig2_dt:g} s: max abs(θs) {md.deg(c.fine_ths_max)}, rates up to "
+        f"{md.g(c.fine_rate_max)} rad/s"
     )
     return [
         variant,
@@ -104,7 +111,7 @@ def section_fig2(cfg: ReproConfig, params: AcrobotParams) -> Section:
         ctrl = ComSip(params, gains=FIG2_GAINS, variant=variant)
         c = step_check(params, ctrl, x0, cfg.fig2_t, cfg.dt, d.traj, cfg.fig2_record)
         data[variant] = _info(d)
-        data["coarse"][variant] = c
+        data["coarse"][variant] = c.to_dict()
         rows.append(_row(cfg, variant, data[variant], c))
         figures[f"fig2_{variant}.png"] = plot_fig2(
             d,

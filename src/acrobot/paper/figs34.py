@@ -8,11 +8,9 @@ variants; each run summarised by :func:`~acrobot.analysis.outcomes.run_summary`.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
-from ..analysis.outcomes import run_summary
+from ..analysis.outcomes import RunSummary, run_summary
 from ..controllers import ComSip
 from ..controllers.com_sip import PAPER_GAINS
 from ..params import AcrobotParams
@@ -46,23 +44,23 @@ SUMMARY_HEADERS = [
 ]
 
 
-def summary_row(name: str, s: dict[str, Any]) -> list[str]:
+def summary_row(name: str, s: RunSummary) -> list[str]:
     """A table row of a :func:`~acrobot.analysis.outcomes.run_summary`."""
-    settle = f"yes, settles at {s['settle']:.3g} s" if s["converged"] else "no"
-    settle5 = f"yes, {s['settle5']:.3g} s" if s["converged5"] else "no"
-    w = s["window"]
+    settle = f"yes, settles at {s.settle:.3g} s" if s.converged else "no"
+    settle5 = f"yes, {s.settle5:.3g} s" if s.converged5 else "no"
+    w = s.window
     return [
         name,
         settle,
         settle5,
         md.yes(w["com_2"]),
         md.yes(w["ths_2"]),
-        f"[{md.deg(s['ths_min'])}, {md.deg(s['ths_max'])}]",
-        f"[{md.g(s['rs_min'])}, {md.g(s['rs_max'])}]",
-        f"[{md.deg(s['thp_min'])}, {md.deg(s['thp_max'])}]",
-        f"[{md.deg(s['tha_min'])}, {md.deg(s['tha_max'])}]",
-        f"{md.g(s['tha_turns'])} ({'helicopter' if s['helicopter'] else 'no helicopter'})",
-        md.g(s["tau_peak"], 4),
+        f"[{md.deg(s.ths_min)}, {md.deg(s.ths_max)}]",
+        f"[{md.g(s.rs_min)}, {md.g(s.rs_max)}]",
+        f"[{md.deg(s.thp_min)}, {md.deg(s.thp_max)}]",
+        f"[{md.deg(s.tha_min)}, {md.deg(s.tha_max)}]",
+        f"{md.g(s.tha_turns)} ({'helicopter' if s.helicopter else 'no helicopter'})",
+        md.g(s.tau_peak, 4),
     ]
 
 
@@ -81,7 +79,7 @@ def section_fig3(cfg: ReproConfig, params: AcrobotParams) -> Section:
         ctrl = ComSip(params, gains=PAPER_GAINS, variant=variant)
         tr = simulate(params, ctrl, x0, cfg.fig3_t, cfg.dt, engine="compiled")
         s = run_summary(tr, ctrl.r_des, cfg.hold, last=5.0)
-        data[variant] = s
+        data[variant] = s.to_dict()
         rows.append(summary_row(variant, s))
         figures[f"fig3_{variant}.png"] = plot_trajectory(
             tr, title=f"Fig. 3 ({variant}): gains {md.gains(PAPER_GAINS)}, θp = 10°, θa = −35°"
@@ -121,8 +119,9 @@ def section_fig4(cfg: ReproConfig, params: AcrobotParams) -> Section:
             )
             s = run_summary(tr, ctrl.r_des, cfg.hold, last=5.0)
             during = tr.t < p.t_end
-            s["ths_push_max"] = float(np.max(np.abs(tr.sip[during, 0])))
-            data[variant][name] = s
+            data[variant][name] = s.to_dict() | {
+                "ths_push_max": float(np.max(np.abs(tr.sip[during, 0])))
+            }
             rows.append(summary_row(f"{variant}, {name}", s))
             if name == "+x, 3 s":
                 figures[f"fig4_{variant}.png"] = plot_trajectory(

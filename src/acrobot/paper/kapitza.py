@@ -94,16 +94,16 @@ def _confusion(cfg: ReproConfig, params: AcrobotParams) -> tuple[dict, list[list
             record_every=1,
             workers=cfg.workers,
         )
-        status = {s: int(np.sum(res["status"] == s)) for s in sorted(set(res["status"]))}
+        status = {s: int(np.sum(res.status == s)) for s in sorted(set(res.status))}
         data[variant] = {
-            "joint": res["confusion"],
-            "slow": res["confusion_slow"],
+            "joint": res.confusion,
+            "slow": res.confusion_slow,
             "status": status,
             "n": int(x0s.shape[0]),
         }
         for actual, cm in (
-            ("joint 2° converged", res["confusion"]),
-            ("slow θs within 2° (CoM balanced)", res["confusion_slow"]),
+            ("joint 2° converged", res.confusion),
+            ("slow θs within 2° (CoM balanced)", res.confusion_slow),
         ):
             rows.append(
                 [

@@ -11,6 +11,8 @@ import re
 from collections.abc import Sequence
 from typing import Any
 
+from ..tables import markdown_table
+
 __all__ = [
     "anchor",
     "deg",
@@ -26,17 +28,9 @@ __all__ = [
 ]
 
 
-def _cell(value: Any) -> str:
-    return str(value).replace("|", "\\|").replace("\n", " ")
-
-
 def table(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
-    """A Markdown table (pipes inside cells escaped)."""
-    lines = ["| " + " | ".join(_cell(h) for h in headers) + " |"]
-    lines.append("|" + "|".join("---" for _ in headers) + "|")
-    for r in rows:
-        lines.append("| " + " | ".join(_cell(c) for c in r) + " |")
-    return "\n".join(lines)
+    """A Markdown table (pipes inside cells escaped): :func:`acrobot.tables.markdown_table`."""
+    return markdown_table(headers, rows)
 
 
 def g(x: float, digits: int = 3) -> str:

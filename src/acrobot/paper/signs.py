@@ -121,8 +121,8 @@ def section_posture(cfg: ReproConfig, params: AcrobotParams) -> Section:
             s = run_summary(tr, ctrl.r_des, cfg.hold, last=5.0)
             key = "kpr0" if kpr == 0 else "kpr"
             out[key] = {
-                "rs_mean": s["rs_mean"],
-                "rate_max": s["rate_max"],
+                "rs_mean": s.rs_mean,
+                "rate_max": s.rate_max,
                 "x_end": tr.x[-1].copy(),
                 "ths_end": float(tr.sip[-1, 0]),
             }
@@ -130,9 +130,9 @@ def section_posture(cfg: ReproConfig, params: AcrobotParams) -> Section:
                 [
                     variant,
                     md.gains(g),
-                    md.g(s["rs_mean"], 4),
-                    f"[{md.g(s['rs_min'], 3)}, {md.g(s['rs_max'], 3)}]",
-                    md.g(s["rate_max"], 3),
+                    md.g(s.rs_mean, 4),
+                    f"[{md.g(s.rs_min, 3)}, {md.g(s.rs_max, 3)}]",
+                    md.g(s.rate_max, 3),
                     f"θp = {md.deg(tr.x[-1, 0])}, θa = {md.deg(tr.x[-1, 1])}, θs = "
                     f"{md.deg(float(tr.sip[-1, 0]))}",
                 ]

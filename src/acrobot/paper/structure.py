@@ -71,9 +71,9 @@ def _measure(
     xs = random_states(cfg.check_samples, 17)
     taus = np.random.default_rng(18).uniform(-50.0, 50.0, cfg.check_samples)
     data["eq17_err"], data["eq17_scale"] = eq17_error(params, xs, taus, h)
-    data.update(singularities(params, cfg.den_n))
+    data.update(singularities(params, cfg.den_n).to_dict())
     data["mpa_min"], data["mpa_zeros_deg"] = coupling_zeros(params)
-    data.update(printed_c_errors(params, xs))
+    data.update(printed_c_errors(params, xs).to_dict())
     data["eig"] = {}
     for gname, g in gain_sets.items():
         for variant in VARIANT_NAMES:

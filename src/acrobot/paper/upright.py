@@ -211,9 +211,9 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
         "mujoco": None
         if mj is None
         else {
-            "agree": mj["agree"],
-            "n": len(mj["ours"]),
-            "disagree": len(mj["disagree"]),
+            "agree": mj.agree,
+            "n": len(mj.ours),
+            "disagree": len(mj.disagree),
         },  # fmt: skip
         "moonshot": _moonshot(cfg, params, designs),
     }

@@ -136,14 +136,14 @@ def plot_fig2(
     ax_t.plot(data.t, data.theta_s * deg, lw=0.5, color="C0", label="θs")
     ax_t.plot(data.t, data.theta_s_slow * deg, lw=1.5, color="C1", label="slow part")
     env = data.envelope
-    if len(env["t_peaks"]):
-        idx = np.searchsorted(data.t, env["t_peaks"]).clip(0, data.t.size - 1)
+    if len(env.t_peaks):
+        idx = np.searchsorted(data.t, env.t_peaks).clip(0, data.t.size - 1)
         ax_t.plot(
-            env["t_peaks"],
+            env.t_peaks,
             data.theta_s_slow[idx] * deg,
             "ks",
             ms=4,
-            label=f"envelope, decay rate {env['decay_rate']:.3g} 1/s",
+            label=f"envelope, decay rate {env.decay_rate:.3g} 1/s",
         )
     ax_t.set_xlabel("t [s]")
     ax_t.set_ylabel("θs [deg]")

@@ -18,7 +18,9 @@ from .acrobot import KapitzaResult, kapitza_analysis
 from .fig2 import (
     FIG2_GAINS,
     FIG2_X0_DEG,
+    EnvelopeDecay,
     Fig2Data,
+    StepCheck,
     envelope_decay,
     fig2_spectrum,
     simulate_recorded,
@@ -45,7 +47,7 @@ from .pendulum import (
     stability_chart,
 )
 from .potential import DirectionResult, direction_potential
-from .prediction import kapitza_prediction_vs_convergence
+from .prediction import KapitzaPrediction, kapitza_prediction_vs_convergence
 
 __all__ = [
     "FORCE_KINDS",
@@ -62,10 +64,13 @@ __all__ = [
     "dominant_frequencies",
     "effective_potential",
     "envelope_decay",
+    "EnvelopeDecay",
+    "StepCheck",
     "fig2_spectrum",
     "fourier_coefficients",
     "kapitza_analysis",
     "kapitza_prediction_vs_convergence",
+    "KapitzaPrediction",
     "pendulum_effective_potential",
     "pendulum_is_stable",
     "pendulum_monodromy",

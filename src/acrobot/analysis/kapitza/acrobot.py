@@ -85,6 +85,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ...controllers.base import Controller
 from ...params import AcrobotParams
 from ...simulate import Trajectory
 from .forces import com_forces
@@ -206,7 +207,7 @@ def kapitza_analysis(
     omega: float | None = None,
     *,
     kind: str = "realised",
-    controller: Any = None,
+    controller: Controller | None = None,
     transient: float = 0.0,
     bins: int | ArrayLike = 16,
     tail: float = 0.25,

@@ -17,13 +17,17 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ...controllers.base import Controller
 from ...controllers.com_sip import ComSip
 from ...params import AcrobotParams
+from ...records import Record
 from ...simulate import SimulationError, Trajectory
 from .acrobot import KapitzaResult, kapitza_analysis
 from .method import amplitude_spectrum, select_peaks
 
 __all__ = [
+    "EnvelopeDecay",
+    "StepCheck",
     "FIG2_GAINS",
     "FIG2_X0_DEG",
     "Fig2Data",
@@ -44,7 +48,7 @@ _TWO_PI = 2.0 * math.pi
 
 def simulate_recorded(
     params: AcrobotParams,
-    controller: Any,
+    controller: Controller | None,
     x0: ArrayLike,
     t_final: float,
     dt: float = 1e-4,
@@ -98,9 +102,40 @@ def simulate_recorded(
                       info=info)  # fmt: skip
 
 
+@dataclass(frozen=True)
+class EnvelopeDecay(Record):
+    """The slow envelope of :func:`envelope_decay`.
+
+    Attributes
+    ----------
+    natural_rate2 : float
+        ``(2π f)² + rate²`` [1/s²], the ``k/m`` of the damped oscillator
+        ``m ẍ + c ẋ + k x = 0`` with that frequency and decay (times ``ms``: the slow
+        stiffness the motion itself shows).
+    ref : float
+        Final value (mean over the tail) [signal units].
+    t_peaks, peaks : ndarray, shape (m,)
+        Envelope points: times [s] and ``|d|`` [signal units, > 0].
+    decay_rate : float
+        ``-λ`` [1/s] (NaN with fewer than 2 points).
+    decays : bool
+        The envelope decays (``decay_rate > 0``).
+    lobe_frequency : float
+        Slow frequency [Hz] (NaN with fewer than 2 lobes after the first).
+    """
+
+    natural_rate2: float
+    ref: float
+    t_peaks: np.ndarray
+    peaks: np.ndarray
+    decay_rate: float
+    decays: bool
+    lobe_frequency: float
+
+
 def envelope_decay(
     t: ArrayLike, slow: ArrayLike, period: float, tail: float = 0.25, min_lobe: float = 2.0
-) -> dict[str, Any]:
+) -> EnvelopeDecay:
     """Exponential rate of the envelope of a slow signal about its final value.
 
     Method: ``d = slow - ref`` with ``ref`` the mean over the last ``tail`` fraction; the
@@ -127,12 +162,7 @@ def envelope_decay(
 
     Returns
     -------
-    dict
-        ``ref``, ``t_peaks`` (m,), ``peaks`` (m,) [signal units, > 0], ``decay_rate`` [1/s]
-        (NaN with fewer than 2 points), ``decays`` (bool), ``lobe_frequency`` [Hz] (NaN
-        with fewer than 2 lobes after the first), ``natural_rate2`` [1/s²]: ``(2π f)² + rate²``,
-        the ``k/m`` of the damped oscillator ``m ẍ + c ẋ + k x = 0`` with that frequency and
-        decay (times ``ms``: the slow stiffness the motion itself shows).
+    EnvelopeDecay
     """
     t = np.asarray(t, dtype=float)
     y = np.asarray(slow, dtype=float)
@@ -161,15 +191,15 @@ def envelope_decay(
         rate = float(-lam)
     full = [dur for dur, complete in lobes if complete]
     freq = 1.0 / (2.0 * float(np.mean(full))) if len(full) >= 2 else math.nan
-    return {
-        "natural_rate2": (_TWO_PI * freq) ** 2 + rate**2,
-        "ref": ref,
-        "t_peaks": np.asarray(tp),
-        "peaks": np.asarray(pk),
-        "decay_rate": rate,
-        "decays": bool(math.isfinite(rate) and rate > 0.0),
-        "lobe_frequency": freq,
-    }
+    return EnvelopeDecay(
+        natural_rate2=(_TWO_PI * freq) ** 2 + rate**2,
+        ref=ref,
+        t_peaks=np.asarray(tp),
+        peaks=np.asarray(pk),
+        decay_rate=rate,
+        decays=bool(math.isfinite(rate) and rate > 0.0),
+        lobe_frequency=freq,
+    )
 
 
 @dataclass(frozen=True)
@@ -189,7 +219,7 @@ class Fig2Data:
         Fast (spinning active joint) and slow (whole body) peaks (Hz, rad).
     theta_a_rate : float
         Mean θa rotation rate over the last half [Hz].
-    envelope : dict
+    envelope : EnvelopeDecay
         :func:`envelope_decay` of the slow part (``decay_rate`` [1/s], positive: decays).
     analysis : KapitzaResult
         :func:`kapitza_analysis` of the same run.
@@ -207,7 +237,7 @@ class Fig2Data:
     fast: tuple[float, float] | None
     slow: tuple[float, float] | None
     theta_a_rate: float
-    envelope: dict[str, Any]
+    envelope: EnvelopeDecay
     analysis: KapitzaResult
     traj: Trajectory
     info: dict[str, Any]
@@ -314,15 +344,40 @@ def spectrum_data(
     )
 
 
+@dataclass(frozen=True)
+class StepCheck(Record):
+    """The coarse-step rerun of :func:`step_check`.
+
+    Attributes
+    ----------
+    diverged : bool
+        The coarse run blew up.
+    t_fell : float
+        First time ``|θs| >= 90°`` (the CoM below the horizontal) [s], NaN if never.
+    rate_max : float
+        Largest coarse joint rate [rad/s].
+    fine_rate_max : float
+        Largest joint rate of the fine run [rad/s].
+    fine_ths_max : float
+        Largest ``|θs|`` of the fine run [rad].
+    """
+
+    diverged: bool
+    t_fell: float
+    rate_max: float
+    fine_rate_max: float
+    fine_ths_max: float
+
+
 def step_check(
     params: AcrobotParams,
-    controller: Any,
+    controller: Controller | None,
     x0: ArrayLike,
     t_final: float,
     dt: float,
     fine: Trajectory,
     record_every: int = 10,
-) -> dict[str, Any]:
+) -> StepCheck:
     """The run of ``fine`` again at the coarser step ``dt``: does the CoM fall? (defect 9)
 
     Parameters
@@ -341,10 +396,7 @@ def step_check(
 
     Returns
     -------
-    dict
-        ``diverged`` (the coarse run blew up), ``t_fell`` (first time ``|θs| >= 90°``, the
-        CoM below the horizontal, NaN if never) [s], ``rate_max`` (largest coarse joint rate),
-        ``fine_rate_max`` [rad/s] and ``fine_ths_max`` (largest ``|θs|`` of the fine run) [rad].
+    StepCheck
     """
     from ...batch import simulate_many
     from ..outcomes import polar
@@ -355,10 +407,10 @@ def step_check(
     coarse_x = coarse.x[0]
     coarse_ths, _ = polar(params, coarse_x)
     fell = np.flatnonzero(~(np.abs(coarse_ths) < 0.5 * math.pi))  # CoM below horizontal
-    return {
-        "diverged": bool(coarse.diverged[0]),
-        "t_fell": float(coarse.t_rec[fell[0]]) if fell.size else math.nan,
-        "rate_max": float(np.nanmax(np.abs(coarse_x[:, 2:]))),
-        "fine_rate_max": float(np.max(np.abs(fine.x[:, 2:]))),
-        "fine_ths_max": float(np.max(np.abs(fine_ths))),
-    }
+    return StepCheck(
+        diverged=bool(coarse.diverged[0]),
+        t_fell=float(coarse.t_rec[fell[0]]) if fell.size else math.nan,
+        rate_max=float(np.nanmax(np.abs(coarse_x[:, 2:]))),
+        fine_rate_max=float(np.max(np.abs(fine.x[:, 2:]))),
+        fine_ths_max=float(np.max(np.abs(fine_ths))),
+    )

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from ..._jit import jit
 from ...com import com_jit, sip_jit
-from ...controllers.base import Saturated
+from ...controllers.base import Controller, Saturated
 from ...controllers.com_sip import VARIANTS, ComSip, _comsip
 from ...dynamics import accel_jit
 from ...simulate import Trajectory
@@ -96,7 +96,7 @@ def _unwrap_comsip(controller: Any) -> ComSip:
 
 
 def com_forces(
-    traj: Trajectory, controller: Any = None, kind: str = "realised"
+    traj: Trajectory, controller: Controller | None = None, kind: str = "realised"
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     r"""Equivalent tangential and radial forces at the CoM, ``(F_t, F_r)`` [N], shape (n,).
 

@@ -9,22 +9,62 @@ tangential ``U_eff`` at upright) is compared, run by run, with what the simulati
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ...controllers.base import Controller
 from ...criteria import ConvergenceCriterion
 from ...params import AcrobotParams
+from ...records import Record
 from ...simulate import Trajectory
 from .acrobot import _DEFAULT_TOLERANCE, kapitza_analysis
 
-__all__ = ["kapitza_prediction_vs_convergence"]
+__all__ = ["KapitzaPrediction", "kapitza_prediction_vs_convergence"]
+
+
+@dataclass(frozen=True)
+class KapitzaPrediction(Record):
+    """The Kapitza prediction against convergence (:func:`kapitza_prediction_vs_convergence`).
+
+    Attributes
+    ----------
+    x0s : ndarray, shape (N, 4)
+        Initial states [rad, rad/s].
+    predicted, converged, fast_forcing, diverged, slow_upright : ndarray of bool, shape (N,)
+        Per row.
+    status : ndarray of str, shape (N,)
+        ``"ok"``, ``"no fast forcing"``, ``"diverged"`` or ``"analysis failed: ..."``.
+    x_min, x_sim : ndarray, shape (N,)
+        Tangential predicted and simulated slow equilibria [rad].
+    omega : ndarray, shape (N,)
+        Fast frequency [rad/s].
+    confusion, confusion_slow : dict of int
+        ``TP, FP, FN, TN`` (summing to N) with actual = converged, = slow_upright.
+    elapsed : float
+        Wall time of the simulation [s].
+    """
+
+    x0s: np.ndarray
+    predicted: np.ndarray
+    converged: np.ndarray
+    fast_forcing: np.ndarray
+    diverged: np.ndarray
+    status: np.ndarray
+    x_min: np.ndarray
+    x_sim: np.ndarray
+    omega: np.ndarray
+    slow_upright: np.ndarray
+    confusion: dict[str, int]
+    confusion_slow: dict[str, int]
+    elapsed: float
 
 
 def kapitza_prediction_vs_convergence(
     params: AcrobotParams,
-    controller: Any,
+    controller: Controller | None,
     x0s: ArrayLike,
     t_final: float,
     dt: float = 1e-3,
@@ -33,7 +73,7 @@ def kapitza_prediction_vs_convergence(
     criterion: ConvergenceCriterion | None = None,
     workers: int | None = None,
     **analysis_kwargs: Any,
-) -> dict[str, Any]:
+) -> KapitzaPrediction:
     """Kapitza prediction (tangential ``U_eff`` minimum at upright) against convergence.
 
     Every row of ``x0s`` is simulated by :func:`acrobot.batch.simulate_many` with recording,
@@ -69,13 +109,7 @@ def kapitza_prediction_vs_convergence(
 
     Returns
     -------
-    dict
-        ``x0s`` (N, 4); ``predicted``, ``converged``, ``fast_forcing``, ``diverged`` (N,) bool;
-        ``status`` (N,) str (``"ok"``, ``"no fast forcing"``, ``"diverged"``,
-        ``"analysis failed: ..."``); ``x_min``, ``x_sim`` (N,) tangential predicted and
-        simulated slow equilibria [rad]; ``omega`` (N,) [rad/s]; ``slow_upright`` (N,) bool;
-        ``confusion`` (actual = converged) and ``confusion_slow`` (actual = slow_upright),
-        dicts ``TP, FP, FN, TN`` of ints summing to N; ``elapsed`` [s] of the simulation.
+    KapitzaPrediction
     """
     from ...batch import simulate_many
 
@@ -119,18 +153,18 @@ def kapitza_prediction_vs_convergence(
             "TN": int(np.sum(~predicted & ~actual)),
         }
 
-    return {
-        "x0s": x0s,
-        "predicted": predicted,
-        "converged": conv,
-        "fast_forcing": fast,
-        "diverged": np.asarray(res.diverged, dtype=bool),
-        "status": status,
-        "x_min": x_min,
-        "x_sim": x_sim,
-        "omega": omega,
-        "slow_upright": slow_upright,
-        "confusion": matrix(conv),
-        "confusion_slow": matrix(slow_upright),
-        "elapsed": float(res.info.get("elapsed", math.nan)),
-    }
+    return KapitzaPrediction(
+        x0s=x0s,
+        predicted=predicted,
+        converged=conv,
+        fast_forcing=fast,
+        diverged=np.asarray(res.diverged, dtype=bool),
+        status=status,
+        x_min=x_min,
+        x_sim=x_sim,
+        omega=omega,
+        slow_upright=slow_upright,
+        confusion=matrix(conv),
+        confusion_slow=matrix(slow_upright),
+        elapsed=float(res.info.get("elapsed", math.nan)),
+    )

@@ -37,15 +37,14 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from ...batch.realaigym import gp_episodes
-from ...controllers.base import control_period, reset_controller
+from ...controllers.base import Controller, control_period, reset_controller
 from ...dynamics import bias_jit
-from ...integrate import rk4_hold_step, state_ok
+from ...integrate import rk4_hold_step, state_ok, steps
 from ...kernels import controller_spec
 from ...params import AcrobotParams
 from ...simulate import RUNAWAY_RATE, simulate
@@ -77,7 +76,7 @@ class LeaderboardRun:
 
 def leaderboard_run(
     params: AcrobotParams,
-    controller: Callable[[float, np.ndarray], float],
+    controller: Controller,
     version: str = "v1",
     t_final: float = 10.0,
     dt: float = 0.002,
@@ -178,7 +177,7 @@ def draw_resets(
 
 def global_policy(
     params: AcrobotParams,
-    controller: Callable[[float, np.ndarray], float] | None,
+    controller: Controller | None,
     n_episodes: int = 100,
     seed: int = 0,
     cfg: GlobalPolicyConfig | None = None,
@@ -203,7 +202,7 @@ def global_policy(
     p = params.plant_array()
     thr = cfg.height * (params.lp + params.la)
     gains = (cfg.kp, cfg.ki, cfg.kd, cfg.dt_pid)
-    n_rec = int(round(cfg.t_final / cfg.dt)) + 1
+    n_rec = steps(cfg.t_final, cfg.dt) + 1
     t0 = time.perf_counter()
     if spec is not None and engine != "python":
         up, rows, resets, k_fail, xr, ur, tr = gp_episodes(

@@ -51,6 +51,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ...integrate import steps
 from ...params import AcrobotParams
 
 __all__ = [
@@ -507,7 +508,7 @@ def replay(
         shift = 1
     else:
         pairing, t, xr, ua, shift = "start", traj.t, traj.x, traj.u[:, 1], 0
-    n = min(int(round(t_final / dt)), len(t) - 1)
+    n = min(steps(t_final, dt), len(t) - 1)
 
     def recorded(tk: float, _x: np.ndarray) -> float:
         return float(ua[min(int(round(tk / dt)) + shift, len(ua) - 1)])

@@ -74,7 +74,7 @@ Where this differs from RealAIGym's ``double_pendulum`` robustness benchmark
 """
 
 from .benchmark import BYTES_PER_RUN as BYTES_PER_RUN  # a module-level name before the split
-from .benchmark import robustness_benchmark, robustness_size
+from .benchmark import RobustnessSize, robustness_benchmark, robustness_size
 from .cases import _cases as _cases  # private: the CLI's size check and the tests use it
 from .cases import _pulse_rows as _pulse_rows  # private: the tests use it
 from .cases import robustness_starts
@@ -96,5 +96,6 @@ __all__ = [
     "gravity_torque_scale",
     "robustness_benchmark",
     "robustness_size",
+    "RobustnessSize",
     "robustness_starts",
 ]

@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -14,8 +15,10 @@ import numpy as np
 from ...batch.engine import BLOCK_ROWS, BLOCK_STEPS
 from ...batch.perturbed import run_perturbed
 from ...criteria import ConvergenceCriterion
+from ...integrate import steps
 from ...kernels import controller_spec
 from ...params import AcrobotParams
+from ...records import Record
 from ...simulate import RUNAWAY_RATE
 from .cases import _STREAM, _Case, _cases, _model_plant, _pulse_rows, _rng, robustness_starts
 from .config import RobustnessConfig, gravity_torque_scale
@@ -26,23 +29,37 @@ from .result import RobustnessResult
 BYTES_PER_RUN = 160
 
 
+@dataclass(frozen=True)
+class RobustnessSize(Record):
+    """The size of a benchmark (:func:`robustness_size`).
+
+    Attributes
+    ----------
+    cases : int
+        Perturbation cases, the nominal one included.
+    runs : int
+        Cases x controllers x starts.
+    steps : int
+        Trajectory-steps.
+    bytes : int
+        An estimate of the memory of the result, ``runs * BYTES_PER_RUN`` (the working
+        memory of the blocks is bounded apart from it).
+    """
+
+    cases: int
+    runs: int
+    steps: int
+    bytes: int
+
+
 def robustness_size(
     config: RobustnessConfig, params: AcrobotParams, n_controllers: int
-) -> dict[str, int]:
-    """What :func:`robustness_benchmark` would compute, before computing it.
-
-    Returns
-    -------
-    dict
-        ``cases`` (perturbation cases, the nominal one included), ``runs`` (cases x
-        controllers x starts), ``steps`` (trajectory-steps), ``bytes`` (an estimate of the
-        memory of the result: ``runs * BYTES_PER_RUN``; the working memory of the blocks is
-        bounded apart from it).
-    """
-    n = int(round(config.t_final / config.dt))
+) -> RobustnessSize:
+    """What :func:`robustness_benchmark` would compute, before computing it."""
+    n = steps(config.t_final, config.dt)
     cases = len(_cases(config, params, config.dt))
     runs = cases * int(n_controllers) * config.n_starts
-    return {"cases": cases, "runs": runs, "steps": runs * n, "bytes": runs * BYTES_PER_RUN}
+    return RobustnessSize(cases=cases, runs=runs, steps=runs * n, bytes=runs * BYTES_PER_RUN)
 
 
 def robustness_benchmark(
@@ -101,7 +118,7 @@ def robustness_benchmark(
     """
     cfg, seed, names, specs = _check_arguments(controllers, params, config, seed, precision)
     crit = ConvergenceCriterion() if criterion is None else criterion
-    n = int(round(cfg.t_final / cfg.dt))
+    n = steps(cfg.t_final, cfg.dt)
     starts = robustness_starts(seed, cfg.n_starts, cfg.start_deg)
     g_scale = gravity_torque_scale(params)
     cases = _cases(cfg, params, cfg.dt)

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from ...integrate import steps
 from ...params import AcrobotParams
 
 #: The categories, in the order of the score table.
@@ -127,7 +128,7 @@ class RobustnessConfig:
             object.__setattr__(self, name, v)
         if self.hold_deg > 180.0:
             raise ValueError(f"hold_deg must be at most 180, got {self.hold_deg:g}")
-        if int(round(self.t_final / self.dt)) < 1:
+        if steps(self.t_final, self.dt) < 1:
             raise ValueError(f"t_final = {self.t_final:g} is shorter than dt = {self.dt:g}")
         cats = tuple(self.categories)
         bad = [c for c in cats if c not in CATEGORIES]

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ...params import AcrobotParams
+from ...tables import markdown_table
 from .config import CATEGORY_TITLES, RobustnessConfig
 
 
@@ -132,9 +133,7 @@ class RobustnessResult:
             f"G = {self.info.get('gravity_torque_scale', math.nan):.4g} N m. "
             f"{self.describe()}.",
             "",
-            "| " + " | ".join(head) + " |",
-            "|" + "|".join(["---"] + ["---:"] * (len(head) - 1)) + "|",
-            *("| " + " | ".join(r) + " |" for r in body),
+            markdown_table(head, body, numeric=True),
         ]
         out += [
             "",

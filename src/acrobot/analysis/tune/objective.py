@@ -15,6 +15,7 @@ import numpy as np
 from ...batch import simulate_many
 from ...controllers import registry as _registry
 from ...criteria import ConvergenceCriterion
+from ...integrate import steps
 from ...params import AcrobotParams
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -140,7 +141,7 @@ class Score:
     settle_steps : int
         Sum S of the settle times of the converged runs, in steps of ``dt``.
     steps : int
-        Steps per run ``n = round(t_final / dt)``.
+        Steps per run ``n`` (:func:`acrobot.integrate.steps`).
     mean_settle : float
         Mean settle time over the converged runs [s]; NaN if none converged.
     max_torque : float
@@ -234,7 +235,7 @@ def score(
         raise ValueError(f"converged must have shape (N,) with N >= 1, got {conv.shape}")
     settle = np.asarray(settle_time, dtype=float)
     tau = np.asarray(max_abs_torque, dtype=float)
-    steps = int(round(t_final / dt))
+    n_steps = steps(t_final, dt)
     k = int(conv.sum())
     # settle times are sample times k dt: count them in whole steps, so S is exact
     settle_steps = int(np.rint(settle[conv] / dt).astype(np.int64).sum()) if k else 0
@@ -244,7 +245,7 @@ def score(
         n=int(conv.size),
         converged=k,
         settle_steps=settle_steps,
-        steps=steps,
+        steps=n_steps,
         mean_settle=settle_steps * dt / k if k else math.nan,
         max_torque=peak,
         diverged=0 if diverged is None else int(np.sum(diverged)),

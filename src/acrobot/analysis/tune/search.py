@@ -14,6 +14,7 @@ import numpy as np
 from ...controllers import VARIANTS
 from ...controllers import registry as _registry
 from ...criteria import ConvergenceCriterion
+from ...integrate import steps
 from ...params import AcrobotParams
 from .objective import GAIN_NAMES, PAPER_GAINS, _range
 from .study import (
@@ -184,7 +185,7 @@ def _problem(family, params, x0s, seed, *, sampler, torque_limit, options, searc
     t_final, dt = float(t_final), float(dt)
     if not (math.isfinite(dt) and dt > 0 and math.isfinite(t_final) and t_final > 0):
         raise ValueError(f"t_final and dt must be positive, got {t_final}, {dt}")
-    if int(round(t_final / dt)) * dt < crit.hold + dt:
+    if steps(t_final, dt) * dt < crit.hold + dt:
         raise ValueError(
             f"t_final = {t_final:g} s leaves no time to converge: it must exceed the "
             f"criterion's hold of {crit.hold:g} s"

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ...controllers import registry as _registry
+from ...extras import require
 from ...params import AcrobotParams
 from .objective import GAIN_NAMES, Score, _range, evaluate
 
@@ -232,10 +233,7 @@ def result_design(
 
 
 def _import_optuna():
-    try:
-        import optuna
-    except ImportError as e:  # pragma: no cover - optuna is in the venv
-        raise ImportError("the gain search needs optuna: pip install 'acrobot[tune]'") from e
+    optuna = require("optuna", "tune", "the gain search")
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     return optuna
 
