@@ -226,12 +226,13 @@ def _global(args: argparse.Namespace) -> int:
     if args.seed < 0:
         raise ValueError(f"--seed must be >= 0, got {args.seed}")
     from ..analysis.realaigym import GlobalPolicyConfig
+    from ..integrate import steps
 
     cfg = GlobalPolicyConfig()
     n_entries = len(args.entries) + len(args.design)
     check_request(args, states=args.episodes * n_entries, bytes_per_state=BYTES_PER_EPISODE,
                   fixed_bytes=RECORD_BYTES * n_entries,
-                  steps_per_state=round(cfg.t_final / cfg.dt), max_steps=MAX_TOTAL_STEPS,
+                  steps_per_state=steps(cfg.t_final, cfg.dt), max_steps=MAX_TOTAL_STEPS,
                   what="episodes")  # fmt: skip
     params = AcrobotParams.realaigym("v2")
     ctrls = {name: make_entry(name, params, "v3") for name in args.entries}
