@@ -48,7 +48,7 @@ def sources_digest() -> str:
 _IMPL = getattr(_caching, "CacheImpl", None) or getattr(_caching, "_CacheImpl", None)
 
 
-class _PackageStampLocator(getattr(_caching, "_CacheLocator", object)):
+class _PackageStampLocator(getattr(_caching, "_CacheLocator", object)):  # type: ignore[misc]  # numba internals, found at run time
     """numba's own locator for a file of this package, with :func:`sources_digest` added to
     its source stamp."""
 

@@ -248,7 +248,7 @@ def linearize_upright(params: AcrobotParams) -> tuple[np.ndarray, np.ndarray]:
     A : ndarray, shape (4, 4)
     B : ndarray, shape (4, 1)
     """
-    m0 = mass_matrix(params, (0.0, 0.0))
+    m0 = mass_matrix(params, np.zeros(2))
     k1 = (params.mp * params.lcp + params.ma * params.lp) * params.g
     k2 = params.ma * params.lca * params.g
     gq = -np.array([[k1 + k2, k2], [k2, k2]])  # ∂b/∂q at upright (gravity terms of eq. 1)

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -239,7 +240,7 @@ class BalanceEnv(gym.Env):
         self._x = x0
         self._t = 0.0
         self._buffer.clear()
-        self._buffer.extend([x0] * self._buffer.maxlen)
+        self._buffer.extend([x0] * (self._buffer.maxlen or 0))
         return self._observe(), self._info(0.0)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -294,7 +295,7 @@ class BalanceEnv(gym.Env):
         scale = 0.45 * n / reach  # [px/m]
         c = n / 2.0
 
-        def px(xy: np.ndarray) -> tuple[float, float]:
+        def px(xy: Sequence[float] | np.ndarray) -> tuple[float, float]:
             return c + scale * float(xy[0]), c - scale * float(xy[1])
 
         for y in np.arange(0.0, reach, reach / 20.0)[::2]:

@@ -136,7 +136,7 @@ class Trajectory:
     @property
     def energy(self) -> np.ndarray:
         """Total mechanical energy [J], shape (n,)."""
-        return total_energy(self.params, self.x)
+        return np.asarray(total_energy(self.params, self.x))
 
     @property
     def push(self) -> Push | None:

@@ -64,7 +64,7 @@ _NEAR_DEG = 10.0
 SLICE_RATES: tuple[tuple[float, float], ...] = ((1.0, 0.0), (3.0, 0.0), (0.0, 1.0), (0.0, 3.0))
 
 
-def torus_states(n: int, rates: Sequence[float] = (0.0, 0.0)) -> np.ndarray:
+def torus_states(n: int, rates: Sequence[float] | np.ndarray = (0.0, 0.0)) -> np.ndarray:
     """The ``n × n`` torus of ``(θp, θa)`` at ``−180° + 360° k/n`` (θp slowest, computed in
     degrees and converted, so that every design set and map of the project has the same
     states bit for bit) with the given rates [rad/s]; shape (n², 4)."""
@@ -219,6 +219,7 @@ def evaluate_set(
         r = simulate_many(params, controller, x0[s : s + block], t_final, dt=dt,
                           criterion=crit, torque_limit=torque_limit, record_every=rec,
                           precision=precision, stop=stop)  # fmt: skip
+        assert r.x is not None  # recorded (record_every above)
         kind = failure_kind(r.converged, r.diverged, r.x_final, r.x[:, -n_tail:], crit)
         parts.append((r.converged, r.settle_time, r.max_abs_torque, kind))
     return SetResult(

@@ -143,7 +143,7 @@ def engine_digest(precision: str = "exact") -> str:
     h = hashlib.sha256()
     for name in _ENGINE_MODULES + (_FAST_MODULES if precision == "fast" else ()):
         mod = importlib.import_module(name)
-        path = Path(mod.__file__)
+        path = Path(str(mod.__file__))
         files = sorted(path.parent.glob("*.py")) if hasattr(mod, "__path__") else [path]
         for path in files:
             h.update(hashlib.sha256(path.read_bytes()).digest())
@@ -376,7 +376,7 @@ def _stop_config(params, controller, config, crit, precision) -> dict[str, Any]:
     if cert is None:
         raise ValueError("early stopping needs a controller with an LQR catch (lqr, "
                          "comsip_then_lqr, spong, energy_lqr) whose level checks out")  # fmt: skip
-    k = cert.catch.kernel_spec().data
+    k = cert.catch.kernel_spec().data  # type: ignore[attr-defined]  # a built-in catch
     return {"rho": cert.rho, "K": [float(v) for v in k], "S": cert.S.ravel().tolist(),
             "torque_limit": limit}  # fmt: skip
 
@@ -432,6 +432,7 @@ def basin_rows(
     iv, ip, ia = np.unravel_index(rows, (vel.shape[0], thp.size, tha.size))
     x0s = np.column_stack([thp[ip], tha[ia], vel[iv, 0], vel[iv, 1]])
     spec = config["controller"]["kernel_spec"]
+    ctrl: Controller | None
     if spec["kind"] == KIND_COMPILED:
         user = _user_controller(spec)
         ctrl = user if spec["limit"] is None else Saturated(user, spec["limit"])

@@ -286,6 +286,7 @@ def _python_rows(params, ctrl, x0s, t_final, dt, crit, torque_limit, workers) ->
     for b0 in range(0, rows, block):
         r = simulate_many(params, ctrl, x0s[b0 : b0 + block], t_final, dt, crit,
                           record_every=1, torque_limit=torque_limit, workers=workers)  # fmt: skip
+        assert r.u is not None and r.x is not None  # recorded
         u, tha = r.u, r.x[:, :, 1]
         applied = u[:, :-1]
         step = np.diff(tha, axis=1)

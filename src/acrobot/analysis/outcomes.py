@@ -196,6 +196,7 @@ def tail_pass(
         res = simulate_many(
             params, controller, x_start[idx], hold, dt, record_every=1, workers=workers
         )
+        assert res.x is not None  # recorded
         flags = window_flags(params, res.x, r_des)
         for k, v in flags.items():
             out[k][idx] = v
@@ -273,7 +274,7 @@ def judged_basin(
     shape = ds["converged"].shape
     x_end = np.asarray(ds["x_final"].values).reshape(-1, 4)
     valid = ~np.asarray(ds["diverged"].values).reshape(-1)
-    tail = tail_pass(params, ctrl, x_end, valid, hold, dt, ctrl.r_des, workers)
+    tail = tail_pass(params, ctrl, x_end, valid, hold, dt, ctrl.r_des, workers)  # type: ignore[arg-type]  # r_des is a float after __post_init__
     tail = {k: v.reshape(shape) for k, v in tail.items()}
     return BasinRun(ds=ds, tail=tail, label=label)
 
@@ -428,7 +429,7 @@ def mirror_check(
     for x in (x0, -x0):
         res = simulate_many(params, ctrl, x, t_final, dt, workers=workers)
         flags.append(
-            tail_pass(params, ctrl, res.x_final, ~res.diverged, hold, dt, ctrl.r_des, workers)
+            tail_pass(params, ctrl, res.x_final, ~res.diverged, hold, dt, ctrl.r_des, workers)  # type: ignore[arg-type]  # r_des is a float after __post_init__
         )
     same = np.ones(x0.shape[0], dtype=bool)
     for name in (*CRITERIA, "spin", "diverged"):

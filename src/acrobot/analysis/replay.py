@@ -89,7 +89,7 @@ def replay_rows(
     t_final: float,
     dt: float,
     *,
-    rows: Sequence[int] | None = None,
+    rows: Sequence[int] | np.ndarray | None = None,
     frame_dt: float = DEFAULT_FRAME_DT,
     torque_limit: float | None = None,
     workers: int | None = None,
@@ -129,6 +129,7 @@ def replay_rows(
     every = max(1, int(round(frame_dt / dt)))
     res = simulate_many(params, controller, x0s[idx], t_final, dt, record_every=every,
                         torque_limit=torque_limit, workers=workers)  # fmt: skip
+    assert res.x is not None  # recorded
     return Replays(rows=idx, t=np.asarray(res.t_rec), angles=np.asarray(res.x[:, :, :2]),
                    frame_dt=every * float(dt))  # fmt: skip
 

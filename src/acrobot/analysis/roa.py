@@ -280,10 +280,11 @@ def catch_lqr(controller: Controller | None) -> LQR | None:
         c = c.inner
     if isinstance(c, LQR):
         return c
-    if isinstance(getattr(c, "lqr", None), LQR):  # ComSipThenLQR
-        return c.lqr
+    lqr = getattr(c, "lqr", None)
+    if isinstance(lqr, LQR):  # ComSipThenLQR
+        return lqr
     if isinstance(c, LQRCatch):  # the same K and S as the controller's own (lqr_gain)
-        return LQR(c.params, c.Q, c.R)  # type: ignore[attr-defined]
+        return LQR(c.params, c.Q, c.R)
     return None
 
 

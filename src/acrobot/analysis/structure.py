@@ -219,7 +219,7 @@ def printed_c_errors(params: AcrobotParams, xs: np.ndarray) -> PrintedCErrors:
     return PrintedCErrors(C_printed_err=worst_printed, C_fixed_err=worst_fixed, Ca_err=worst_a)
 
 
-def linear_eigs(params: AcrobotParams, ctrl: Controller | None) -> tuple[np.ndarray, np.ndarray]:
+def linear_eigs(params: AcrobotParams, ctrl: Controller) -> tuple[np.ndarray, np.ndarray]:
     """Closed-loop eigenvalues at upright and which of them are zero.
 
     Central differences (``closed_loop_jacobian``) at steps 1e-5 and 1e-6: an eigenvalue that

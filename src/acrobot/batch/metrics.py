@@ -207,7 +207,7 @@ def run_metrics(
     rows = x0s.shape[0]
     if precision == "fast":
         fast = fast_rows(specs, c_idx)
-        res = {"x_final": np.empty((rows, 4))}
+        res: dict[str, np.ndarray] = {"x_final": np.empty((rows, 4))}
         res.update({k: np.empty(rows, dtype=np.int64 if k[0] in "kl" else np.float64)
                     for k in METRIC_NAMES})  # fmt: skip
         i = np.flatnonzero(fast)

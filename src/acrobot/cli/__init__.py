@@ -65,7 +65,7 @@ def _tolerant_streams() -> None:
     """Never die on a console that cannot encode θ or ° (e.g. cp1252): replace instead."""
     for stream in (sys.stdout, sys.stderr):
         try:
-            stream.reconfigure(errors="replace")
+            stream.reconfigure(errors="replace")  # type: ignore[union-attr]  # caught below
         except (AttributeError, ValueError):  # not a TextIOWrapper (e.g. captured by a test)
             pass
 

@@ -61,7 +61,7 @@ def parse_velocities(text: str) -> list[tuple[float, float]]:
                 f"expected DTHP:DTHA pairs separated by commas, got {item.strip()!r} in {text!r}"
             )
         out.append(parse_numbers(",".join(parts), 2, "DTHP:DTHA"))
-    return out
+    return out  # type: ignore[return-value]  # pairs: parse_numbers(..., 2, ...)
 
 
 def library_axis(axis: tuple[float, float, int]) -> tuple[float, float, int]:

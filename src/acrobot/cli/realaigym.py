@@ -162,9 +162,9 @@ def _score(args: argparse.Namespace) -> int:
              "velocity_cost": "rad²/s", "uptime": "s", "number_of_swingups": ""}  # fmt: skip
     for k, v in c.to_dict().items():
         print(f"  {k:<20} {v!s:<22} {units[k]}")
-    for v in ("v1", "v2"):
-        print(f"  RealAI Score {v:<7} {rg.real_ai_score(c, v)!s:<22} "
-              f"(table: {', '.join(rg.table_row(c, v))})")  # fmt: skip
+    for version in ("v1", "v2"):
+        print(f"  RealAI Score {version:<7} {rg.real_ai_score(c, version)!s:<22} "
+              f"(table: {', '.join(rg.table_row(c, version))})")  # fmt: skip
     if args.plot:
         from ..viz.realaigym import plot_timeseries
 
@@ -260,10 +260,10 @@ def _global(args: argparse.Namespace) -> int:
     if args.format == "text":
         print(f"published rows (one episode each, np.random.seed(777)): {source}")
         for name, res in results.items():
-            steps = float(args.episodes * len(res.record.t))  # episode 0's length
+            n_steps = float(args.episodes * len(res.record.t))  # episode 0's length
             what = ENTRIES.get(name, "design file")
             print(f"  {name}: {what}; {res.diverged.sum()} diverged; "
-                  f"{args.episodes / res.seconds:.1f} episodes/s ({steps / res.seconds:.3g} "
+                  f"{args.episodes / res.seconds:.1f} episodes/s ({n_steps / res.seconds:.3g} "
                   "steps/s)")  # fmt: skip
     if out is not None:
         from ..viz.realaigym import plot_timeseries

@@ -95,7 +95,7 @@ def check_controller_options(args: argparse.Namespace) -> None:
             if k in seen:
                 raise ValueError(f"--param: {k} is set twice")
             seen[k] = "--param"
-    sets = []
+    sets: list[tuple[str, tuple[str, ...]]] = []
     if getattr(args, "gains", None) is not None:
         sets.append(("--gains", ("Kpt", "Kdt", "Kpr", "Kdr")))
     if getattr(args, "lqr_threshold", None) is not None:

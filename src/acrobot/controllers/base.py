@@ -29,7 +29,7 @@ __all__ = [
 class Controller(Protocol):
     """``ctrl(t, x) -> τa``: time [s], state (4,) [rad, rad/s] -> elbow torque [N m]."""
 
-    def __call__(self, t: float, x: np.ndarray) -> float: ...
+    def __call__(self, t: float, x: np.ndarray, /) -> float: ...
 
 
 #: Kinds of built-in controller understood by the compiled engine.

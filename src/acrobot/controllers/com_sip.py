@@ -19,7 +19,8 @@ Two variants of the paper's ``E`` and ``G`` (defect 1 of ``docs/reading.md``), a
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -101,10 +102,13 @@ class ComSip:
     """
 
     params: AcrobotParams
-    gains: tuple[float, float, float, float] = PAPER_GAINS
+    gains: tuple[float, ...] = PAPER_GAINS
     variant: str = "literal"
     theta_des: float = 0.0
     r_des: float | None = None
+    if TYPE_CHECKING:  # set in __post_init__, not fields
+        _p: np.ndarray = field(init=False)
+        _code: int = field(init=False)
 
     def __post_init__(self) -> None:
         g = tuple(float(v) for v in self.gains)

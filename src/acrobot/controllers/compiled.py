@@ -86,7 +86,7 @@ import inspect
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -174,6 +174,8 @@ class Compiled:
     name: str = ""
     state0: np.ndarray = field(default_factory=lambda: np.zeros(0))
     period: int = 1
+    if TYPE_CHECKING:  # set in __post_init__, not fields
+        _call_data: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
         from numba.core.dispatcher import Dispatcher
@@ -295,7 +297,7 @@ class Compiled:
     def failure(
         self,
         t: float,
-        x: Sequence[float],
+        x: Sequence[float] | np.ndarray,
         torque: float | None = None,
         raised: BaseException | None = None,
     ) -> ControllerError:
@@ -406,6 +408,6 @@ def compiled_family(
 
     def build(plant, **values: float) -> Compiled:
         data = to_data(plant, **values) if to_data is not None else [values[n] for n in names]
-        return Compiled(function, data, name=name)
+        return Compiled(function, data, name=name)  # type: ignore[arg-type]  # any sequence
 
     return Family(name, label or name, doc or f"user controller {name}", params_t, build)

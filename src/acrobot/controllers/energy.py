@@ -176,9 +176,9 @@ class EnergyLQR(LQRCatch):
             if not math.isfinite(v):
                 raise ValueError(f"{name} must be finite, got {v}")
             object.__setattr__(self, name, v)
-        if not self.k_d > b["k_D_min"]:
+        if not kd > b["k_D_min"]:
             raise ValueError(f"k_d must exceed k_D_min = {b['k_D_min']:.6g}, got {self.k_d:g}")
-        if not self.k_p > b["k_P_min"]:
+        if not kp > b["k_P_min"]:
             raise ValueError(f"k_p must exceed k_P_min = {b['k_P_min']:.6g}, got {self.k_p:g}")
         if not self.k_v > 0:
             raise ValueError(f"k_v must be positive, got {self.k_v:g}")
@@ -200,7 +200,8 @@ class EnergyLQR(LQRCatch):
         kin, pot = energy_jit(self.params.as_array(), x[0], x[1], x[2], x[3])
         de = kin + pot - _upright_energy(self.params)
         wa = float(_wrap(x[1]))
-        return 0.5 * de * de + 0.5 * self.k_d * x[3] ** 2 + 0.5 * self.k_p * wa * wa
+        k_p, k_d = float(self.k_p or 0.0), float(self.k_d or 0.0)  # floats after __post_init__
+        return 0.5 * de * de + 0.5 * k_d * x[3] ** 2 + 0.5 * k_p * wa * wa
 
     def kernel_spec(self) -> KernelSpec:
         """Kind 6; layout of :func:`_kernel`."""

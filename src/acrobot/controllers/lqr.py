@@ -8,7 +8,8 @@ weights of Drake's acrobot LQR example).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -61,6 +62,10 @@ class LQR:
     params: AcrobotParams
     Q: np.ndarray | None = None
     R: np.ndarray | float | None = None
+    if TYPE_CHECKING:  # set in __post_init__, not fields
+        K: np.ndarray = field(init=False)
+        S: np.ndarray = field(init=False)
+        _data: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
         k, s = lqr_gain(self.params, self.Q, self.R)
@@ -89,6 +94,10 @@ class LQRCatch:
     the LQR gain and Riccati solution on their model, their packed kernel data
     ``[p (9), K (4), S (16), *tail]``, and the region test. A mixin of frozen dataclasses with
     fields ``params``, ``Q``, ``R``, ``threshold``."""
+
+    K: np.ndarray  # set by _pack_with_lqr (the subclasses are frozen dataclasses)
+    S: np.ndarray
+    _data: np.ndarray
 
     def _pack_with_lqr(self, tail) -> None:
         """Set ``K``, ``S`` and ``_data`` = ``[p, K, S, *tail]`` (float64)."""

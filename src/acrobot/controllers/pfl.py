@@ -12,7 +12,8 @@ plant at ``c(θa) = -2/3``, ``θa ≈ ±131.8°``).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -55,6 +56,8 @@ class NonCollocatedPFL:
     params: AcrobotParams
     k_p: float = 25.0
     k_d: float = 10.0
+    if TYPE_CHECKING:  # set in __post_init__, not fields
+        _data: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
         for name in ("k_p", "k_d"):

@@ -9,7 +9,8 @@ can chatter on the region's edge; tested, not assumed.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -51,6 +52,8 @@ class ComSipThenLQR:
     comsip: ComSip
     lqr: LQR
     threshold: float = 50.0
+    if TYPE_CHECKING:  # set in __post_init__, not fields
+        _data: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
         thr = float(self.threshold)

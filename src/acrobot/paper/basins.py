@@ -16,8 +16,9 @@ follows the horizon, for the printed and the tuned gains of both variants:
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -56,7 +57,7 @@ _FRACTION_HEADERS = (
     + [CRITERION_LABELS[n] for n in CRITERIA]
     + ["helicopter (whole run)", "elbow spinning in window", "diverged"]
 )
-Tuned = dict[str, Sequence[float]] | None
+Tuned = Mapping[str, Sequence[float]] | None
 
 
 def _angle_axis(n: int) -> tuple[float, float, int]:
@@ -278,7 +279,8 @@ def section_horizon(
     from ..viz.outcomes import plot_horizon_curves
 
     axis = _subgrid_axis(cfg.rest_n, cfg.horizon_step)
-    rows, data = [], {"runs": {}, "persist": {}}
+    rows: list[list[str]] = []
+    data: dict[str, Any] = {"runs": {}, "persist": {}}
     h0, h1 = cfg.horizons[0], cfg.horizons[-1]
     for variant, gname, g in combos(tuned):
         ctrl = ComSip(params, gains=tuple(float(v) for v in g), variant=variant)

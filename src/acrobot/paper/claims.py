@@ -27,7 +27,7 @@ from .structure import eig_text
 __all__ = ["section_claims", "CLAIM_GROUPS", "NEEDS", "SPEC"]
 
 Row = list[str]
-Data = dict[str, dict[str, Any]]  # section key -> its data
+Data = dict[str, dict[Any, Any]]  # section key -> its data
 
 
 def _both(claim: str, test: str, measured: str, verdict: str) -> Row:

@@ -106,8 +106,10 @@ def section_fig2(cfg: ReproConfig, params: AcrobotParams) -> Section:
     from ..viz.kapitza import plot_fig2
 
     x0 = np.radians(np.asarray(FIG2_X0_DEG, dtype=float))
-    rows, figures, data = [], {}, {"fig2": fig2_runs(cfg, params), "coarse": {}}
-    for variant, d in data["fig2"].items():
+    runs = fig2_runs(cfg, params)
+    rows, figures = [], {}
+    data: dict[str, Any] = {"fig2": runs, "coarse": {}}
+    for variant, d in runs.items():
         ctrl = ComSip(params, gains=FIG2_GAINS, variant=variant)
         c = step_check(params, ctrl, x0, cfg.fig2_t, cfg.dt, d.traj, cfg.fig2_record)
         data[variant] = _info(d)

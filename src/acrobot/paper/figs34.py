@@ -8,6 +8,8 @@ variants; each run summarised by :func:`~acrobot.analysis.outcomes.run_summary`.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ..analysis.outcomes import RunSummary, run_summary
@@ -78,7 +80,7 @@ def section_fig3(cfg: ReproConfig, params: AcrobotParams) -> Section:
     for variant in VARIANT_NAMES:
         ctrl = ComSip(params, gains=PAPER_GAINS, variant=variant)
         tr = simulate(params, ctrl, x0, cfg.fig3_t, cfg.dt, engine="compiled")
-        s = run_summary(tr, ctrl.r_des, cfg.hold, last=5.0)
+        s = run_summary(tr, ctrl.r_des, cfg.hold, last=5.0)  # type: ignore[arg-type]  # r_des is a float after __post_init__
         data[variant] = s.to_dict()
         rows.append(summary_row(variant, s))
         figures[f"fig3_{variant}.png"] = plot_trajectory(
@@ -109,7 +111,8 @@ def section_fig4(cfg: ReproConfig, params: AcrobotParams) -> Section:
         "−x, 3 s": Push(-p.fx, p.fy, p.t_start, p.t_end),
         "+x, persistent": Push(p.fx, p.fy, p.t_start, cfg.fig4_t + 1.0),
     }
-    rows, figures, data = [], {}, {}
+    rows, figures = [], {}
+    data: dict[str, dict[str, Any]] = {}
     for variant in VARIANT_NAMES:
         ctrl = ComSip(params, gains=PAPER_GAINS, variant=variant)
         data[variant] = {}
@@ -117,7 +120,7 @@ def section_fig4(cfg: ReproConfig, params: AcrobotParams) -> Section:
             tr = simulate(
                 params, ctrl, np.zeros(4), cfg.fig4_t, cfg.dt, push=push, engine="compiled"
             )
-            s = run_summary(tr, ctrl.r_des, cfg.hold, last=5.0)
+            s = run_summary(tr, ctrl.r_des, cfg.hold, last=5.0)  # type: ignore[arg-type]  # r_des is a float after __post_init__
             during = tr.t < p.t_end
             data[variant][name] = s.to_dict() | {
                 "ths_push_max": float(np.max(np.abs(tr.sip[during, 0])))

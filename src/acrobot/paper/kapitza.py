@@ -132,7 +132,8 @@ def section_kapitza(
 
     if fig2 is None:
         fig2 = fig2_runs(cfg, params)
-    rows, figures, data = [], {}, {"fig2": {}}
+    rows, figures = [], {}
+    data: dict[str, Any] = {"fig2": {}}
     for variant, d in fig2.items():
         data["fig2"][variant], row = _potential_row(variant, d)
         rows.append(row)

@@ -33,7 +33,7 @@ def table(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     return markdown_table(headers, rows)
 
 
-def g(x: float, digits: int = 3) -> str:
+def g(x: float | None, digits: int = 3) -> str:
     """``x`` with ``digits`` significant digits (``nan`` as "–")."""
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "–" if x is None or math.isnan(x) else ("∞" if x > 0 else "−∞")
@@ -60,8 +60,8 @@ def gains(values: Sequence[float], minus: str = "-") -> str:
     return "(" + ", ".join(f"{v:g}" for v in values).replace("-", minus) + ")"
 
 
-def yes(b: bool) -> str:
-    """``"yes"`` or ``"no"``."""
+def yes(b: object) -> str:
+    """``"yes"`` or ``"no"`` (by truth value)."""
     return "yes" if b else "no"
 
 

@@ -47,7 +47,7 @@ class Section:
     title: str
     markdown: str
     figures: dict[str, Any] = field(default_factory=dict)
-    data: dict[str, Any] = field(default_factory=dict)
+    data: dict[Any, Any] = field(default_factory=dict)
     elapsed: float = math.nan
 
 
@@ -61,7 +61,7 @@ class Context:
     stores: Path | None = None
     done: dict[str, Section] = field(default_factory=dict)
 
-    def data(self, key: str) -> dict[str, Any]:
+    def data(self, key: str) -> dict[Any, Any]:
         """The ``data`` of the computed section ``key``."""
         return self.done[key].data
 

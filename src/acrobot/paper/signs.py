@@ -65,7 +65,14 @@ def section_signs(cfg: ReproConfig, params: AcrobotParams) -> Section:
                 params, ctrl, x0s, cfg.rest_t, cfg.dt, push=pushes, workers=cfg.workers
             )
             tail = tail_pass(
-                params, ctrl, res.x_final, ~res.diverged, cfg.hold, cfg.dt, ctrl.r_des, cfg.workers
+                params,
+                ctrl,
+                res.x_final,
+                ~res.diverged,
+                cfg.hold,
+                cfg.dt,
+                ctrl.r_des,  # type: ignore[arg-type]  # r_des is a float after __post_init__
+                cfg.workers,
             )
             info = {
                 "max_re": float(np.max(np.real(ev))),
@@ -118,7 +125,7 @@ def section_posture(cfg: ReproConfig, params: AcrobotParams) -> Section:
             g = (PAPER_GAINS[0], PAPER_GAINS[1], kpr, PAPER_GAINS[3])
             ctrl = ComSip(params, gains=g, variant=variant)
             tr = simulate(params, ctrl, x0, cfg.fig3_t, cfg.dt, engine="compiled")
-            s = run_summary(tr, ctrl.r_des, cfg.hold, last=5.0)
+            s = run_summary(tr, ctrl.r_des, cfg.hold, last=5.0)  # type: ignore[arg-type]  # r_des is a float after __post_init__
             key = "kpr0" if kpr == 0 else "kpr"
             out[key] = {
                 "rs_mean": s.rs_mean,

@@ -8,7 +8,7 @@ closed-loop linearisation at upright (defect 13), all by :mod:`acrobot.analysis.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -137,7 +137,7 @@ def _check_rows(cfg: ReproConfig, d: dict[str, Any], h: float) -> list[list[str]
 
 
 def section_model(
-    cfg: ReproConfig, params: AcrobotParams, tuned: dict[str, Sequence[float]] | None = None
+    cfg: ReproConfig, params: AcrobotParams, tuned: Mapping[str, Sequence[float]] | None = None
 ) -> Section:
     """Structural claims of sec. II, measured on the model and the controller.
 
@@ -149,7 +149,7 @@ def section_model(
     - the printed C coefficients and D (defect 3) against ``Jᵀ / diag(M)``;
     - the closed-loop linearisation at upright.
     """
-    gain_sets = {"printed": PAPER_GAINS, "Fig. 2": FIG2_GAINS}
+    gain_sets: dict[str, tuple[float, ...]] = {"printed": PAPER_GAINS, "Fig. 2": FIG2_GAINS}
     for variant, g in (tuned or {}).items():
         gain_sets[f"tuned ({variant})"] = tuple(g)
     h = 1e-5  # [s]: the step of eq17_error

@@ -136,14 +136,14 @@ def _pareto(cfg: ReproConfig, params: AcrobotParams, designs: list[Design],
             fracs.append(frac)
         curves[fam] = (lims, fracs)
     refs = {}
-    for label, ctrl, lim in (
+    for label, ctrl, ref_lim in (
         ("comsip, paper's printed gains", make_controller("comsip", params), None),
         ("spong, Drake's gains (±20 N m)", make_controller("spong", params), 20.0),
     ):
-        r = simulate_many(params, ctrl, x0, cfg.upright_t, dt=cfg.dt, torque_limit=lim,
+        r = simulate_many(params, ctrl, x0, cfg.upright_t, dt=cfg.dt, torque_limit=ref_lim,
                           workers=cfg.workers, precision="fast")  # fmt: skip
         peak = float(np.nanmax(r.max_abs_torque))
-        refs[label] = (lim or peak, float(r.converged.mean()))
+        refs[label] = (ref_lim or peak, float(r.converged.mean()))
     return {"curves": curves, "references": refs, "n": cfg.upright_n}
 
 
@@ -174,11 +174,12 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
         roa[L] = e.rho
     switches = None
     if hasattr(inner, "lqr") or hasattr(inner, "S"):
-        S = inner.lqr.S if hasattr(inner, "lqr") else inner.S
+        S = inner.lqr.S if hasattr(inner, "lqr") else inner.S  # type: ignore[union-attr]  # by hasattr
         x0 = random_states(cfg.upright_switch_rows, 0.0, seed=1)
         r = simulate_many(params, ctrl, x0, cfg.upright_t, dt=cfg.dt, torque_limit=lim,
                           record_every=1, workers=cfg.workers)  # fmt: skip
-        sw = mode_switches(r.x, S, inner.threshold)
+        assert r.x is not None  # recorded
+        sw = mode_switches(r.x, S, inner.threshold)  # type: ignore[union-attr]  # a catch has one
         switches = {"median": float(np.median(sw)), "p90": float(np.percentile(sw, 90)),
                     "max": int(sw.max()), "rows": int(sw.size)}  # fmt: skip
     mj = None
@@ -223,7 +224,7 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
 def _moonshot(cfg: ReproConfig, params: AcrobotParams, designs: list[Design]) -> dict:
     """The best converged fraction at 150 N m on the verification torus, by any design."""
     x0 = torus_states(cfg.upright_n)
-    best = (None, -1.0)
+    best: tuple[str | None, float] = (None, -1.0)
     for d in designs:
         if d.torque_limit is not None and d.torque_limit <= 150.0:
             r = evaluate_set("moonshot", params, d.controller, x0, cfg.upright_t, cfg.dt,

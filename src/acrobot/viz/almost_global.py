@@ -46,8 +46,8 @@ def plot_pareto(
         fig = ax.figure
     for label, (lim, frac) in curves.items():
         ax.plot(lim, 100 * np.asarray(frac, dtype=float), "o-", label=label)
-    for label, (lim, frac) in (references or {}).items():
-        ax.plot([lim], [100 * frac], "k^" if "paper" in label else "ks", ms=8, label=label)
+    for label, (ref_lim, ref_frac) in (references or {}).items():
+        ax.plot([ref_lim], [100 * ref_frac], "k^" if "paper" in label else "ks", ms=8, label=label)
     ax.set_xscale("log")
     ax.set_xlabel("torque limit |τa| ≤ L [N m]")
     ax.set_ylabel("converged [%]")

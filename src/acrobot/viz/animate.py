@@ -227,12 +227,18 @@ def _canvas_writer(fps: float):
         def grab_frame(self, **savefig_kwargs) -> None:
             canvas = self.fig.canvas
             rgba = Image.frombuffer(
-                "RGBA", canvas.get_width_height(), canvas.buffer_rgba(), "raw", "RGBA", 0, 1
+                "RGBA",
+                canvas.get_width_height(),
+                canvas.buffer_rgba(),  # type: ignore[attr-defined]  # an Agg canvas
+                "raw",
+                "RGBA",
+                0,
+                1,
             )
-            self._frames.append(
+            self._frames.append(  # type: ignore[attr-defined]  # PillowWriter's frame list
                 rgba.convert("RGB").quantize(
                     colors=255, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE
                 )
             )
 
-    return CanvasPillowWriter(fps=fps)
+    return CanvasPillowWriter(fps=fps)  # type: ignore[arg-type]  # PIL takes a float rate

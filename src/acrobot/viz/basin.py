@@ -170,7 +170,7 @@ def plot_basin(
             extra.set_visible(False)
         axes = axes[:n_v]
     else:
-        axes = [ax] if not isinstance(ax, Sequence | np.ndarray) else list(np.ravel(ax))
+        axes = [ax] if not isinstance(ax, Sequence | np.ndarray) else list(np.ravel(ax))  # type: ignore[arg-type]  # an array of Axes
         if len(axes) != n_v:
             raise ValueError(f"need one Axes per velocity slice ({n_v}), got {len(axes)}")
         fig = axes[0].figure
@@ -203,11 +203,11 @@ def plot_basin(
         label = "settle time [s]"
         handles = outcome_handles()
         loc = "outside lower center" if ax is None else "lower center"  # constrained layout
-        fig.legend(handles=handles, loc=loc, ncols=3 if len(axes) > 1 else 2, fontsize="small")
+        fig.legend(handles=handles, loc=loc, ncols=3 if len(axes) > 1 else 2, fontsize="small")  # type: ignore[call-overload]  # "outside ..." locs are not in the stubs
     else:
         units = ds[variable].attrs.get("units")
         label = f"{variable} [{units}]" if units else variable
-    fig.colorbar(mesh, ax=axes, label=label, shrink=0.9)
+    fig.colorbar(mesh, ax=axes, label=label, shrink=0.9)  # type: ignore[arg-type]  # mesh is set: n_v >= 1
     controller = ds.attrs.get("controller", {}).get("description", "")
     criterion = ds.attrs.get("criterion", {}).get("description", "")
     frac = ds.attrs.get("converged_fraction")

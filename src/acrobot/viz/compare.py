@@ -71,7 +71,7 @@ def plot_compare_basins(result: CompareResult, axes: Sequence[Axes] | None = Non
             extra.set_visible(False)
         axs = grid_axes[:k]
     else:
-        axs = list(np.ravel(axes))
+        axs = list(np.ravel(axes))  # type: ignore[arg-type]  # an array of Axes
         if len(axs) != k:
             raise ValueError(f"need one Axes per controller ({k}), got {len(axs)}")
         fig = axs[0].figure
@@ -96,8 +96,8 @@ def plot_compare_basins(result: CompareResult, axes: Sequence[Axes] | None = Non
         ax.set_ylabel("initial θa [deg]")
     handles = outcome_handles()
     loc = "outside lower center" if axes is None else "lower center"
-    fig.legend(handles=handles, loc=loc, ncols=3 if k > 1 else 2, fontsize="small")
-    fig.colorbar(mesh, ax=axs, label="settle time [s]", shrink=0.9)
+    fig.legend(handles=handles, loc=loc, ncols=3 if k > 1 else 2, fontsize="small")  # type: ignore[call-overload]  # "outside ..." locs are not in the stubs
+    fig.colorbar(mesh, ax=axs, label="settle time [s]", shrink=0.9)  # type: ignore[arg-type]  # mesh is set: k >= 1
     width = max(40, int(fig.get_figwidth() * 13))
     lines = ("controllers side by side: basins of attraction", result.describe())
     text = "\n".join(textwrap.fill(s, width) for s in lines)

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .plots import new_figure
+from .plots import figure_of, new_figure
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -44,7 +44,7 @@ def plot_denominator(
         ax0, ax1 = fig.subplots(1, 2)
     else:
         ax0, ax1 = list(axes)
-        fig = ax0.figure
+        fig = figure_of(ax0)
     deg = np.degrees(ang)
     step = deg[1] - deg[0]
     edges = np.concatenate([deg - step / 2, [deg[-1] + step / 2]])

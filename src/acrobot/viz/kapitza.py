@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .plots import new_figure
+from .plots import figure_of, new_figure
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -131,7 +131,7 @@ def plot_fig2(
         ax_t, ax_f = fig.subplots(2, 1)
     else:
         ax_t, ax_f = list(axes)
-        fig = ax_t.figure
+        fig = figure_of(ax_t)
     deg = math.degrees(1.0)
     ax_t.plot(data.t, data.theta_s * deg, lw=0.5, color="C0", label="θs")
     ax_t.plot(data.t, data.theta_s_slow * deg, lw=1.5, color="C1", label="slow part")
@@ -203,7 +203,7 @@ def plot_pendulum_chart(
         fig = new_figure(figsize=(7.5, 4.8), layout="constrained")
         ax = fig.subplots()
     else:
-        fig = ax.figure
+        fig = figure_of(ax)
     ax.contourf(omegas, ratios, chart.astype(float), levels=[0.5, 1.5], colors=["#c7e9c0"])
     w_line = np.geomspace(omegas[0], omegas[-1], 200)
     ax.plot(

@@ -13,11 +13,11 @@ an optional ``ax``/``axes``, the figure returned; nothing is simulated here.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .plots import new_figure
+from .plots import figure_of, new_figure
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -81,9 +81,9 @@ def plot_outcome_maps(
     if axes is None:
         nrows = -(-len(panels) // ncols)
         fig = new_figure(figsize=(3.3 * ncols + 0.4, 3.2 * nrows + 0.9), layout="constrained")
-        axes = _axes_grid(fig, len(panels), ncols)
+        axes = list(_axes_grid(fig, len(panels), ncols))
     else:
-        fig = axes[0].figure
+        fig = figure_of(axes[0])
     cmap = ListedColormap(OUTCOME_COLOURS)
     norm = BoundaryNorm(np.arange(-0.5, 5.0, 1.0), cmap.N)
     for ax, (name, thp, tha, cat, heli) in zip(axes, panels, strict=False):
@@ -107,7 +107,9 @@ def plot_outcome_maps(
         ax.set_aspect("equal")
     for ax in list(axes)[len(panels) :]:
         ax.set_visible(False)
-    handles = [Patch(color=c, label=n) for c, n in zip(OUTCOME_COLOURS, OUTCOME_NAMES, strict=True)]
+    handles: list[Any] = [
+        Patch(color=c, label=n) for c, n in zip(OUTCOME_COLOURS, OUTCOME_NAMES, strict=True)
+    ]
     handles.append(
         Line2D([], [], marker=".", color="k", ls="none", label="helicopter (elbow swept > 2π)")
     )
@@ -155,9 +157,9 @@ def plot_horizon_curves(
         cols = min(n, 2)
         rows = -(-n // cols)
         fig = new_figure(figsize=(5.2 * cols, 3.4 * rows + 0.4), layout="constrained")
-        axes = _axes_grid(fig, n, cols)
+        axes = list(_axes_grid(fig, n, cols))
     else:
-        fig = axes[0].figure
+        fig = figure_of(axes[0])
     hs = list(horizons)
     for ax, (name, curves) in zip(axes, panels.items(), strict=False):
         for label, values in curves.items():
@@ -201,7 +203,7 @@ def plot_elbow_travel(
         fig = new_figure(figsize=(8, 4), layout="constrained")
         ax = fig.subplots()
     else:
-        fig = ax.figure
+        fig = figure_of(ax)
     for label, (thp, turns) in lines.items():
         ax.semilogy(thp, np.maximum(turns, 1e-3), ".-", ms=3, lw=0.8, label=label)
     ax.axhline(1.0, color="k", ls="--", lw=0.8, label="one turn (helicopter)")

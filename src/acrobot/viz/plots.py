@@ -10,7 +10,7 @@ the figure. matplotlib is imported only when a function is called.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -24,6 +24,12 @@ __all__ = ["new_figure", "plot_trajectory", "shade_push", "wrapped_deg", "fit_ti
 
 #: Number of stacked panels drawn by :func:`plot_trajectory`.
 N_PANELS = 4
+
+
+def figure_of(ax: Axes) -> Figure:
+    """The figure ``ax`` is drawn on (typed: Matplotlib types ``Axes.figure`` as a figure or
+    a subfigure)."""
+    return cast("Figure", ax.figure)
 
 
 def new_figure(**kwargs: Any) -> Figure:
@@ -120,7 +126,7 @@ def plot_trajectory(
         axes = list(axes)
         if len(axes) != N_PANELS:
             raise ValueError(f"axes must hold {N_PANELS} Axes, got {len(axes)}")
-        fig = axes[0].figure
+        fig = figure_of(axes[0])
     else:
         if fig is None:
             fig = new_figure(figsize=(8.0, 9.0), layout="constrained")

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from .plots import new_figure
+from .plots import figure_of, new_figure
 
 if TYPE_CHECKING:  # pragma: no cover
     from collections.abc import Sequence
@@ -52,7 +52,7 @@ def plot_timeseries(
         fig = new_figure(figsize=(9, 7), constrained_layout=True)
         axes = fig.subplots(3, 1, sharex=True)
     else:
-        fig = axes[0].figure
+        fig = figure_of(axes[0])
     ax_q, ax_v, ax_u = axes
     t = traj.t
     ax_q.plot(t, traj.x[:, 0] + math.pi, label="q1 (shoulder)")

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .plots import new_figure
+from .plots import figure_of, new_figure
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -125,7 +125,7 @@ def plot_category(result: RobustnessResult, category: str, ax: Axes | None = Non
             fig = new_figure(figsize=(6.4, 4.4), layout="constrained")
             ax = fig.subplots()
         else:
-            fig = ax.figure
+            fig = figure_of(ax)
         _draw(ax, result, category, category, scores)
         ax.legend(fontsize="small", title="controller (score)", title_fontsize="small")
     import textwrap

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .plots import new_figure
+from .plots import figure_of, new_figure
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -48,7 +48,7 @@ def plot_history(
         fig = new_figure(figsize=(8.0, 4.5))
         ax = fig.add_subplot()
     else:
-        fig = ax.figure
+        fig = figure_of(ax)
     h = result.history
     trial = np.asarray(h["trial"])
     frac = 100.0 * np.asarray(h["fraction"])

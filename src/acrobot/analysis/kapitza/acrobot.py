@@ -464,7 +464,7 @@ def _directions(
     x_sim_r = float(np.mean(rs_slow[tail_sel]))
     th_bar = float(np.mean(ths_slow[span]))
     ms, g = params.ms, params.g
-    common = {
+    common: dict[str, Any] = {
         "omega": w if usable else math.nan,
         "t_start": t_start,
         "mass": ms,

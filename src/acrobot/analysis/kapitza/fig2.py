@@ -98,6 +98,7 @@ def simulate_recorded(
         "torque_limit": None,
         "record_every": int(record_every),
     }
+    assert res.t_rec is not None and res.x is not None and res.u is not None  # recorded
     return Trajectory(t=res.t_rec.copy(), x=res.x[0].copy(), u=res.u[0].copy(), params=params,
                       info=info)  # fmt: skip
 
@@ -324,9 +325,9 @@ def spectrum_data(
     if math.isfinite(res.omega) and math.isfinite(res.window):
         env = envelope_decay(res.t[span], res.theta_s_slow[span], res.window)
     else:
-        env = {"ref": math.nan, "t_peaks": np.empty(0), "peaks": np.empty(0),
-               "decay_rate": math.nan, "decays": False, "lobe_frequency": math.nan,
-               "natural_rate2": math.nan}  # fmt: skip
+        env = EnvelopeDecay(natural_rate2=math.nan, ref=math.nan, t_peaks=np.empty(0),
+                            peaks=np.empty(0), decay_rate=math.nan, decays=False,
+                            lobe_frequency=math.nan)  # fmt: skip
     return Fig2Data(
         t=res.t,
         theta_s=res.theta_s,
@@ -404,6 +405,7 @@ def step_check(
     x0 = np.asarray(x0, dtype=float)
     coarse = simulate_many(params, controller, x0[None], t_final, dt, record_every=record_every)
     fine_ths, _ = polar(params, fine.x)
+    assert coarse.x is not None and coarse.t_rec is not None  # recorded
     coarse_x = coarse.x[0]
     coarse_ths, _ = polar(params, coarse_x)
     fell = np.flatnonzero(~(np.abs(coarse_ths) < 0.5 * math.pi))  # CoM below horizontal

@@ -292,7 +292,7 @@ def dominant_frequencies(
         y = y - tc * (np.dot(tc, y) / np.dot(tc, tc))
     w = np.hanning(n_t)
     n_fft = 8 * (1 << int(math.ceil(math.log2(n_t))))
-    mag = np.abs(np.fft.rfft(y * w, n=n_fft))
+    mag = np.abs(np.fft.rfft(y * w, n=n_fft))  # type: ignore[operator]  # y: an array by now
     pad = n_fft / n_t  # padded bins per natural bin
     half_width = int(math.ceil(3.0 * pad))
     tiny = np.finfo(float).tiny
@@ -461,4 +461,4 @@ def amplitude_spectrum(
     w = np.hanning(t.size)
     n_fft = 4 * (1 << int(math.ceil(math.log2(t.size))))
     amp = 2.0 * np.abs(np.fft.rfft(yd * w, n=n_fft)) / float(np.sum(w))
-    return np.fft.rfftfreq(n_fft, dt), amp
+    return np.fft.rfftfreq(n_fft, dt).astype(np.float64, copy=False), amp

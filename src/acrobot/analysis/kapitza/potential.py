@@ -133,7 +133,7 @@ def _bin_direction(
     if np.ndim(bins) == 0:
         n_bins = int(bins)  # type: ignore[arg-type]
         if n_bins < 1:
-            raise ValueError(f"bins must be a positive integer or an array of edges, got {bins}")
+            raise ValueError(f"bins must be a positive integer or an array of edges, got {bins!r}")
         if x_win.size:
             lo, hi = float(np.min(x_win)), float(np.max(x_win))
         else:

@@ -7,6 +7,8 @@ The runs come from :mod:`acrobot.analysis.realaigym.protocols` and the cells fro
 
 from __future__ import annotations
 
+from typing import Any
+
 from ...controllers.base import Controller
 from ...controllers.planning import planned_swingup
 from ...controllers.spong import SpongSwingUp
@@ -33,7 +35,7 @@ __all__ = [
 #: (1500 and 1200 + 1600 trials); v3: maximising the mean :func:`global_policy` score of
 #: 16 episodes (seed 1000; 250 trials), then of 24 episodes (seed 2000; 400 trials) on the
 #: v2 plant; reported on other seeds.
-TUNED_SPONG: dict[str, dict[str, float]] = {
+TUNED_SPONG: dict[str, dict[str, Any]] = {
     "v1": {"k_e": 1.961, "k_p": 32.27, "k_d": 33.48, "threshold": 13.32, "limit": 2.327,
            "R": 0.2103},
     "v2": {"k_e": 2.088, "k_p": 30.25, "k_d": 63.77, "threshold": 12.47, "limit": 1.937,
@@ -45,7 +47,7 @@ TUNED_SPONG: dict[str, dict[str, float]] = {
 #: Settings of the ``ilqr`` entry (:func:`acrobot.controllers.planning.planned_swingup`),
 #: chosen from a small grid (t_plan 1.6–4 s, r 0.5–16, limit 2–6 N m, four Q) on the v1 and
 #: v2 scores; the warm start is the tuned ``spong`` run of the same version.
-ILQR: dict[str, float] = {"t_plan": 3.0, "r": 8.0, "limit": 2.5}
+ILQR: dict[str, Any] = {"t_plan": 3.0, "r": 8.0, "limit": 2.5}
 
 #: Our entries: name -> short description (their table's second column).
 ENTRIES: dict[str, str] = {

@@ -169,7 +169,7 @@ class RobustnessConfig:
     def quick(cls, **changes: Any) -> RobustnessConfig:
         """A small configuration for smoke tests and CI: 4 starts, 3 s, two severities per
         category (the mild and the hardest of the defaults), one per friction kind."""
-        base = {
+        base: dict[str, Any] = {
             "n_starts": 4,
             "t_final": 3.0,
             "model_factors": (0.75, 1.25),

@@ -65,8 +65,8 @@ class RobustnessResult:
         for i, k in enumerate(keys):
             order.setdefault(k, []).append(i)
         out = []
-        for (cat, case, idx, name), ii in order.items():
-            ii = np.asarray(ii)
+        for (cat, case, idx, name), rows in order.items():
+            ii = np.asarray(rows)
             out.append({
                 "category": cat, "case": case, "index": int(idx), "controller": name,
                 "level": float(r["level"][ii[0]]), "value": float(r["value"][ii[0]]),

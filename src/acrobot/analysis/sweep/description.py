@@ -23,7 +23,7 @@ BOOKKEEPING = "_sweep"
 #: Rows per chunk unless told otherwise (an existing store keeps its own).
 DEFAULT_CHUNK_ROWS = 64
 
-ComputeFn = Callable[[dict, int, int, "int | None"], Mapping[str, np.ndarray]]
+ComputeFn = Callable[[Mapping[str, Any], int, int, "int | None"], Mapping[str, np.ndarray]]
 DatasetFn = Callable[["Sweep", "Mapping[str, np.ndarray] | None"], Any]
 
 

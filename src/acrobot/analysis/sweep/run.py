@@ -103,7 +103,9 @@ def _checked(sweep: Sweep, data: Mapping[str, Any], rows: int, index: int) -> di
     return out
 
 
-def _compute_chunk(compute: ComputeFn, config: dict, start: int, stop: int, workers: int | None):
+def _compute_chunk(
+    compute: ComputeFn, config: Mapping[str, Any], start: int, stop: int, workers: int | None
+):
     """One chunk, serialised with the other chunk computations of this process."""
     with _COMPUTE_LOCK:
         result = compute(config, start, stop, workers)
@@ -234,6 +236,7 @@ def _run_opened(
         if st is not None:
             st.write_chunk(index, data)
         else:
+            assert memory is not None  # in memory when there is no store
             for name, a in data.items():
                 memory[name][start:stop] = a
         report.chunks_computed += 1
@@ -242,7 +245,7 @@ def _run_opened(
 
     rows_done = sum(
         chunk_bounds(sweep.n_rows, rows_per, i)[1] - chunk_bounds(sweep.n_rows, rows_per, i)[0]
-        for i in np.flatnonzero(done)
+        for i in map(int, np.flatnonzero(done))
     )
     t0 = time.perf_counter()
     bar = _progress_bar(progress, sweep.n_rows, rows_done, sweep.label)
@@ -260,6 +263,7 @@ def _run_opened(
         bar.close()
     report.elapsed = time.perf_counter() - t0
     data = st.read() if st is not None else memory
+    assert data is not None
     if st is not None and st.lock is not None:
         st.finalise(data)  # the dataset's summary attributes; readers need no lock from now
     return SweepResult(data=data, report=report, sweep=sweep)

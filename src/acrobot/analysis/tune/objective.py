@@ -363,6 +363,7 @@ def evaluate(
         helicopter=res.helicopter,
     )
     if graded:
+        assert res.x is not None  # recorded
         near = closeness(res.x)
         free = ~res.converged
         c = float(near[free].mean()) if free.any() else 1.0

@@ -83,9 +83,9 @@ class StopCertificate:
         ``lim``, push ``(Fx, Fy, t_start, t_end)``; ``ρ_stop = 0`` when it does not apply."""
         vec = np.zeros(STOP_LEN)
         vec[2:] = self.S.ravel()
-        k_cert = kernels.controller_spec(self.catch)[1][:4]
+        k_cert = kernels.controller_spec(self.catch)[1][:4]  # type: ignore[index]  # a built-in catch
         kind, data = spec[0], spec[1]
-        if not np.array_equal(np.asarray(p_row), self.params.plant_array()):
+        if not np.array_equal(np.asarray(p_row), self.params.plant_array()):  # type: ignore[attr-defined]
             return vec
         s_inv = np.linalg.inv(self.S)
         if kind == 2:
