@@ -99,7 +99,7 @@ def user_controller(args: argparse.Namespace) -> Compiled | None:
         return None
     _importable_from_cwd(name.partition(":")[0])
     fn = resolve(name)
-    ctrl = Compiled(fn, () if data is None else data, name=name)
+    ctrl = Compiled(fn, () if data is None else data, name=name)  # type: ignore[arg-type]
     probe_data(ctrl)
     return ctrl
 

@@ -129,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     if args.action == "show":
         d = load(args.file)
         print(f"acrobot design: {args.file}")
-        for line in _lines(rows(d), ("section", "entry", "value")):
+        for line in _lines(rows(d), ("section", "entry", "value")):  # type: ignore[arg-type]
             print("  " + line)
         return 0
     a, b = load(args.a), load(args.b)
@@ -141,6 +141,6 @@ def run(args: argparse.Namespace) -> int:
     print(f"acrobot design: A = {args.a}, B = {args.b}: {len(diff)} of {len(keys)} entries "
           "differ")  # fmt: skip
     if diff:
-        for line in _lines(diff, ("section", "entry", "A", "B")):
+        for line in _lines(diff, ("section", "entry", "A", "B")):  # type: ignore[arg-type]
             print("  " + line)
     return 0

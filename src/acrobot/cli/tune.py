@@ -367,7 +367,7 @@ def _storage(args: argparse.Namespace) -> tuple[str | None, str]:
             f"{where}: not a database URL: {mask_url(url)!r} (e.g. sqlite:///study.db, "
             "postgresql://user:password@host/db)"
         ) from None
-    return url, mask_url(url) + ("" if args.storage is not None else f" (from ${ENV_STORAGE})")
+    return url, mask_url(url) + ("" if args.storage is not None else f" (from ${ENV_STORAGE})")  # type: ignore[operator]
 
 
 @contextlib.contextmanager

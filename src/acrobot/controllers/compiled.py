@@ -241,8 +241,8 @@ class Compiled:
         x = np.asarray(x, dtype=np.float64)
         t = float(t)
         try:
-            if self.stateful:
-                u = float(self.function(self._call_data, self._state, t, x[0], x[1], x[2], x[3]))
+            if self.stateful:  # type: ignore[attr-defined]
+                u = float(self.function(self._call_data, self._state, t, x[0], x[1], x[2], x[3]))  # type: ignore[attr-defined]
             else:
                 u = float(self.function(self._call_data, t, x[0], x[1], x[2], x[3]))
         except Exception as e:
@@ -253,12 +253,12 @@ class Compiled:
 
     def reset(self) -> None:
         """Restore the Python path's state to :attr:`state0` (a run's start, a reset)."""
-        self._state[:] = self.state0
+        self._state[:] = self.state0  # type: ignore[attr-defined]
 
     @property
     def state(self) -> np.ndarray:
         """The Python path's current state (a copy), shape (s,)."""
-        return self._state.copy()
+        return self._state.copy()  # type: ignore[attr-defined]
 
     @property
     def control_period(self) -> int:

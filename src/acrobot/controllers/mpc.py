@@ -703,13 +703,13 @@ class MPC:
         :attr:`state0` (:class:`~acrobot.controllers.Compiled`, period 1: the controller holds
         its torque between knots itself and runs the catch at every step), limited to
         :attr:`torque_limit`."""
-        spec = Compiled(_mpc, self.data, name="mpc", state0=self.state0).kernel_spec()
+        spec = Compiled(_mpc, self.data, name="mpc", state0=self.state0).kernel_spec()  # type: ignore[attr-defined]
         return dataclasses.replace(spec, limit=min(spec.limit, float(self.torque_limit)))
 
     def __call__(self, t: float, x: np.ndarray) -> float:
         """Elbow torque [N m] at time ``t`` [s] and state ``x`` (4,), updating the state."""
         x = np.asarray(x, dtype=float)
-        return float(_mpc(self.data, self._state, float(t), x[0], x[1], x[2], x[3]))
+        return float(_mpc(self.data, self._state, float(t), x[0], x[1], x[2], x[3]))  # type: ignore[attr-defined]
 
     @property
     def stats(self) -> dict[str, float]:
@@ -723,4 +723,4 @@ class MPC:
         """Whether the catch LQR is in charge at ``x``."""
         x = np.asarray(x, dtype=float).copy()
         x[:2] = np.pi - np.mod(np.pi - x[:2], 2 * np.pi)
-        return bool(x @ self.S @ x < self.rho)
+        return bool(x @ self.S @ x < self.rho)  # type: ignore[attr-defined]

@@ -109,7 +109,7 @@ def _compiled_spec(controller, spec, data: np.ndarray) -> _CompiledSpec:
     user = inner if isinstance(inner, Compiled) else None
     if user is None or user.function is not fn:  # a hand-made KernelSpec: Compiled checks it
         user = Compiled(fn, data, name=getattr(user, "name", ""), state0=s0, period=period)
-    args = _STATEFUL_ARGS if user.stateful else _USER_ARGS
+    args = _STATEFUL_ARGS if user.stateful else _USER_ARGS  # type: ignore[attr-defined]
     cres = fn.overloads[args]  # Compiled compiled it
     addr = cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name)
     if not 0 < addr < 2**53:  # user-space addresses are below 2**47 on every 64-bit OS
@@ -117,7 +117,7 @@ def _compiled_spec(controller, spec, data: np.ndarray) -> _CompiledSpec:
     packed = np.zeros(_C_DATA + data.size)
     packed[_C_ADDR] = float(addr)
     packed[_C_LEN] = float(data.size)
-    packed[_C_STATEFUL] = 1.0 if user.stateful else 0.0
+    packed[_C_STATEFUL] = 1.0 if user.stateful else 0.0  # type: ignore[attr-defined]
     packed[_C_DATA:] = data
     out = _CompiledSpec(KIND_COMPILED, packed, float(spec.limit), s0, period)
     out.controller = user

@@ -98,8 +98,8 @@ def draw_outcomes(
         yc = 0.5 * (ye[:-1] + ye[1:])
         xp, ya = np.meshgrid(xc, yc, indexing="ij")
         fig = a.figure
-        w_in = fig.get_figwidth() * a.get_position().width
-        h_in = fig.get_figheight() * a.get_position().height
+        w_in = fig.get_figwidth() * a.get_position().width  # type: ignore[union-attr]
+        h_in = fig.get_figheight() * a.get_position().height  # type: ignore[union-attr]
         cell_pt = 72.0 * min(w_in / max(len(xc), 1), h_in / max(len(yc), 1))
         if cell_pt >= DENSE_CELL_PT:  # a third of a cell: the colour around it shows
             ms = float(np.clip(0.35 * cell_pt, 2.0, 5.0))

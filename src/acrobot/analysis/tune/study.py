@@ -319,7 +319,7 @@ def open_storage(url: str, heartbeat: int = HEARTBEAT_S):
     if url.startswith("sqlite"):
         engine = {"connect_args": {"timeout": _SQLITE_TIMEOUT}}
     else:  # a server: drop connections it closed, do not hang on an unreachable host
-        engine = {"pool_pre_ping": True}
+        engine = {"pool_pre_ping": True}  # type: ignore[dict-item]
         if url.startswith("postgres"):
             engine["connect_args"] = {"connect_timeout": 30}
     with warnings.catch_warnings():
