@@ -62,7 +62,13 @@ def acrobot(*args: str, env: dict[str, str] | None = None) -> subprocess.Popen:
 
 
 def finish(proc: subprocess.Popen) -> tuple[int, str, str]:
-    out, err = proc.communicate(timeout=TIMEOUT)
+    """Wait for a worker to exit; a hung one is killed (never left running) and fails."""
+    try:
+        out, err = proc.communicate(timeout=TIMEOUT)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, err = proc.communicate()
+        raise AssertionError(f"worker hung after {TIMEOUT} s: {out[-2000:]}{err}") from None
     return proc.returncode, out, err
 
 
