@@ -2,7 +2,8 @@
 
 Each is executed with :mod:`nbclient` in a fresh kernel (the ``notebooks`` extra), from a
 temporary directory, on the small settings it is written with (each well under a minute on
-two cores); a cell that raises fails the test with the cell's error. Skipped, with the reason,
+two cores); a cell that raises fails the test with the cell's error, and a cell that draws
+must show its figure (an ``image/png`` output). Skipped, with the reason,
 where nbclient or a Python kernel is missing.
 """
 
@@ -50,7 +51,9 @@ def test_notebook_runs(path, tmp_path, monkeypatch):
         pytest.skip("no python3 Jupyter kernel (pip install ipykernel)")
     monkeypatch.setenv("MPLBACKEND", "Agg")
     nb = nbformat.read(path, as_version=4)
-    client = nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
+    # a guard against a hung cell, not a speed bound (under a minute each on a quiet machine;
+    # the search and the map of 03 took 5 min each at load 12 on 2 cores)
+    client = nbclient.NotebookClient(nb, timeout=1200, kernel_name="python3",
                                      resources={"metadata": {"path": str(tmp_path)}})  # fmt: skip
     try:
         client.execute(env=dict(os.environ))
@@ -60,3 +63,13 @@ def test_notebook_runs(path, tmp_path, monkeypatch):
     assert all(c.execution_count is not None for c in executed)
     errors = [o for c in executed for o in c.outputs if o.output_type == "error"]
     assert errors == []
+    # every cell that shows a figure shows it as an image: the figures are built outside
+    # pyplot, and without the inline formatter a cell shows only "<Figure size ...>"
+    shown = [
+        o
+        for c in executed
+        for o in c.outputs
+        if o.get("data", {}).get("text/plain", "").startswith("<Figure size")
+    ]
+    assert shown, "a notebook without a figure"
+    assert all("image/png" in o["data"] for o in shown), [o["data"]["text/plain"] for o in shown]
