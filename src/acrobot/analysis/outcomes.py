@@ -243,6 +243,7 @@ def judged_basin(
     store: Callable[[str], Path | None] | None = None,
     chunk_rows: int | None = None,
     workers: int | None = None,
+    precision: str = "exact",
 ) -> BasinRun:
     """One basin map and the :func:`tail_pass` judgement of the window after its horizon.
 
@@ -262,12 +263,15 @@ def judged_basin(
         Where to keep the resumable Zarr store of this sweep (None: in memory).
     chunk_rows, workers : int, optional
         Rows per chunk, numba threads.
+    precision : {"exact", "fast"}
+        Kernel of the map (:func:`~acrobot.batch.simulate_many`); the window judgement runs
+        on the exact kernel from the map's final states.
 
     Returns
     -------
     BasinRun
     """
-    sweep = basin_sweep(params, ctrl, thp, tha, velocities, t_final, dt)
+    sweep = basin_sweep(params, ctrl, thp, tha, velocities, t_final, dt, precision=precision)
     path = None if store is None else store(sweep.config_hash)
     result = run_basin(sweep, store=path, chunk_rows=chunk_rows, progress=False, workers=workers)
     ds = basin_dataset(sweep, result.data)

@@ -86,11 +86,48 @@ def _run(
     velocities: Sequence[Sequence[float]],
     t_final: float,
     stores: Path | None,
+    precision: str = "exact",
 ) -> BasinRun:
     return judged_basin(
         params, ctrl, label, thp, tha, velocities, t_final, cfg.dt, cfg.hold,
         store=basin_store(stores, label), chunk_rows=cfg.chunk_rows, workers=cfg.workers,
+        precision=precision,
     )  # fmt: skip
+
+
+def _spot_check(
+    cfg: ReproConfig, params: AcrobotParams, ctrl: ComSip, run: BasinRun, t_final: float
+) -> tuple[int, int]:
+    """(rows whose outcome is identical, rows checked): ``cfg.spot_checks`` rows of the map
+    (seeded draw) rerun on the exact kernel; converged, helicopter and diverged compared."""
+    from ..batch import simulate_many
+
+    ds = run.ds
+    thp = np.radians(np.asarray(ds["theta_p"].values))
+    tha = np.radians(np.asarray(ds["theta_a"].values))
+    rates = np.c_[np.asarray(ds["dthp"].values), np.asarray(ds["dtha"].values)]
+    v, p, a = np.meshgrid(np.arange(len(rates)), thp, tha, indexing="ij")
+    x0 = np.c_[p.ravel(), a.ravel(), rates[v.ravel()]]
+    pick = np.random.default_rng(0).choice(len(x0), min(cfg.spot_checks, len(x0)), replace=False)
+    exact = simulate_many(params, ctrl, x0[pick], t_final, cfg.dt, workers=cfg.workers)
+    same = np.ones(len(pick), dtype=bool)
+    for flag in ("converged", "helicopter", "diverged"):
+        same &= np.asarray(ds[flag].values).reshape(-1)[pick] == getattr(exact, flag)
+    return int(same.sum()), int(len(pick))
+
+
+def _kernel_text(cfg: ReproConfig, checks: Sequence[tuple[int, int]]) -> str:
+    """What the maps ran on, and the exact spot checks' agreement."""
+    if cfg.basin_precision != "fast":
+        return "Kernel: the exact one."
+    same, n = sum(c[0] for c in checks), sum(c[1] for c in checks)
+    return (
+        'Kernel: the SIMD one (`precision="fast"`: the same scheme, rounding differs; a '
+        "chaotic row's outcome may differ); the window judgement on the exact kernel from the "
+        f"map's final states. Exact spot check: {cfg.spot_checks} rows of each map rerun on the "
+        f"exact kernel: {same} of {n} with identical outcomes (converged, helicopter, "
+        "diverged)."
+    )
 
 
 def _fraction_cells(run: BasinRun, velocity: int | None = None) -> list[str]:
@@ -152,14 +189,16 @@ def section_rest(
     from ..viz.outcomes import plot_outcome_maps
 
     runs: dict[tuple[str, str], BasinRun] = {}
-    rows, figures = [], {}
+    rows, figures, checks = [], {}, []
     for variant, gname, g in combos(tuned):
         ctrl = ComSip(params, gains=tuple(float(v) for v in g), variant=variant)
         axis = _angle_axis(cfg.rest_n)
         run = _run(
             cfg, params, ctrl, f"rest-{variant}-{gname}", axis, axis, [(0.0, 0.0)], cfg.rest_t,
-            stores,
+            stores, cfg.basin_precision,
         )  # fmt: skip
+        if cfg.basin_precision == "fast":
+            checks.append(_spot_check(cfg, params, ctrl, run, cfg.rest_t))
         runs[(variant, gname)] = run
         rows.append([variant, f"{gname} {md.gains(g)}", *_fraction_cells(run)])
     bands = [(0.0, 30.0), (30.0, 60.0), (60.0, 90.0), (90.0, 180.1)]
@@ -177,6 +216,8 @@ def section_rest(
         f"rest, horizon T = {cfg.rest_t:g} s, RK4 at dt = {cfg.dt:g} s (batch engine, resumable "
         "Zarr stores). 'printed' = the paper's gains, 'tuned' = the section 'Gains tuned for "
         "the whole range'. " + _criteria_text(cfg),
+        "",
+        _kernel_text(cfg, checks),
         "",
         md.table(["variant", "gains", *_FRACTION_HEADERS], rows),
         "",
@@ -202,7 +243,7 @@ def section_rest(
                 f"`plot_basin` of the {variant}, {gname} map (joint criterion over [T−2, T]).",
             ),
         ]
-    data = {"runs": runs, "bands": bands}
+    data = {"runs": runs, "bands": bands, "spot_checks": checks}
     return Section("rest", "From any initial position (at rest)", "\n".join(body), figures, data)
 
 
@@ -213,15 +254,17 @@ def section_velocity(
     from ..viz.outcomes import plot_outcome_maps
 
     runs: dict[tuple[str, str], BasinRun] = {}
-    rows = []
+    rows, checks = [], []
     mirror: dict[tuple[str, str], tuple[int, int]] = {}
     for variant, gname, g in combos(tuned):
         ctrl = ComSip(params, gains=tuple(float(v) for v in g), variant=variant)
         axis = _angle_axis(cfg.vel_n)
         run = _run(
             cfg, params, ctrl, f"vel-{variant}-{gname}", axis, axis, cfg.velocities, cfg.vel_t,
-            stores,
+            stores, cfg.basin_precision,
         )  # fmt: skip
+        if cfg.basin_precision == "fast":
+            checks.append(_spot_check(cfg, params, ctrl, run, cfg.vel_t))
         runs[(variant, gname)] = run
         for k, (a, b) in enumerate(cfg.velocities):
             rows.append([variant, gname, f"({a:g}, {b:g})", *_fraction_cells(run, k)])
@@ -254,6 +297,8 @@ def section_velocity(
         + f" ({cfg.mirror_n} × {cfg.mirror_n} angles, velocity {md.gains(cfg.velocities[0])} "
         "against its opposite, every criterion).",
         "",
+        _kernel_text(cfg, checks),
+        "",
         md.table(["variant", "gains", "(θ̇p, θ̇a)", *_FRACTION_HEADERS], rows),
         "",
         md.figure("velocity_maps.png", "Outcome of every initial state, per velocity slice."),
@@ -280,6 +325,7 @@ def section_horizon(
 
     axis = _subgrid_axis(cfg.rest_n, cfg.horizon_step)
     rows: list[list[str]] = []
+    checks: list[tuple[int, int]] = []
     data: dict[str, Any] = {"runs": {}, "persist": {}}
     h0, h1 = cfg.horizons[0], cfg.horizons[-1]
     for variant, gname, g in combos(tuned):
@@ -291,7 +337,10 @@ def section_horizon(
                 run = sub_run(rest[(variant, gname)], cfg.horizon_step, axis)
             if run is None:
                 label = f"hor-{variant}-{gname}-{hz:g}s"
-                run = _run(cfg, params, ctrl, label, axis, axis, [(0.0, 0.0)], hz, stores)
+                run = _run(cfg, params, ctrl, label, axis, axis, [(0.0, 0.0)], hz, stores,
+                           cfg.basin_precision)  # fmt: skip
+                if cfg.basin_precision == "fast":
+                    checks.append(_spot_check(cfg, params, ctrl, run, hz))
             per_h[hz] = run
             rows.append([variant, gname, f"{hz:g}", *_fraction_cells(run)])
         data["runs"][(variant, gname)] = per_h
@@ -322,6 +371,8 @@ def section_horizon(
         + ", ".join(f"{h:g}" for h in cfg.horizons)
         + " s; each horizon judged over the window that follows it. Tolerances: joint 2°/0.05 "
         "rad/s against 5°/0.2 rad/s, CoM angle 2° against 5°.",
+        "",
+        _kernel_text(cfg, checks) + " (The first horizon's maps are the at-rest maps'.)",
         "",
         md.table(["variant", "gains", "horizon T [s]", *_FRACTION_HEADERS], rows),
         "",

@@ -83,6 +83,10 @@ class ReproConfig:
     upright_roa_samples, upright_switch_rows, upright_mujoco
         Samples per round of the LQR region estimate, runs whose mode switches are counted,
         map states replayed under MuJoCo.
+    basin_precision, spot_checks
+        Kernel of the basin maps of the sections at rest, with velocities and of the horizons
+        (``"fast"``: the SIMD kernel, about 5x the exact one), and the rows of each such map
+        rerun on the exact kernel to compare outcomes (the report states the agreement).
     workers
         numba threads (None: all).
     """
@@ -130,6 +134,8 @@ class ReproConfig:
     upright_roa_samples: int = 500
     upright_switch_rows: int = 200
     upright_mujoco: int = 200
+    basin_precision: str = "fast"
+    spot_checks: int = 400
     workers: int | None = None
 
     @classmethod
@@ -177,6 +183,7 @@ class ReproConfig:
             upright_roa_samples=40,
             upright_switch_rows=3,
             upright_mujoco=2,
+            spot_checks=20,
         )
 
     def rows(self) -> list[tuple[str, str]]:
