@@ -34,5 +34,9 @@ def test_design_reproduces_its_recorded_score(path):
     crit = ConvergenceCriterion(*(c.values() if isinstance(c, dict) else c))
     res = simulate_many(d.params, d.controller, torus_states(n, rates), f["t_final"],
                         dt=f["dt"], criterion=crit, torque_limit=d.torque_limit)  # fmt: skip
-    assert int(res.converged.sum()) == d.scores["converged"]
+    # Rows on a basin's edge are chaotic: a last-bit difference of libm's sin/cos between
+    # processor models (the exact kernel is bit-exact on one machine, not across CPUs) flips
+    # a few of them, so the recorded count is checked to 1 % of the set (at least 2 rows).
+    tol = max(2, int(np.ceil(0.01 * len(res.converged))))
+    assert abs(int(res.converged.sum()) - d.scores["converged"]) <= tol
     assert np.nanmax(res.max_abs_torque) <= (d.torque_limit or np.inf) + 1e-9

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from acrobot.analysis import realaigym as rg
@@ -21,8 +22,12 @@ def test_committed_designs_reproduce_their_scores(realaigym_v2):
         assert d.params == realaigym_v2, name
         sc = d.scores["global_policy"]
         res = rg.global_policy(realaigym_v2, d.controller, sc["episodes"], sc["seed"])
-        assert res.mean == pytest.approx(sc["mean"], abs=1e-12), name
-        assert res.std == pytest.approx(sc["std"], abs=1e-12), name
+        # The episodes are chaotic: a last-bit difference of libm's sin/cos between CPUs
+        # (the exact kernel is bit-exact on one machine, not across processor models) can
+        # flip an episode, so the committed score is checked to its standard error.
+        se = sc["std"] / np.sqrt(sc["episodes"])
+        assert res.mean == pytest.approx(sc["mean"], abs=2.0 * se + 1e-12), name
+        assert res.std == pytest.approx(sc["std"], rel=0.25), name
     # the committed spong design is the v3 entry of the CLI: the two cannot drift apart
     v3 = {("r" if k == "R" else k): v for k, v in rg.TUNED_SPONG["v3"].items()}
     assert {k: designs["global_spong"].values[k] for k in v3} == v3
