@@ -75,8 +75,8 @@ def _sip(p, thp, tha, dthp, dtha):
     return ths, rs, dths, drs, a_coef, p_coef, o_coef, xc, yc, jxp, jxa, jyp, jya
 
 
-#: The compiled CoM and SIP cores under public names (the same functions as ``_com``,
-#: ``_sip``), for the modules that compile their own code on them.
+# The compiled CoM and SIP cores under public names (the same functions as ``_com``,
+# ``_sip``), for the modules that compile their own code on them.
 com_jit = _com
 sip_jit = _sip
 

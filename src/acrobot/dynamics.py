@@ -139,8 +139,8 @@ def _energy(p, thp, tha, dthp, dtha):
 
 
 # ---------------------------------------------------------------------------- public API
-#: The compiled scalar cores under public names, for the modules that compile their own
-#: code on them (controllers, kernels, analysis): the same functions as ``_mass`` etc.
+# The compiled scalar cores under public names, for the modules that compile their own
+# code on them (controllers, kernels, analysis): the same functions as ``_mass`` etc.
 mass_jit = _mass
 bias_jit = _bias
 accel_jit = _accel

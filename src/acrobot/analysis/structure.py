@@ -121,7 +121,7 @@ class Singularities(Record):
 
 
 def singularities(params: AcrobotParams, n: int) -> Singularities:
-    """The singularities of (16) and of the radial direction on an ``n``² grid of angles."""
+    """The singularities of (16) and of the radial direction on an ``n`` × ``n`` grid of angles."""
     ang = np.radians(np.linspace(-180.0, 180.0, n, endpoint=False))
     P_, A_ = np.meshgrid(ang, ang, indexing="ij")
     grid = np.stack([P_.ravel(), A_.ravel(), np.zeros(P_.size), np.zeros(P_.size)], axis=1)

@@ -2,7 +2,7 @@ r"""Compiled kernel of the side-by-side comparison: the batch scheme plus cost a
 
 One row is the scheme of :mod:`acrobot.kernels` (and so of :func:`acrobot.simulate`,
 ``method="rk4"``, zero-order hold), the same operations in the same order through the same
-compiled cores (:func:`acrobot.kernels.control_torque` for the controller,
+compiled cores (``acrobot.kernels.control_torque`` for the controller,
 :func:`acrobot.integrate.rk4_hold_step` for the RK4 step of eq. (1)–(3) and
 :func:`acrobot.integrate.state_ok` for a divergence): its states equal
 :func:`acrobot.batch.simulate_many`'s bit for bit (``tests/test_compare.py``). Instead of a

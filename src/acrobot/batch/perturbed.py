@@ -7,7 +7,7 @@ One row is the scheme of :mod:`acrobot.kernels` (classical RK4, step ``dt``, sam
 1. measurement: the state of sample ``max(k − d, 0)`` (a delay of ``d`` steps; before the
    first ``d`` steps the controller sees the initial state), plus the pre-drawn velocity
    noise ``(ν_p,k, ν_a,k)`` [rad/s] on ``(θ̇p, θ̇a)`` (angles are measured exactly);
-2. command: ``τcmd = clip(ctrl(t_k, x_meas), L)`` through :func:`acrobot.kernels.control_torque`;
+2. command: ``τcmd = clip(ctrl(t_k, x_meas), L)`` through ``acrobot.kernels.control_torque``;
 3. actuator: the response lag ``τ ← τ + κ (τcmd − τ)`` (``τ = 0`` before the first step;
    ``κ = 1`` is the ideal actuator and is applied as ``τ = τcmd`` exactly, ``κ > 1``
    overshoots), then the pre-drawn torque noise ``ε_k`` [N m] is added and the result is
