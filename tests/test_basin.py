@@ -435,9 +435,13 @@ def test_plot_basin_panels_title_and_variables(lqr_ref):
     for k, a in enumerate(maps):
         frac = 100 * float(lqr_ref.converged.isel(velocity=k).mean())
         assert f"converged {frac:.1f}%" in a.get_title()
-    n_heli = int(lqr_ref.helicopter.isel(velocity=0).sum())
-    marks = [ln for ln in maps[0].lines if ln.get_marker() == "x"]
-    assert len(marks) == 1 and len(marks[0].get_xdata()) == n_heli
+    # helicopter marks only on cells that did not diverge (viz.basin.draw_outcomes), beside
+    # the legend's proxy mark (this map is not dense: marks, not an outline)
+    v0 = lqr_ref.isel(velocity=0)
+    n_heli = int((v0.helicopter & ~v0.diverged).sum())
+    marks = [ln for ln in maps[0].lines if ln.get_marker() == "x" and ln.get_linestyle() == "None"]
+    drawn = sum(len(ln.get_xdata()) for ln in marks if len(ln.get_xdata()) == n_heli)
+    assert n_heli > 0 and drawn == n_heli
 
     from acrobot.viz import new_figure
 
