@@ -21,6 +21,7 @@ RK4 + ZOH, ``dt = 1 ms``), in M trajectory-steps/s, each the best of about two s
   so that the best of a round's many is an undisturbed one);
 - the comparison kernel ``acrobot.batch.metrics.run_metrics`` on the same rows, 1 worker;
 - the perturbed-loop kernel ``acrobot.batch.perturbed.run_perturbed``, ideal loop, 1 worker;
+- the same three with ``precision="fast"`` (the SIMD kernels), 1 worker;
 - ``simulate(engine="compiled")``, one 10 s trajectory;
 - ``acrobot/Balance-v0``: ``BalanceEnv.step`` calls per second (10 integration steps each).
 """
@@ -92,6 +93,14 @@ def measure() -> dict[str, list[float]]:
     rate("run_metrics, 1 worker", rows * n, lambda: run_metrics(*args, workers=1))
     pert = lambda: run_perturbed(p_rows, [spec], x0s, n, DT, workers=1)  # noqa: E731
     rate("run_perturbed (ideal loop), 1 worker", rows * n, pert)
+    fast_many = lambda: simulate_many(params, ctrl, x0s, t_final, DT, workers=1,  # noqa: E731
+                                      precision="fast")  # fmt: skip
+    rate("simulate_many fast, 1 worker", rows * n, fast_many)
+    fast_metrics = lambda: run_metrics(*args, workers=1, precision="fast")  # noqa: E731
+    rate("run_metrics fast, 1 worker", rows * n, fast_metrics)
+    fast_pert = lambda: run_perturbed(p_rows, [spec], x0s, n, DT, workers=1,  # noqa: E731
+                                      precision="fast")  # fmt: skip
+    rate("run_perturbed fast (ideal loop), 1 worker", rows * n, fast_pert)
     x0 = np.array([np.radians(10.0), np.radians(-35.0), 0.0, 0.0])
     one = lambda: simulate(params, ctrl, x0, 10.0, DT, engine="compiled")  # noqa: E731
     rate("simulate(engine='compiled'), 10 s", 10.0 / DT, one)
