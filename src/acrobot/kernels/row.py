@@ -64,7 +64,7 @@ def _sample(kind, data, state, lim, k, t, thp, tha, dthp, dtha, ang_tol, rate_to
     Returns ``(u, last_out, umax, k_next)``."""
     if not _inside(thp, tha, dthp, dtha, ang_tol, rate_tol):
         last_out = k
-    if k == k_next:
+    if period == 1 or k == k_next:  # period 1: a loop-invariant test LLVM unswitches
         u = _clip(_control(kind, data, state, t, thp, tha, dthp, dtha), lim)
         if abs(u) > umax:
             umax = abs(u)
@@ -94,6 +94,17 @@ def _put_state(dst, thp, tha, dthp, dtha):
 @jit
 def _row(p, kind, data, lim, period, state, push, x0, n, dt, runaway, ang_tol, rate_tol,
          rec_every, end, xrec, urec, xf):  # fmt: skip
+    """:func:`_row_loop`, specialised for period 1 (the hold test folds away)."""
+    if period == 1:
+        return _row_loop(p, kind, data, lim, 1, state, push, x0, n, dt, runaway, ang_tol,
+                         rate_tol, rec_every, end, xrec, urec, xf)  # fmt: skip
+    return _row_loop(p, kind, data, lim, period, state, push, x0, n, dt, runaway, ang_tol,
+                     rate_tol, rec_every, end, xrec, urec, xf)  # fmt: skip
+
+
+@jit(inline="always")
+def _row_loop(p, kind, data, lim, period, state, push, x0, n, dt, runaway, ang_tol, rate_tol,
+              rec_every, end, xrec, urec, xf):  # fmt: skip
     """Integrate one row for ``n`` steps; see the module docstring.
 
     Writes the last state into ``xf`` (4,) and, when ``rec_every > 0``, every
