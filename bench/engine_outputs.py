@@ -6,11 +6,13 @@ Usage::
     python bench/engine_outputs.py compare A.npz B.npz
 
 ``save`` runs, for every controller kind (each built-in kind, ComSip in both variants, a
-:class:`~acrobot.controllers.Saturated`, a user's :class:`~acrobot.controllers.Compiled` and
-the passive plant): ``simulate`` (Python and compiled engines), ``simulate_many`` (exact and
-fast, with recording, pushes, a torque limit, the early stop), ``run_perturbed`` (exact and
-fast, the ideal loop and each perturbation category alone and all together), ``run_metrics``
-(exact and fast), long runs that the engine splits in time, and the RealAIGym episode kernel
+:class:`~acrobot.controllers.Saturated`, a user's :class:`~acrobot.controllers.Compiled`, a
+stateful one at a control period of 2 steps, ComSip :class:`~acrobot.controllers.Sampled` at
+3 steps, a small :class:`~acrobot.controllers.MPC` and the passive plant): ``simulate``
+(Python and compiled engines), ``simulate_many`` (exact and fast, with recording, pushes, a
+torque limit, the early stop), ``run_perturbed`` (exact and fast, the ideal loop and each
+perturbation category alone and all together), ``run_metrics`` (exact and fast), long runs
+that the engine splits in time, and the RealAIGym episode kernel
 (with resets). ``compare`` checks every array of ``A`` against ``B`` with ``np.array_equal``
 (NaN-aware) and prints the ones that differ (exit 1 if any). Not a test: a tool for a refactor
 of the engine, run on the old tree and on the new one (``PYTHONPATH`` decides which package is
@@ -34,15 +36,23 @@ def user_lqr(data, t, thp, tha, dthp, dtha):  # a user's controller (Compiled)
     return -(data[0] * wp + data[1] * wa + data[2] * dthp + data[3] * dtha) + 0.01 * t
 
 
+@numba.njit(cache=True)
+def user_counter(data, state, t, thp, tha, dthp, dtha):  # a stateful user controller
+    state[0] += 1.0  # its own count of updates
+    return -(data[0] * thp + data[1] * tha + data[2] * dthp + data[3] * dtha) + 0.1 * state[0]
+
+
 def controllers(params) -> dict:
     """Every controller kind, by name."""
     from acrobot.controllers import (
         LQR,
+        MPC,
         Compiled,
         ComSip,
         ComSipThenLQR,
         EnergyLQR,
         NonCollocatedPFL,
+        Sampled,
         Saturated,
         SpongSwingUp,
     )
@@ -59,6 +69,11 @@ def controllers(params) -> dict:
         "energy": EnergyLQR(params),
         "saturated": Saturated(ComSip(params), 40.0),
         "compiled": Compiled(user_lqr, lqr.K, name="user_lqr"),
+        "sampled": Sampled(ComSip(params), 3),  # a control period of 3 steps
+        "counter": Compiled(user_counter, lqr.K, name="counter", state0=np.zeros(1), period=2),
+        "mpc": MPC(
+            params, torque_limit=60.0, horizon=20, dt_plan=0.02, cold_iterations=5, guesses=1
+        ),
     }
 
 
