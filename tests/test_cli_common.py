@@ -58,7 +58,7 @@ def _parser(**controller_kwargs) -> Parser:
 # --------------------------------------------------------------------------- the factory
 @pytest.mark.parametrize("name", CONTROLLER_NAMES)
 def test_make_controller_builds_each_name_with_its_kernel_kind(paper, name):
-    ctrl = make_controller(name, paper)
+    ctrl = make_controller(name, paper, torque_limit=150.0)  # mpc plans inside the run's box
     assert type(ctrl) is TYPES[name]
     # the batch engine's name for it; mpc runs as a stateful compiled function
     assert KIND_NAMES[ctrl.kernel_spec().kind] == ("compiled" if name == "mpc" else name)
@@ -165,7 +165,7 @@ def test_plant_options_parse_to_none_when_not_given(paper):
 
 @pytest.mark.parametrize("name", CONTROLLER_NAMES)
 def test_labels_name_the_controller(paper, name):
-    ctrl = make_controller(name, paper)
+    ctrl = make_controller(name, paper, torque_limit=150.0)
     assert controller_label(ctrl).startswith(name + " (")
     assert controller_label(Saturated(ctrl, 5.0)).endswith("|τa| <= 5 N m")
 
@@ -190,7 +190,7 @@ def test_design_file_gives_controller_plant_and_torque_limit(
     spong_plant, paper, tmp_path, monkeypatch
 ):
     """``--design FILE`` through ``acrobot.design.load`` (a stub here: the object it
-    returns has ``.controller``, ``.params`` and ``.torque_limit``)."""
+    returns has ``.controller``, ``.controller_under``, ``.params`` and ``.torque_limit``)."""
     import sys
     import types
 
@@ -202,7 +202,8 @@ def test_design_file_gives_controller_plant_and_torque_limit(
     def load(path):
         seen.append(path)
         return types.SimpleNamespace(controller=designed, unclipped=designed, params=spong_plant,
-                                     torque_limit=12.0)  # fmt: skip
+                                     torque_limit=12.0,
+                                     controller_under=lambda lim: designed)  # fmt: skip
 
     monkeypatch.setitem(sys.modules, "acrobot.design", types.SimpleNamespace(load=load))
     monkeypatch.setattr("acrobot.design", sys.modules["acrobot.design"], raising=False)

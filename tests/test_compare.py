@@ -117,7 +117,10 @@ def test_summary_aggregates_over_converged_rows(spong_plant):
     converged rows; fraction and counts over all rows)."""
     x0s, _ = grid_states((-6.0, 6.0, 3), (-6.0, 6.0, 3))
     cmp = compare_controllers(
-        {"spong": make_controller("spong", spong_plant)}, spong_plant, x0s, 6.0
+        {"spong": make_controller("spong", spong_plant, values={"limit": 20.0})},
+        spong_plant,
+        x0s,
+        6.0,
     )
     r, s = cmp.rows["spong"], cmp.summary[0]
     conv = r["converged"]

@@ -28,13 +28,15 @@ from acrobot.dynamics import _bias, _energy, _mass
 @pytest.mark.parametrize("name", list(FAMILIES))
 def test_every_family_builds_from_defaults_and_from_a_vector(paper, name):
     fam = family(name)
-    c = fam.build(paper)
+    c = fam.build(paper, torque_limit=150.0)  # mpc plans inside the run's box
     assert family_of(c) is fam
     vec = fam.vector(None, paper)
-    c2 = fam.build(paper, vec)
+    c2 = fam.build(paper, vec, torque_limit=150.0)
     x = np.array([0.3, -0.2, 0.1, 0.4])
     assert c(0.0, x) == c2(0.0, x)
     for p in fam.parameters:  # every default lies in its search range on this plant
+        if p.name == fam.torque_parameter and math.isinf(p.default_on(paper)):
+            continue  # no clip of its own: the run's limit
         lo, hi = p.bounds(paper)
         assert lo <= p.default_on(paper) <= hi, p.name
 
@@ -42,7 +44,7 @@ def test_every_family_builds_from_defaults_and_from_a_vector(paper, name):
 @pytest.mark.parametrize("name", list(FAMILIES))
 def test_compiled_twin_equals_the_python_form(paper, name):
     """The batch kernel (kind of kernel_spec) gives the same run as simulate's Python RK4."""
-    ctrl = make_controller(name, paper)
+    ctrl = make_controller(name, paper, torque_limit=200.0)
     x0 = np.array([[2.0, -1.0, 0.5, -0.3], [0.05, 0.02, 0.0, 0.0]])
     res = simulate_many(paper, ctrl, x0, 0.5, record_every=1, torque_limit=200.0)
     for i in range(2):

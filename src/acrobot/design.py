@@ -77,7 +77,11 @@ class Design:
         fam = _family(self.family)
         if not isinstance(self.params, AcrobotParams):
             raise ValueError(f"params must be AcrobotParams, got {self.params!r}")
-        object.__setattr__(self, "values", fam.values(dict(self.values), self.params))
+        given = dict(self.values)
+        tp = fam.torque_parameter  # the family's own clip follows the design's limit
+        if tp is not None and tp not in given and self.torque_limit is not None:
+            given[tp] = float(self.torque_limit)
+        object.__setattr__(self, "values", fam.values(given, self.params))
         object.__setattr__(self, "options", fam.check_options(dict(self.options)))
         if self.torque_limit is not None:
             lim = float(self.torque_limit)
@@ -94,8 +98,17 @@ class Design:
     @cached_property
     def unclipped(self) -> Controller:
         """The controller without the saturation at :attr:`torque_limit` (for a caller that
-        applies a limit itself, e.g. an explicit override)."""
-        return _family(self.family).build(self.params, self.values, **self.options)
+        applies the same limit itself); its family's own clip, if it has one, is
+        ``min(value, torque_limit)`` (:meth:`~acrobot.controllers.registry.Family.run_values`)."""
+        return self.controller_under(self.torque_limit)
+
+    def controller_under(self, torque_limit: float | None) -> Controller:
+        """The controller, not saturated, for runs under ``torque_limit`` [N m] (e.g. an
+        override of :attr:`torque_limit`): the family's own clip is
+        ``min(value, torque_limit)``, so that it never clips a run below the caller's
+        limit unless the design's value is lower."""
+        fam = _family(self.family)
+        return fam.build(self.params, self.values, torque_limit=torque_limit, **self.options)
 
     @property
     def vector(self):

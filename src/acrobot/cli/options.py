@@ -355,7 +355,13 @@ def _build(name: str, args, params: AcrobotParams, values, *, strict: bool) -> A
         if strict:
             raise ValueError(f"--variant applies to controllers with a variant, not {name}")
         variant = None
-    return make_controller(name, params, variant=variant or "literal", values=mine)
+    return make_controller(
+        name,
+        params,
+        variant=variant or "literal",
+        values=mine,
+        torque_limit=torque_limit_from_args(args),
+    )
 
 
 def controller_from_args(args: argparse.Namespace, params: AcrobotParams) -> Any:
@@ -370,7 +376,7 @@ def controller_from_args(args: argparse.Namespace, params: AcrobotParams) -> Any
     check_controller_options(args)  # the one rule (acrobot.cli.validate.CONTROLLER_RULE)
     d = _design(args)
     if d is not None:
-        return d.unclipped  # the limit that applies is torque_limit_from_args's
+        return d.controller_under(torque_limit_from_args(args))  # the run clips to it
     user = user_controller(args) if "controller_data" in args else None  # module:function
     if user is not None:
         return user
@@ -404,7 +410,7 @@ def controllers_from_args(args: argparse.Namespace, params: AcrobotParams) -> di
     out = {n: _build(n, args, params, values, strict=False) for n in names}
     d = _design(args)
     if d is not None:
-        out["design"] = d.unclipped  # the limit that applies is torque_limit_from_args's
+        out["design"] = d.controller_under(torque_limit_from_args(args))  # the run clips
     return out
 
 

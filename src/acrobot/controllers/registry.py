@@ -150,6 +150,13 @@ class Family:
     describe : callable, optional
         ``describe(controller) -> str``: the family name and the controller's settings on one
         line, for printed headers and tables (:func:`describe_controller`).
+    torque_parameter : str, optional
+        The parameter that clips the family's own torque [N m] (Spong's ``limit``, the MPC's
+        plan box), if it has one. It is the run's torque limit, not a design parameter: a
+        run under ``torque_limit`` builds it from that limit (:meth:`run_values`), so that
+        no limit the caller did not give applies, and the design search never varies it
+        (:func:`acrobot.analysis.tune.tune_design` sets it to the search's
+        ``torque_limit``; a family whose default is finite, the MPC's box, needs one).
     """
 
     name: str
@@ -160,6 +167,11 @@ class Family:
     options: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     cls: type | None = None
     describe: Callable[[Any], str] | None = None
+    torque_parameter: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.torque_parameter is not None:
+            self.parameter(self.torque_parameter)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -203,7 +215,11 @@ class Family:
                     f"({', '.join(self.names)}), got {len(vec)}"
                 )
             out = dict(zip(self.names, vec, strict=True))
-        bad = [k for k, v in out.items() if not math.isfinite(v)]
+        bad = [
+            k
+            for k, v in out.items()
+            if not (math.isfinite(v) or (k == self.torque_parameter and v == math.inf))
+        ]
         if bad:
             raise ValueError(f"{self.name}: {', '.join(bad)} must be finite")
         return out
@@ -230,14 +246,42 @@ class Family:
             out[k] = v
         return out
 
+    def run_values(
+        self,
+        values: Mapping[str, float] | Sequence[float] | None = None,
+        params: AcrobotParams | None = None,
+        torque_limit: float | None = None,
+    ) -> dict[str, float]:
+        """:meth:`values` for a run under ``torque_limit`` [N m] (None: none).
+
+        The :attr:`torque_parameter`, if the family has one, follows the run's limit: not
+        given, it is ``torque_limit`` (its own default only when the run has none); given,
+        it is ``min(value, torque_limit)`` (the run cannot exceed its limit; a lower value
+        is the caller's own tighter clip). So a family never clips below the caller's limit
+        unless the caller asked for it."""
+        v = self.values(values, params)
+        tp = self.torque_parameter
+        if tp is None or torque_limit is None:
+            return v
+        lim = float(torque_limit)
+        if not lim > 0:
+            raise ValueError(f"torque_limit must be positive, got {torque_limit}")
+        given = (tp in values) if isinstance(values, Mapping) else values is not None
+        v[tp] = min(v[tp], lim) if given else lim
+        return v
+
     def build(
         self,
         params: AcrobotParams,
         values: Mapping[str, float] | Sequence[float] | None = None,
+        *,
+        torque_limit: float | None = None,
         **options: str,
     ) -> Controller:
-        """The controller on the model ``params`` with ``values`` (see :meth:`values`)."""
-        v = self.values(values, params)
+        """The controller on the model ``params`` with ``values`` (see :meth:`values`), for
+        a run under ``torque_limit`` [N m] (see :meth:`run_values`; the run still clips
+        to it: the controller is not saturated here)."""
+        v = self.run_values(values, params, torque_limit)
         return self.builder(params, **v, **self.check_options(options))
 
 
@@ -344,9 +388,10 @@ def _describe_lqr(c: LQR) -> str:
 
 
 def _describe_spong(c: SpongSwingUp) -> str:
+    clip = "" if math.isinf(c.limit) else f"; |τa| <= {c.limit:g} N m"
     return (
         f"spong (k_e = {c.k_e:g}, k_p = {c.k_p:g}, k_d = {c.k_d:g}; LQR when "
-        f"x̃ᵀ S x̃ < {c.threshold:g}; |τa| <= {c.limit:g} N m)"
+        f"x̃ᵀ S x̃ < {c.threshold:g}{clip})"
     )
 
 
@@ -402,12 +447,22 @@ register(
             Parameter("k_p", 50.0, 0.1, 1e3, "log", "1/s²", "collocated PD stiffness"),
             Parameter("k_d", 5.0, 0.01, 1e2, "log", "1/s", "collocated PD damping"),
             Parameter("threshold", 1e3, 1e-3, 1e5, "log", "", _THRESHOLD),
-            Parameter("limit", 20.0, 1.0, 1e4, "log", "N m", "own torque clip", searched=False),
+            Parameter(
+                "limit",
+                math.inf,
+                1.0,
+                1e4,
+                "log",
+                "N m",
+                "own torque clip (the run's torque_limit; default none)",
+                searched=False,
+            ),
             *_LQR_WEIGHTS,
         ),
         _build_spong,
         cls=SpongSwingUp,
         describe=_describe_spong,
+        torque_parameter="limit",
     )
 )
 register(
@@ -511,7 +566,14 @@ register(
         "iLQR re-planned every plan step on the protocol's RK4 step, LQR inside its region",
         (
             Parameter(
-                "limit", 150.0, 1.0, 1e4, "log", "N m", "the plan's torque box", searched=False
+                "limit",
+                150.0,
+                1.0,
+                1e4,
+                "log",
+                "N m",
+                "the plan's torque box: the run's torque_limit (this default without one)",
+                searched=False,
             ),
             Parameter("horizon", 200.0, 50.0, 400.0, "linear", "steps", "plan steps H"),
             Parameter(
@@ -592,6 +654,7 @@ register(
         _build_mpc,
         cls=MPC,
         describe=_describe_mpc,
+        torque_parameter="limit",
     )
 )
 
@@ -610,6 +673,7 @@ def make_controller(
     *,
     threshold: float | None = None,
     values: Mapping[str, float] | Sequence[float] | None = None,
+    torque_limit: float | None = None,
 ) -> Controller:
     """The controller called ``name``, on the model ``params``, with its defaults.
 
@@ -634,6 +698,11 @@ def make_controller(
     values : mapping or vector, optional
         Any of the family's parameters (:meth:`Family.values`); ``gains`` and
         ``threshold`` override the matching entries.
+    torque_limit : float, optional
+        The torque limit [N m] of the runs it is made for: a family's own clip
+        (:attr:`Family.torque_parameter`, ``spong``'s ``limit``, ``mpc``'s plan box) is
+        ``min(value, torque_limit)``, by default ``torque_limit`` (:meth:`Family.run_values`).
+        The controller is not saturated: the run clips (``simulate(..., torque_limit=)``).
 
     Returns
     -------
@@ -670,7 +739,7 @@ def make_controller(
     if threshold is not None:
         v["threshold"] = float(threshold)
     options: dict[str, Any] = {"variant": variant} if "variant" in fam.options else {}
-    return fam.build(params, v, **options)
+    return fam.build(params, v, torque_limit=torque_limit, **options)
 
 
 def family_of(controller: Any) -> Family | None:

@@ -309,7 +309,8 @@ def evaluate(
         Duration and RK4 step [s].
     criterion : ConvergenceCriterion, optional
     torque_limit : float, optional
-        Saturation in the loop [N m].
+        Saturation in the loop [N m]; a family's own clip follows it
+        (:meth:`~acrobot.controllers.registry.Family.run_values`).
     options : dict, optional
         The family's options (e.g. ``{"variant": "consistent"}``).
     workers : int, optional
@@ -331,7 +332,9 @@ def evaluate(
     -------
     Score
     """
-    ctrl = _registry.family(family).build(params, values, **dict(options or {}))
+    ctrl = _registry.family(family).build(
+        params, values, torque_limit=torque_limit, **dict(options or {})
+    )
     rec = max(1, int(round(RECORD_EVERY_S / dt))) if graded else None
     cert = None
     if stop:

@@ -82,7 +82,11 @@ def tune_design(
     sampler : {"tpe", "cmaes"}
         Optuna's multivariate TPE, or its CMA-ES (started at the reference).
     torque_limit : float, optional
-        Saturation in the loop [N m], a design constraint: every run is clipped to it.
+        Saturation in the loop [N m], a design constraint: every run is clipped to it, and
+        a family's own clip (:attr:`~acrobot.controllers.registry.Family.torque_parameter`:
+        ``spong``'s ``limit``, ``mpc``'s plan box) is set to it (none without it; ``mpc``
+        needs one). That parameter is neither searched nor fixed below it: the search runs
+        under the caller's limit and no other.
     options : dict, optional
         The family's options (e.g. ``{"variant": "consistent"}``), fixed for the search.
     search : sequence of str, optional
@@ -197,6 +201,20 @@ def _problem(family, params, x0s, seed, *, sampler, torque_limit, options, searc
         if math.isinf(torque_limit):
             torque_limit = None
     names = tuple(p.name for p in fam.parameters if p.searched) if search is None else tuple(search)
+    tp = fam.torque_parameter
+    if tp is not None and tp in names:
+        raise ValueError(
+            f"{family}: {tp} is the run's torque limit, not a design parameter: give "
+            "torque_limit (it is set to it), and do not search it"
+        )
+    if tp is not None and fixed and tp in fixed:
+        own = float(fixed[tp])
+        if own < (math.inf if torque_limit is None else torque_limit):
+            raise ValueError(
+                f"{family}: fixed {tp} = {own:g} N m is below torque_limit = "
+                f"{torque_limit} N m: the search runs under the one torque limit given as "
+                "torque_limit (drop the fixed value, or lower torque_limit)"
+            )
     if not names:
         raise ValueError(f"{family}: nothing to search")
     for n in names:
@@ -208,6 +226,14 @@ def _problem(family, params, x0s, seed, *, sampler, torque_limit, options, searc
         if n not in names:
             raise ValueError(f"range given for {n!r}, which is not searched")
     base = fam.values(dict(fixed or {}), params)
+    if tp is not None:
+        if torque_limit is None and math.isfinite(fam.parameter(tp).default_on(params)):
+            raise ValueError(
+                f"{family} clips its torque to its {tp} (default "
+                f"{fam.parameter(tp).default_on(params):g} N m): give the search's "
+                "torque_limit, which it follows (a search runs under no limit you did not give)"
+            )
+        base[tp] = math.inf if torque_limit is None else torque_limit
     rng_z = []
     for n in names:
         p = fam.parameter(n)
