@@ -98,7 +98,10 @@ _VARIABLE_ATTRS = {
 
 
 # ------------------------------------------------------------------------ configuration
-#: Modules whose source decides a basin row's bits (model, controllers, engine, criterion).
+#: Modules whose source decides a basin row's bits (model, controllers, engine, criterion):
+#: every module defining a compiled function the kernels reach, the kind table's torques
+#: and the built-in families' compiled functions (the MPC's planner) included
+#: (``tests/test_engine_digest.py`` derives them from the code).
 _ENGINE_MODULES = (
     "acrobot._jit",
     "acrobot.params",
@@ -113,6 +116,9 @@ _ENGINE_MODULES = (
     "acrobot.controllers.switching",
     "acrobot.controllers.energy",
     "acrobot.controllers.compiled",
+    "acrobot.controllers.mpc",
+    "acrobot.controllers.planning",
+    "acrobot.derivatives",
     "acrobot.criteria",
     "acrobot.integrate",
     "acrobot.kernels",
@@ -120,8 +126,9 @@ _ENGINE_MODULES = (
     "acrobot.batch.engine",
 )
 #: Modules that decide a row's bits besides :data:`_ENGINE_MODULES` with
-#: ``precision="fast"`` (the SIMD kernel and its trigonometry).
-_FAST_MODULES = ("acrobot.batch._fastmath", "acrobot.batch.simd")
+#: ``precision="fast"`` (the SIMD kernels, their trigonometry and the perturbed kernel's
+#: pulses).
+_FAST_MODULES = ("acrobot.batch._fastmath", "acrobot.batch.simd", "acrobot.batch.pulses")
 
 
 @functools.cache
