@@ -99,7 +99,7 @@ class Design:
     def unclipped(self) -> Controller:
         """The controller without the saturation at :attr:`torque_limit` (for a caller that
         applies the same limit itself); its family's own clip, if it has one, is
-        ``min(value, torque_limit)`` (:meth:`~acrobot.controllers.registry.Family.run_values`)."""
+        ``min(value, torque_limit)`` (:meth:`~acrobot.controllers.family.Family.run_values`)."""
         return self.controller_under(self.torque_limit)
 
     def controller_under(self, torque_limit: float | None) -> Controller:

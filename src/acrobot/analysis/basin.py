@@ -117,6 +117,7 @@ _ENGINE_MODULES = (
     "acrobot.controllers.energy",
     "acrobot.controllers.compiled",
     "acrobot.controllers.mpc",
+    "acrobot.controllers.mpc_ilqr",
     "acrobot.controllers.planning",
     "acrobot.derivatives",
     "acrobot.criteria",

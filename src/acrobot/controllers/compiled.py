@@ -381,7 +381,7 @@ def compiled_family(
     label: str | None = None,
     doc: str = "",
 ):
-    """A :class:`~acrobot.controllers.registry.Family` of :class:`Compiled` controllers of
+    """A :class:`~acrobot.controllers.family.Family` of :class:`Compiled` controllers of
     ``function``, for :func:`~acrobot.controllers.registry.register` (and so ``tune``).
 
     Parameters
@@ -401,7 +401,7 @@ def compiled_family(
     -------
     Family
     """
-    from .registry import Family
+    from .family import Family
 
     params_t = tuple(parameters)
     names = tuple(p.name for p in params_t)

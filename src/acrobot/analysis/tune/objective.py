@@ -302,7 +302,7 @@ def evaluate(
     params : AcrobotParams
         Plant and controller model.
     values : mapping or vector, optional
-        The family's parameters (:meth:`~acrobot.controllers.registry.Family.values`).
+        The family's parameters (:meth:`~acrobot.controllers.family.Family.values`).
     x0s : ndarray, shape (N, 4)
         Design states [rad, rad/s].
     t_final, dt : float
@@ -310,7 +310,7 @@ def evaluate(
     criterion : ConvergenceCriterion, optional
     torque_limit : float, optional
         Saturation in the loop [N m]; a family's own clip follows it
-        (:meth:`~acrobot.controllers.registry.Family.run_values`).
+        (:meth:`~acrobot.controllers.family.Family.run_values`).
     options : dict, optional
         The family's options (e.g. ``{"variant": "consistent"}``).
     workers : int, optional

@@ -83,7 +83,7 @@ def tune_design(
         Optuna's multivariate TPE, or its CMA-ES (started at the reference).
     torque_limit : float, optional
         Saturation in the loop [N m], a design constraint: every run is clipped to it, and
-        a family's own clip (:attr:`~acrobot.controllers.registry.Family.torque_parameter`:
+        a family's own clip (:attr:`~acrobot.controllers.family.Family.torque_parameter`:
         ``spong``'s ``limit``, ``mpc``'s plan box) is set to it (none without it; ``mpc``
         needs one). That parameter is neither searched nor fixed below it: the search runs
         under the caller's limit and no other.
