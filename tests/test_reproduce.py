@@ -315,3 +315,22 @@ def test_a_new_section_is_one_spec_in_the_order():
     b = SectionSpec("b", new.build, needs=("a",))
     with pytest.raises(ValueError, match="cycle"):
         compute_order((a, b))
+
+
+def test_upright_section_sets_the_planning_designs_apart(quick_report):
+    """The committed ``mpc_*`` designs keep a plan between updates (a core-second of planning
+    per run): the upright section names them and points to their own measurements instead of
+    verifying them on its sets, and the static designs' tables do not list them."""
+    from acrobot.paper.upright import DESIGNS_DIR, keeps_state, load_designs
+
+    designs = load_designs(DESIGNS_DIR)
+    planning = [d for d in designs if keeps_state(d)]
+    assert {d.family for d in planning} == {"mpc"}
+    assert all(not keeps_state(d) for d in designs if d.family != "mpc")
+    _, out = quick_report
+    text = (out / REPORT_NAME).read_text(encoding="utf-8")
+    block = text.split(". What brings the paper's Acrobot to upright\n", 1)[1].split("\n## ", 1)[0]
+    assert "Planning designs in the same directory (mpc at" in block
+    assert "docs/reproduction/planning/README.md" in block
+    table_rows = [ln for ln in block.splitlines() if ln.startswith("| mpc ")]
+    assert table_rows == []

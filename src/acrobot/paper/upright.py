@@ -39,12 +39,13 @@ from ..analysis.robustness import RobustnessConfig, robustness_benchmark
 from ..batch import simulate_many
 from ..controllers import make_controller
 from ..design import Design, load
+from ..kernels import controller_spec
 from ..params import AcrobotParams
 from . import markdown as md
 from .config import ReproConfig
 from .section import Section, SectionSpec
 
-__all__ = ["DESIGNS_DIR", "load_designs", "section_upright", "SPEC"]
+__all__ = ["DESIGNS_DIR", "keeps_state", "load_designs", "section_upright", "SPEC"]
 
 #: Where the committed design files live (the repository's ``designs/paper``).
 DESIGNS_DIR = Path(__file__).resolve().parents[3] / "designs" / "paper"
@@ -58,6 +59,18 @@ def load_designs(directory: Path | None = None, params: AcrobotParams | None = N
     if params is not None:
         out = [x for x in out if x.params == params]
     return sorted(out, key=lambda x: (x.family, -(x.torque_limit or math.inf)))
+
+
+def keeps_state(design: Design) -> bool:
+    """Whether a design's controller keeps a state between control updates (a planning
+    controller such as ``mpc``: its plan lives in the row's state).
+
+    Such designs cost about a core-second of planning per 30 s run (against microseconds for a
+    static law), so this section does not verify them on its full sets; their measurements
+    are ``docs/reproduction/planning/README.md``.
+    """
+    row = controller_spec(design.controller)
+    return row is not None and row.state0.size > 0
 
 
 def _best(designs: list[Design]) -> Design | None:
@@ -151,7 +164,9 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
     """Measure the committed designs (module docstring)."""
     from ..viz.almost_global import plot_outcome_map, plot_pareto
 
-    designs = load_designs(designs_dir, params)
+    loaded = load_designs(designs_dir, params)
+    planning = [d for d in loaded if keeps_state(d)]
+    designs = [d for d in loaded if not keeps_state(d)]
     title = "What brings the paper's Acrobot to upright"
     if not designs:
         body = "No design files were found (`designs/paper/*.json`): nothing to measure."
@@ -218,6 +233,7 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
         },  # fmt: skip
         "moonshot": _moonshot(cfg, params, designs),
     }
+    data["planning"] = [{"family": d.family, "torque_limit": d.torque_limit} for d in planning]
     return Section("upright", title, _markdown(cfg, designs, best, data), figures, data)
 
 
@@ -382,6 +398,18 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
             else "** — no design file for 150 N m or below."
         ),  # fmt: skip
     ]
+    if data.get("planning"):
+        names = ", ".join(
+            f"{p['family']} at {md.g(p['torque_limit'] or math.inf)} N m" for p in data["planning"]
+        )
+        body += [
+            "",
+            f"Planning designs in the same directory ({names}) are not verified on these sets "
+            "here: their controller keeps a plan between updates and costs about a core-second "
+            "of planning per run, against microseconds for a static law (the tables and the "
+            "moonshot line above are the static designs'). They are measured on their own in "
+            "`docs/reproduction/planning/README.md` (`python bench/planning_front.py`).",
+        ]
     return "\n".join(body)
 
 
