@@ -32,18 +32,32 @@ def test_design_reproduces_its_recorded_score(path):
     rates = f["design_set"].get("rates_rad_s", f["design_set"].get("rates", (0.0, 0.0)))
     c = f["criterion"]  # named (angle_tol_deg, rate_tol_rad_s, hold_s) or, older, a list
     crit = ConvergenceCriterion(*(c.values() if isinstance(c, dict) else c))
-    res = simulate_many(d.params, d.controller, torus_states(n, rates), f["t_final"],
-                        dt=f["dt"], criterion=crit, torque_limit=d.torque_limit)  # fmt: skip
+
+    def run(x0s):
+        return simulate_many(d.params, d.controller, x0s, f["t_final"], dt=f["dt"],
+                             criterion=crit, torque_limit=d.torque_limit)  # fmt: skip
+
+    x0s = torus_states(n, rates)
+    res = run(x0s)
+    assert np.nanmax(res.max_abs_torque) <= (d.torque_limit or np.inf) + 1e-9
     # Rows on a basin's edge are chaotic: a last-bit difference of libm's sin/cos between
     # processor models (the exact kernel is bit-exact on one machine, not across CPUs) flips
-    # a few of them, so the recorded count is checked to 1 % of the set (at least 2 rows).
+    # some of them, so the recorded count is checked to 1 % of the set (at least 2 rows) ...
+    now, recorded = int(res.converged.sum()), int(d.scores["converged"])
     tol = max(2, int(np.ceil(0.01 * len(res.converged))))
-    if (
-        path.name.startswith("spong_")
-        and abs(int(res.converged.sum()) - d.scores["converged"]) > tol
-    ):
-        pytest.xfail(
-            "spong_100..300 re-score 5-12 rows off since this session's changes: open, see the note"
-        )
-    assert abs(int(res.converged.sum()) - d.scores["converged"]) <= tol
-    assert np.nanmax(res.max_abs_torque) <= (d.torque_limit or np.inf) + 1e-9
+    if abs(now - recorded) <= tol:
+        return
+    # ... or, for a design with many such rows, to the noise of a last bit measured here: the
+    # same set with every initial state one ulp away. With F rows whose outcome differs
+    # between the two runs, F estimates the variance of the count between two last-bit
+    # realisations (each row flips with probability 2q(1-q)), so the recorded count must lie
+    # within 3 standard deviations, 3 sqrt(F). The spong designs at 100-300 N m are such
+    # (on an AMD EPYC: 75-88 of their 256 rows flip; spong_100 converges 117, 129 and 125
+    # from the set and its two one-ulp neighbours, and 129 is recorded); the code that wrote
+    # them (7990d69) re-scores the same 117 here, so this is the plant's chaos, not a change.
+    flipped = int((run(np.nextafter(x0s, np.inf)).converged != res.converged).sum())
+    noise = int(np.ceil(3.0 * np.sqrt(flipped)))
+    assert abs(now - recorded) <= max(tol, noise), (
+        f"{path.name}: {now} converged, recorded {recorded}; {flipped} rows flip under a "
+        f"last-bit change of the initial states (noise bound {noise})"
+    )
