@@ -24,6 +24,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from acrobot._interrupt import GRACE
@@ -59,6 +60,13 @@ def interrupt(
     return elapsed, proc.returncode, err, usage.ru_maxrss * 1024
 
 
+#: ``acrobot robustness`` of a million starts, the request of defect 1 made small enough per
+#: start to be accepted (named controller and categories: its size does not grow with the
+#: defaults, as 1500 starts of the 7 default controllers grew past the bound).
+ROBUSTNESS_MILLION = ["robustness", "--controllers", "lqr", "--categories", "velocity_noise",
+                      "--velocity-noise", "0.1", "--n-starts", "1000000",
+                      "--t-final", "1"]  # fmt: skip
+
 #: A run of minutes for every command (a few seconds of it are used).
 LONG_RUNS = {
     "simulate": ["simulate", "--t-final", "3000"],  # 5000 s is above the memory bound
@@ -66,18 +74,14 @@ LONG_RUNS = {
     "tune": ["tune", "--n", "30", "--budget", "1000"],
     "kapitza": ["kapitza", "--t-final", "3000"],
     "compare": ["compare", "--set", "random", "--n", "20000"],
-    # a million starts (defect 1) is now refused before work by the size bound (3e12 steps);
-    # 1500 starts (4.7e9 trajectory-steps) is the largest default-accepted order of size
-    "robustness": ["robustness", "--n-starts", "1500"],
+    # a million starts (defect 1) under the step bound (5e9): one controller, the nominal
+    # case and one velocity-noise level, 1 s each, 2e6 runs x 1e3 steps = 2e9 steps
+    "robustness": ROBUSTNESS_MILLION,
     "reproduce": ["reproduce", "--out", "repro", "--quiet"],
 }
 
 
 @pytest.mark.parametrize("command", list(LONG_RUNS))
-@pytest.mark.xfail(
-    strict=False,
-    reason="robustness refuses this request before work now (step bound): open",
-)
 def test_sigint_during_a_long_run_ends_it_promptly_with_exit_130(command, tmp_path):
     elapsed, code, err, _ = interrupt(LONG_RUNS[command], tmp_path)
     assert code == 130, err
@@ -86,15 +90,51 @@ def test_sigint_during_a_long_run_ends_it_promptly_with_exit_130(command, tmp_pa
     assert elapsed < BOUND, f"{command}: {elapsed:.2f} s after SIGINT"
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="robustness refuses this request before work now (step bound): open",
-)
 def test_robustness_of_a_million_starts_stops_promptly_in_bounded_memory(tmp_path):
-    """Defect 1: ``--n-starts 1000000`` ignored Ctrl-C for minutes; now it works in blocks."""
+    """Defect 1: ``--n-starts 1000000`` ignored Ctrl-C for minutes; now it works in blocks.
+    The process's peak covers what is made for all starts before the first block (starts,
+    result columns); the draws made per block are checked next, in-process."""
     elapsed, code, err, peak = interrupt(LONG_RUNS["robustness"], tmp_path)
     assert code == 130 and elapsed < BOUND, err
     assert peak < 1.5e9, f"{peak / 1e9:.2f} GB resident"
+
+
+def test_robustness_of_a_million_starts_draws_its_noise_per_block(monkeypatch):
+    """The request of :data:`ROBUSTNESS_MILLION` through :func:`robustness_benchmark`: each
+    call of the perturbed kernel gets a block of rows and the velocity noise of those rows
+    only (the whole case's would be 1e6 x 1001 x 2 doubles, 16 GB); the kernel is replaced by
+    a recorder and the run ends at the first noise block."""
+    from acrobot import LQR, AcrobotParams
+    from acrobot.analysis.robustness import RobustnessConfig, benchmark, robustness_benchmark
+    from acrobot.batch.engine import BLOCK_ROWS, BLOCK_STEPS
+
+    class Seen(Exception):
+        pass
+
+    calls = []
+
+    def recorder(p_rows, specs, x0s, n, dt, **kw):
+        calls.append((len(x0s), n, kw.get("vnoise")))
+        if kw.get("vnoise") is not None:
+            raise Seen
+        k = len(x0s)
+        return {"k_fail": np.full(k, -1), "last_out": np.full(k, -1), "max_dev": np.zeros(k),
+                "max_abs_torque": np.zeros(k), "effort": np.zeros(k)}  # fmt: skip
+
+    monkeypatch.setattr(benchmark, "run_perturbed", recorder)
+    p = AcrobotParams.paper()
+    cfg = RobustnessConfig(n_starts=10**6, t_final=1.0, categories=("velocity_noise",),
+                           velocity_noise=(0.1,))  # fmt: skip
+    with pytest.raises(Seen):
+        robustness_benchmark({"lqr": LQR(p)}, p, cfg)
+    n = calls[0][1]
+    assert n == 1000
+    assert all(rows <= BLOCK_ROWS and rows * (n + 1) <= BLOCK_STEPS for rows, _, _ in calls)
+    nominal = calls[:-1]  # the whole nominal case, block after block, then one noise block
+    assert len(nominal) > 1000 and sum(rows for rows, _, _ in nominal) == 10**6
+    assert all(v is None for _, _, v in nominal)
+    rows, _, vnoise = calls[-1]
+    assert vnoise.shape == (rows, n + 1, 2) and vnoise.nbytes <= 16 * BLOCK_STEPS
 
 
 def test_interrupted_basin_keeps_its_store_and_releases_the_lock(tmp_path):
