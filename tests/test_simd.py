@@ -146,12 +146,13 @@ def test_diverging_rows_stop_at_the_same_step_with_the_same_bad_state():
     np.testing.assert_allclose(fast.max_abs_torque, exact.max_abs_torque, rtol=1e-9)
 
 
-@pytest.mark.xfail(strict=False, reason="fails since this session's engine landings: open")
 def test_kinds_without_a_lane_form_run_on_the_exact_kernel(monkeypatch):
     """A kind added to the kernels without a lane form (here: Spong's and NCPFL's, their
     lane forms switched off) runs on the exact kernel, bit-identically, next to rows of
     kinds that run on lanes."""
-    monkeypatch.setattr(simd, "SIMD_KINDS", (0, 1, 2, 5, 6))
+    # lane_rows reads the tuple where it is defined (batch/simd/kinds.py): patching the
+    # package's re-export, simd.SIMD_KINDS, switched nothing off once it moved there
+    monkeypatch.setattr(simd.kinds, "SIMD_KINDS", (0, 1, 2, 5, 6))
     x0s = np.column_stack([np.linspace(2.5, 3.1, 6), np.zeros(6), np.zeros(6), np.zeros(6)])
     spong, ncpfl = SpongSwingUp(PARAMS), NonCollocatedPFL(PARAMS)
     mixed = [spong, ComSip(PARAMS), ncpfl, ComSip(PARAMS), spong, ncpfl]
