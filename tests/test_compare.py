@@ -105,7 +105,7 @@ def test_lqr_from_upright_costs_nothing(paper):
     smoothness and peak torque, converged at t = 0 (exact: no rounding enters)."""
     cmp = compare_controllers({"lqr": make_controller("lqr", paper)}, paper,
                               np.zeros((1, 4)), 3.0)  # fmt: skip
-    (s,) = cmp.summary
+    (s,) = cmp.totals
     assert s["converged_fraction"] == 1.0
     assert s["settle_median"] == 0.0 and s["settle_worst"] == 0.0
     for key in ("max_abs_torque", "effort", "energy", "smoothness"):
@@ -122,7 +122,7 @@ def test_summary_aggregates_over_converged_rows(spong_plant):
         x0s,
         6.0,
     )
-    r, s = cmp.rows["spong"], cmp.summary[0]
+    r, s = cmp.rows["spong"], cmp.totals[0]
     conv = r["converged"]
     assert conv.any()  # something to aggregate
     assert s["converged_fraction"] == conv.mean()
@@ -177,7 +177,7 @@ def test_tables_and_writers(paper, tmp_path):
     rows = [line.split(",") for line in cmp.to_csv().split()]
     assert rows[0] == ["controller", *(k for k, *_ in SUMMARY_COLUMNS)]
     by_name = {r[0]: r[1:] for r in rows[1:]}
-    for s in cmp.summary:
+    for s in cmp.totals:
         vals = by_name[s["name"]]
         for (key, *_), v in zip(SUMMARY_COLUMNS, vals, strict=True):
             assert (math.isnan(s[key]) and v == "nan") or float(v) == s[key]

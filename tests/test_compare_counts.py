@@ -23,7 +23,7 @@ def test_a_diverged_row_is_not_also_counted_as_helicopter(paper):
     rows = res.rows["lqr"]
     both = rows["diverged"] & rows["helicopter"]
     assert both.any()  # the case of the defect: runaway rows sweep θa too
-    (line,) = res.summary
+    (line,) = res.totals
     assert line["diverged"] == int(rows["diverged"].sum())
     assert line["helicopter"] == int((rows["helicopter"] & ~rows["diverged"]).sum())
     assert line["diverged"] + line["helicopter"] <= len(x0s)  # each row counted at most once

@@ -33,6 +33,7 @@ from .dynamics import _accel, total_energy
 from .integrate import rk4_hold_step, rk4_step_reevaluated, state_ok, steps
 from .kernels import controller_spec, simulate_row
 from .params import AcrobotParams
+from .records import Record
 
 __all__ = ["Push", "Trajectory", "SimulationError", "simulate", "METHODS"]
 
@@ -93,8 +94,8 @@ class Push:
         return 0.0, 0.0
 
 
-@dataclass
-class Trajectory:
+@dataclass(repr=False)
+class Trajectory(Record):
     """A simulated run.
 
     Attributes
@@ -143,6 +144,21 @@ class Trajectory:
         """The push of the run, if any."""
         p = self.info.get("push")
         return None if p is None else Push(*p)
+
+    def _summary_lines(self) -> list[str]:
+        n = self.t.size
+        if n == 0:
+            return ["no samples"]
+        how = ", ".join(f"{k} {self.info[k]}" for k in ("method", "dt") if k in self.info)
+        deg = np.degrees(self.x[-1, :2])
+        lim = self.info.get("torque_limit")
+        return [
+            f"{n} samples, t {self.t[0]:g}..{self.t[-1]:g} s" + (f", {how}" if how else ""),
+            f"final θp {deg[0]:.4g}°, θa {deg[1]:.4g}°, rates ({self.x[-1, 2]:.3g}, "
+            f"{self.x[-1, 3]:.3g}) rad/s",
+            f"peak |τa| {np.nanmax(np.abs(self.u)):.4g} N m"
+            + (f" (limit {lim:g} N m)" if isinstance(lim, int | float) else ""),
+        ]
 
     # ------------------------------------------------------------------ io
     def save(self, path: str | Path) -> Path:

@@ -131,8 +131,8 @@ def failure_kind(
     return kind.astype(str)
 
 
-@dataclass
-class SetResult:
+@dataclass(repr=False)
+class SetResult(Record):
     """What a design achieved on one set of initial states.
 
     Attributes
@@ -161,8 +161,9 @@ class SetResult:
         """Converged fraction."""
         return float(np.mean(self.converged))
 
-    def summary(self) -> dict[str, Any]:
-        """Fraction, settle median and p90 [s], peak torque [N m], failures per kind."""
+    def row(self) -> dict[str, Any]:
+        """Fraction, settle median and p90 [s], peak torque [N m], failures per kind: one
+        row of :meth:`Verification.rows`."""
         st = self.settle_time[self.converged]
         return {
             "set": self.name,
@@ -173,6 +174,20 @@ class SetResult:
             "peak_torque": float(np.nanmax(self.max_abs_torque)),
             **{k: int(np.sum(self.kind == k)) for k in FAILURE_KINDS},
         }
+
+    def _summary_lines(self) -> list[str]:
+        r = self.row()
+        fails = ", ".join(f"{k} {r[k]}" for k in FAILURE_KINDS if r[k])
+        return [
+            f"{r['set']}: converged {int(self.converged.sum())}/{r['n']} ({r['fraction']:.1%})",
+            f"settle median {r['settle_median']:.3g} s, p90 {r['settle_p90']:.3g} s; peak |τa| "
+            f"{r['peak_torque']:.4g} N m",
+            f"failures: {fails or 'none'}",
+        ]
+
+    def _table_rows(self) -> tuple[list[str], list[list[Any]]]:
+        r = self.row()
+        return list(r), [list(r.values())]
 
     def failures(self) -> list[dict[str, Any]]:
         """Every failing initial state with its kind (angles in degrees, rates in rad/s)."""
@@ -232,16 +247,24 @@ def evaluate_set(
     )
 
 
-@dataclass
-class Verification:
+@dataclass(repr=False)
+class Verification(Record):
     """Outcome of :func:`verify_design`: one :class:`SetResult` per set, and the settings."""
 
     sets: list[SetResult]
     info: dict[str, Any] = field(default_factory=dict)
 
-    def table(self) -> list[dict[str, Any]]:
-        """:meth:`SetResult.summary` of every set."""
-        return [s.summary() for s in self.sets]
+    def rows(self) -> list[dict[str, Any]]:
+        """:meth:`SetResult.row` of every set."""
+        return [s.row() for s in self.sets]
+
+    def _summary_lines(self) -> list[str]:
+        return [f"{s.name}: {s.fraction:.1%} of {s.converged.size}" for s in self.sets]
+
+    def _table_rows(self) -> tuple[list[str], list[list[Any]]]:
+        rows = self.rows()
+        head = list(rows[0]) if rows else ["set"]
+        return head, [list(r.values()) for r in rows]
 
 
 def verify_design(
@@ -307,7 +330,7 @@ def verify_design(
                                "precision": precision, "stopped": stop is not None})  # fmt: skip
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class MujocoAgreement(Record):
     """Outcomes in this package's RK4 and under MuJoCo (:func:`mujoco_agreement`).
 

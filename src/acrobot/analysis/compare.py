@@ -20,7 +20,7 @@ over step ``k`` of ``dt`` and ``n`` steps:
   the ``n + 1`` sampled torques [N m];
 - ``diverged``, ``helicopter`` (the unwrapped θa swept more than 2π).
 
-Per controller (:attr:`CompareResult.summary`): the converged fraction over all rows, the
+Per controller (:attr:`CompareResult.totals`): the converged fraction over all rows, the
 diverged count over all rows and the helicopter count over the rows that did not diverge (a
 row is counted once: a runaway sweeps θa too, but it is a divergence), and over the
 **converged rows only** (the
@@ -48,6 +48,7 @@ from ..criteria import ConvergenceCriterion
 from ..integrate import steps
 from ..kernels import controller_spec
 from ..params import AcrobotParams
+from ..records import Record
 from ..simulate import RUNAWAY_RATE
 from ..tables import markdown_table
 
@@ -89,8 +90,8 @@ SUMMARY_COLUMNS: tuple[tuple[str, str, str, str], ...] = (
 _FALLBACK_SAMPLES = 5_000_000
 
 
-@dataclass
-class CompareResult:
+@dataclass(repr=False)
+class CompareResult(Record):
     """Outcome of :func:`compare_controllers`.
 
     Attributes
@@ -102,7 +103,7 @@ class CompareResult:
     rows : dict
         ``rows[name][metric]``: arrays of shape (N,) for every metric of :data:`ROW_METRICS`
         (``settle_time`` NaN where not converged).
-    summary : list of dict
+    totals : list of dict
         One dict per controller: ``name`` and the keys of :data:`SUMMARY_COLUMNS`.
     params : AcrobotParams
         The plant.
@@ -122,7 +123,7 @@ class CompareResult:
     names: list[str]
     x0s: np.ndarray
     rows: dict[str, dict[str, np.ndarray]]
-    summary: list[dict[str, Any]]
+    totals: list[dict[str, Any]]
     params: AcrobotParams
     t_final: float
     dt: float
@@ -135,6 +136,13 @@ class CompareResult:
         return self.x0s.shape[0]
 
     # ---------------------------------------------------------------- formatting
+    def _summary_lines(self) -> list[str]:
+        lines = [self.describe()]
+        for s in self.totals[:6]:
+            lines.append(f"{s['name']}: converged {s['converged_fraction']:.1%}, diverged "
+                         f"{s['diverged']}, settle median {s['settle_median']:.3g} s")  # fmt: skip
+        return lines
+
     def describe(self) -> str:
         """One line: the set, the run and the criterion."""
         if self.grid is not None:
@@ -157,7 +165,7 @@ class CompareResult:
         for _key, title, unit, _how in SUMMARY_COLUMNS:
             head.append(f"{title} [{unit}]" if unit else title)
         body = []
-        for s in self.summary:
+        for s in self.totals:
             line = [s["name"]]
             for key, *_ in SUMMARY_COLUMNS:
                 line.append(_format(key, s[key]))
@@ -192,7 +200,7 @@ class CompareResult:
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(["controller", *(k for k, *_ in SUMMARY_COLUMNS)])
-        for s in self.summary:
+        for s in self.totals:
             w.writerow([s["name"], *(_csv_value(s[k]) for k, *_ in SUMMARY_COLUMNS)])
         return buf.getvalue()
 
@@ -427,7 +435,7 @@ def compare_controllers(
         names=names,
         x0s=x0s,
         rows=rows,
-        summary=[_summarise(k, rows[k]) for k in names],
+        totals=[_summarise(k, rows[k]) for k in names],
         params=params,
         t_final=n * dt,
         dt=dt,

@@ -47,7 +47,7 @@ def _denominators(p, gains, thp, tha, dthp, dtha):
     return out  # fmt: skip
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class DenominatorStudy(Record):
     """What :func:`denominator_study` measures.
 

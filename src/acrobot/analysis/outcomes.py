@@ -211,8 +211,8 @@ def trajectory_flags(traj: Trajectory, hold: float, r_des: float) -> Mapping[str
     return {k: (bool(v[0]) if v.dtype == bool else float(v[0])) for k, v in flags.items()}
 
 
-@dataclass
-class BasinRun:
+@dataclass(repr=False)
+class BasinRun(Record):
     """A basin map (xarray Dataset of :func:`~acrobot.analysis.basin.basin_map`) and the
     :func:`tail_pass` judgement of the window that follows its horizon, shaped like the grid
     ``(velocity, theta_p, theta_a)``."""
@@ -295,7 +295,7 @@ def outcome_categories(run: BasinRun) -> np.ndarray:
     return cat
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class RunSummary(Record):
     """What :func:`run_summary` reports of one run.
 

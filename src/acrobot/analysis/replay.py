@@ -21,6 +21,7 @@ import numpy as np
 
 from ..controllers.base import Controller
 from ..params import AcrobotParams
+from ..records import Record
 
 __all__ = ["Replays", "replay_rows", "subset_rows", "basin_states", "basin_replays",
            "compare_replays", "DEFAULT_FRAME_DT", "DEFAULT_MAX_CELLS"]  # fmt: skip
@@ -31,8 +32,8 @@ DEFAULT_FRAME_DT = 0.1
 DEFAULT_MAX_CELLS = 1600
 
 
-@dataclass(frozen=True)
-class Replays:
+@dataclass(frozen=True, repr=False)
+class Replays(Record):
     """Recorded joint angles of some rows of a set of initial states.
 
     Attributes

@@ -38,6 +38,7 @@ from ..controllers.base import Controller
 from ..controllers.lqr import LQRCatch
 from ..criteria import ConvergenceCriterion
 from ..params import AcrobotParams
+from ..records import Record
 
 __all__ = [
     "RoaEstimate",
@@ -53,8 +54,8 @@ __all__ = [
 ]
 
 
-@dataclass
-class RoaEstimate:
+@dataclass(repr=False)
+class RoaEstimate(Record):
     """Outcome of :func:`estimate_lqr_roa`.
 
     Attributes

@@ -98,7 +98,7 @@ def eq17_error(
     return err17, scale17
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Singularities(Record):
     """The singularities of (16) and of the radial direction (:func:`singularities`).
 
@@ -163,7 +163,7 @@ def coupling_zeros(params: AcrobotParams, n: int = 3601) -> tuple[float, list[fl
     return float(np.min(np.abs(mpa))), zeros
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class PrintedCErrors(Record):
     """Largest relative errors of the printed C coefficients (:func:`printed_c_errors`).
 

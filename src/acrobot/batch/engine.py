@@ -38,6 +38,7 @@ import numpy as np
 from ..criteria import ConvergenceCriterion
 from ..kernels import controller_spec, empty_outputs, initial_states, run_rows
 from ..params import AcrobotParams
+from ..records import Record
 from ..simulate import RUNAWAY_RATE, Push, SimulationError, simulate
 from .simd import StopCertificate
 from .simd import run_rows as run_fast
@@ -57,8 +58,8 @@ BLOCK_STEPS = 1 << 19
 TIME_INVARIANT_KINDS = frozenset({0, 1, 2, 3, 4, 5, 6})
 
 
-@dataclass
-class BatchResult:
+@dataclass(repr=False)
+class BatchResult(Record):
     """Outcome of :func:`simulate_many`, one entry per row of ``x0s``.
 
     Attributes
@@ -117,6 +118,22 @@ class BatchResult:
 
     def __len__(self) -> int:
         return self.x_final.shape[0]
+
+    def _summary_lines(self) -> list[str]:
+        n = len(self)
+        conv = self.converged
+        st = self.settle_time[conv]
+        eng = self.info.get("engine", "")
+        settle = (f"settle median {np.median(st):.3g} s, max {np.max(st):.3g} s"
+                  if st.size else "no row settled")  # fmt: skip
+        tq = self.max_abs_torque[np.isfinite(self.max_abs_torque)]
+        peak = float(tq.max()) if tq.size else math.nan
+        return [
+            f"{n} rows, t_final {self.t_final:g} s, dt {self.dt:g} s" + (f", {eng}" if eng else ""),
+            f"converged {int(conv.sum())}/{n} ({conv.mean() if n else 0.0:.1%}), diverged "
+            f"{int(self.diverged.sum())}, helicopter {int(self.helicopter.sum())}",
+            f"{settle}; peak |τa| {peak:.4g} N m",
+        ]
 
     @property
     def steps_per_second(self) -> float:

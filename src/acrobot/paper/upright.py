@@ -106,7 +106,7 @@ def _verify_all(cfg: ReproConfig, params: AcrobotParams, designs: list[Design], 
                                 n_random=cfg.upright_random, t_final=cfg.upright_t, dt=cfg.dt,
                                 slices=cfg.velocities, precision="fast", stop=stop)  # fmt: skip
             kernel = "SIMD" + (", early stop" if stop is not None else "")
-        table = ver.table()
+        table = ver.rows()
         rob = robustness_benchmark({"design": d.controller}, params,
                                    rob_cfg.replace(torque_limit=d.torque_limit), seed=0,
                                    workers=cfg.workers, progress=False)  # fmt: skip
@@ -176,7 +176,7 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
     ver = verify_design(params, best.controller, torque_limit=lim, n_torus=cfg.upright_n,
                         n_slice=cfg.upright_slice_n, n_random=cfg.upright_random,
                         t_final=cfg.upright_t, dt=cfg.dt, slices=cfg.velocities)  # fmt: skip
-    table = ver.table()
+    table = ver.rows()
     design_rows = _verify_all(cfg, params, designs, best, ver)
     pareto = _pareto(cfg, params, designs, design_rows)
     ctrl = best.controller

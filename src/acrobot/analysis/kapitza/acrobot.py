@@ -87,6 +87,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ...controllers.base import Controller
 from ...params import AcrobotParams
+from ...records import Record
 from ...simulate import Trajectory
 from .forces import com_forces
 from .method import amplitude_spectrum, dominant_frequencies, select_peaks, split_slow_fast
@@ -101,8 +102,8 @@ _N_PEAKS = 8
 _DEFAULT_TOLERANCE = math.radians(2.0)
 
 
-@dataclass(frozen=True)
-class KapitzaResult:
+@dataclass(frozen=True, repr=False)
+class KapitzaResult(Record):
     """Outcome of :func:`kapitza_analysis`.
 
     Attributes
@@ -178,7 +179,17 @@ class KapitzaResult:
     predicted_stable: bool
     tolerance: float
 
-    def summary(self) -> dict[str, float | bool | str]:
+    def _summary_lines(self) -> list[str]:
+        h = self.headline()
+        return [
+            f"fast {h['fast_hz']:.4g} Hz ({h['fast_amp_deg']:.3g}°), slow {h['slow_hz']:.4g} Hz "
+            f"({h['slow_amp_deg']:.3g}°), ω = {h['omega_rad_s']:.4g} rad/s",
+            f"tangential min {h['tangential_min_deg']:.3g}° (sim {h['tangential_sim_deg']:.3g}°), "
+            f"radial min {h['radial_min_m']:.3g} m (sim {h['radial_sim_m']:.3g} m)",
+            f"predicted stable: {h['predicted_stable']}",
+        ]
+
+    def headline(self) -> dict[str, float | bool | str]:
         """The headline numbers, flat (angles in degrees, frequencies in Hz)."""
         tg, rd = self.tangential, self.radial
         return {

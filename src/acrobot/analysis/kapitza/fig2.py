@@ -103,7 +103,7 @@ def simulate_recorded(
                       info=info)  # fmt: skip
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class EnvelopeDecay(Record):
     """The slow envelope of :func:`envelope_decay`.
 
@@ -203,8 +203,8 @@ def envelope_decay(
     )
 
 
-@dataclass(frozen=True)
-class Fig2Data:
+@dataclass(frozen=True, repr=False)
+class Fig2Data(Record):
     """Data of the paper's Fig. 2 (:func:`fig2_spectrum`).
 
     Attributes
@@ -345,7 +345,7 @@ def spectrum_data(
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class StepCheck(Record):
     """The coarse-step rerun of :func:`step_check`.
 

@@ -28,6 +28,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
+from ...records import Record
+
 __all__ = [
     "FourierResult",
     "amplitude_spectrum",
@@ -46,8 +48,8 @@ _PERIOD_RTOL = 1e-6
 # --------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class FourierResult:
+@dataclass(frozen=True, repr=False)
+class FourierResult(Record):
     """Sliding-window Fourier coefficients of a sampled signal (eq. 30-31).
 
     Attributes

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ...records import Record
 from .method import effective_potential, fourier_coefficients, split_slow_fast
 
 __all__ = ["DirectionResult", "direction_potential"]
@@ -25,8 +26,8 @@ __all__ = ["DirectionResult", "direction_potential"]
 _TWO_PI = 2.0 * math.pi
 
 
-@dataclass(frozen=True)
-class DirectionResult:
+@dataclass(frozen=True, repr=False)
+class DirectionResult(Record):
     """Kapitza analysis of one direction (tangential or radial), on bins of the slow coordinate.
 
     Attributes

@@ -25,7 +25,7 @@ from .acrobot import _DEFAULT_TOLERANCE, kapitza_analysis
 __all__ = ["KapitzaPrediction", "kapitza_prediction_vs_convergence"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class KapitzaPrediction(Record):
     """The Kapitza prediction against convergence (:func:`kapitza_prediction_vs_convergence`).
 

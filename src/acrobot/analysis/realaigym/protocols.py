@@ -47,6 +47,7 @@ from ...dynamics import bias_jit
 from ...integrate import rk4_hold_step, state_ok, steps
 from ...kernels import controller_spec
 from ...params import AcrobotParams
+from ...records import Record
 from ...simulate import RUNAWAY_RATE, simulate
 from . import scoring as rg
 
@@ -64,8 +65,8 @@ __all__ = [
 X0_HANGING = np.array([-math.pi, 0.0, 0.0, 0.0])
 
 
-@dataclass(frozen=True)
-class LeaderboardRun:
+@dataclass(frozen=True, repr=False)
+class LeaderboardRun(Record):
     """One simulation-leaderboard run: the trajectory (their layout), criteria and score."""
 
     version: str
@@ -112,8 +113,8 @@ class GlobalPolicyConfig:
     height: float = rg.HEIGHT
 
 
-@dataclass(frozen=True)
-class GlobalPolicyResult:
+@dataclass(frozen=True, repr=False)
+class GlobalPolicyResult(Record):
     """Episodes of the global-policy test.
 
     Attributes
@@ -137,6 +138,15 @@ class GlobalPolicyResult:
     diverged: np.ndarray
     record: rg.Trajectory
     seconds: float
+
+    def _summary_lines(self) -> list[str]:
+        sc = self.score
+        return [
+            f"{sc.size} episodes: score mean {np.mean(sc):.4f} ± {np.std(sc):.4f} (min "
+            f"{np.min(sc):.4f}, max {np.max(sc):.4f})",
+            f"uptime mean {np.mean(self.uptime):.3g} s, resets {int(np.sum(self.resets))}, "
+            f"diverged {int(np.sum(self.diverged))}",
+        ]
 
     @property
     def mean(self) -> float:

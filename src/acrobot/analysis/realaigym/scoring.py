@@ -53,6 +53,7 @@ import numpy as np
 
 from ...integrate import steps
 from ...params import AcrobotParams
+from ...records import Record
 
 __all__ = [
     "HEIGHT",
@@ -143,8 +144,8 @@ SCORES: dict[str, ScoreSpec] = {
 }  # fmt: skip
 
 
-@dataclass(frozen=True)
-class Trajectory:
+@dataclass(frozen=True, repr=False)
+class Trajectory(Record):
     """A recorded run in their sampling.
 
     Attributes
@@ -348,8 +349,8 @@ def number_of_swingups(
     return n
 
 
-@dataclass(frozen=True, slots=True)
-class Criteria:
+@dataclass(frozen=True, slots=True, repr=False)
+class Criteria(Record):
     """Every criterion of one trajectory (units as in the module docstring)."""
 
     success: int
@@ -454,8 +455,8 @@ def read_leaderboard(text: str) -> list[dict[str, str]]:
 
 
 # ------------------------------------------------------------------------- replay
-@dataclass(frozen=True)
-class Replay:
+@dataclass(frozen=True, repr=False)
+class Replay(Record):
     """Our plant driven by a recorded torque sequence, beside the record.
 
     Attributes

@@ -29,7 +29,7 @@ from .result import RobustnessResult
 BYTES_PER_RUN = 160
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class RobustnessSize(Record):
     """The size of a benchmark (:func:`robustness_size`).
 

@@ -13,12 +13,13 @@ from typing import Any
 import numpy as np
 
 from ...params import AcrobotParams
+from ...records import Record
 from ...tables import markdown_table
 from .config import CATEGORY_TITLES, RobustnessConfig
 
 
-@dataclass
-class RobustnessResult:
+@dataclass(repr=False)
+class RobustnessResult(Record):
     """Outcome of :func:`robustness_benchmark`.
 
     Attributes
@@ -95,6 +96,12 @@ class RobustnessResult:
         return out
 
     # --------------------------------------------------------------- formatting
+    def _summary_lines(self) -> list[str]:
+        sc = self.scores()
+        held = [f"{n}: mean {sc[n]['mean']:.3f} (nominal {sc[n]['nominal']:.2f})"
+                for n in self.names[:7]]  # fmt: skip
+        return [self.describe(), *held]
+
     def describe(self) -> str:
         """One line: starts, run (and the kernel, if not the exact one), the held rule, the
         seed."""

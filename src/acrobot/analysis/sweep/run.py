@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ...records import Record
 from .cluster import CONNECT_TIMEOUT, _connect, _quiet_distributed
 from .description import DEFAULT_CHUNK_ROWS, ComputeFn, Sweep, _check_chunk_rows, chunk_bounds
 from .lock import describe_holder
@@ -65,13 +66,23 @@ class SweepReport:
         return self.chunks_skipped + self.chunks_computed
 
 
-@dataclass
-class SweepResult:
+@dataclass(repr=False)
+class SweepResult(Record):
     """The arrays of a finished sweep (``{output name: (n_rows, ...) array}``) and its report."""
 
     data: dict[str, np.ndarray]
     report: SweepReport
     sweep: Sweep | None = field(default=None, repr=False)
+
+    def _summary_lines(self) -> list[str]:
+        r = self.report
+        where = f", store {r.store}" if r.store else ""
+        outs = ", ".join(f"{k} {'×'.join(map(str, np.shape(v)))}" for k, v in self.data.items())
+        return [
+            f"{r.n_rows} rows in {r.n_chunks} chunks ({r.chunks_computed} computed, "
+            f"{r.chunks_skipped} from the store{where}), {r.elapsed:.3g} s",
+            f"outputs: {outs[:90] or 'none'}",
+        ]
 
 
 class SweepInterrupted(KeyboardInterrupt):

@@ -17,6 +17,7 @@ from ...controllers import registry as _registry
 from ...criteria import ConvergenceCriterion
 from ...integrate import steps
 from ...params import AcrobotParams
+from ...records import Record
 
 if TYPE_CHECKING:  # pragma: no cover
     pass
@@ -128,8 +129,8 @@ def design_set(
 
 
 # ------------------------------------------------------------------------------ objective
-@dataclass(frozen=True)
-class Score:
+@dataclass(frozen=True, repr=False)
+class Score(Record):
     """What one gain set achieves on a design set (see the module's "Objective").
 
     Attributes

@@ -17,6 +17,7 @@ import numpy as np
 from ...controllers import registry as _registry
 from ...extras import require
 from ...params import AcrobotParams
+from ...records import Record
 from .objective import GAIN_NAMES, Score, _range, evaluate
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -115,8 +116,8 @@ def _check_ranges(ranges) -> tuple[tuple[float, float], ...]:
 
 
 # ---------------------------------------------------------------------------- the search
-@dataclass
-class TuneResult:
+@dataclass(repr=False)
+class TuneResult(Record):
     """Outcome of :func:`tune_design` (and :func:`tune_gains`).
 
     Attributes
@@ -186,6 +187,18 @@ class TuneResult:
     study_name: str
     storage: str | None
     info: dict[str, Any] = field(default_factory=dict)
+
+    def _summary_lines(self) -> list[str]:
+        lim = self.info.get("problem", {}).get("torque_limit")
+        vals = ", ".join(f"{k} = {v:.4g}" for k, v in list(self.values.items())[:6])
+        more = ", …" if len(self.values) > 6 else ""
+        return [
+            f"{self.family}: best trial {self.trial} of {self.n_trials} (budget {self.budget}), "
+            f"|τa| <= {lim if lim is not None else 'inf'} N m",
+            f"converged {self.converged}/{self.n_states} ({self.fraction:.1%}), mean settle "
+            f"{self.mean_settle:.3g} s, peak |τa| {self.max_torque:.4g} N m",
+            f"{vals}{more}",
+        ]
 
 
 def result_design(
