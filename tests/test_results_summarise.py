@@ -163,7 +163,7 @@ REAL = {
     "acrobot.analysis.almost_global.Verification": _verification,
     "acrobot.analysis.almost_global.SetResult": lambda: _verification().sets[0],
     "acrobot.analysis.compare.CompareResult": _compare,
-    "acrobot.analysis.tune.study.TuneResult": _tune,
+    "acrobot.analysis.tune.result.TuneResult": _tune,
     "acrobot.analysis.realaigym.scoring.Trajectory": _their_trajectory,
     "acrobot.analysis.robustness.result.RobustnessResult": _robustness,
 }
@@ -254,5 +254,5 @@ def test_summaries_give_the_headline_numbers(examples):
     assert all(f"{n}: converged" in c.summary() for n in c.names)
     tr = examples["acrobot.simulate.Trajectory"]
     assert f"{tr.t.size} samples" in tr.summary()
-    tu = examples["acrobot.analysis.tune.study.TuneResult"]
+    tu = examples["acrobot.analysis.tune.result.TuneResult"]
     assert f"best trial {tu.trial} of {tu.n_trials}" in tu.summary()

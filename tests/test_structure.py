@@ -83,3 +83,16 @@ def test_records_give_their_fields_as_a_dict():
     assert d["runs"] == size.cases * 3 * 2 and d["bytes"] == size.bytes
     with pytest.raises(AttributeError):
         size.runs = 0  # frozen
+
+
+def test_no_module_over_600_lines():
+    """Issue 18: a module a maintainer can read whole (split by what it does, not by size)."""
+    from pathlib import Path
+
+    import acrobot
+
+    root = Path(acrobot.__file__).parent
+    sizes = {p.relative_to(root).as_posix(): len(p.read_text().splitlines())
+             for p in root.rglob("*.py")}  # fmt: skip
+    assert len(sizes) > 100  # the walk reached the subpackages
+    assert {k: n for k, n in sizes.items() if n > 600} == {}

@@ -114,24 +114,21 @@ from .objective import (
     evaluate_gains,
     score,
 )
+from .result import TuneResult, result_design
 from .search import (
     tune_design,
     tune_gains,
 )
+from .storage import HEARTBEAT_S, mask_url, open_storage
 from .study import (
     CMAES_SIGMA0,
     DEFAULT_RANGE,
-    HEARTBEAT_S,
     N_STARTUP,
     OBJECTIVES,
     SAMPLERS,
     SIGNIFICANT_DIGITS,
     TOP,
-    TuneResult,
     from_search,
-    mask_url,
-    open_storage,
-    result_design,
     to_search,
 )
 

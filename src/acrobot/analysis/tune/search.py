@@ -17,17 +17,16 @@ from ...criteria import ConvergenceCriterion
 from ...integrate import steps
 from ...params import AcrobotParams
 from .objective import GAIN_NAMES, PAPER_GAINS, _range
+from .result import TuneResult
+from .storage import HEARTBEAT_S, _positive_int
 from .study import (
     _SCHEME,
     _SCHEME_GRADED,
     CMAES_SIGMA0,
-    HEARTBEAT_S,
     N_STARTUP,
     OBJECTIVES,
     SAMPLERS,
-    TuneResult,
     _check_ranges,
-    _positive_int,
     _search,
 )
 

@@ -1,24 +1,24 @@
 """The Optuna study behind a search: the gain coordinates, the samplers (re-seeded per trial),
-one trial, the study's problem check and its result tables (:class:`TuneResult`)."""
+one trial, the study's problem check and its result tables
+(:class:`~acrobot.analysis.tune.result.TuneResult`; the study's storage is
+:mod:`acrobot.analysis.tune.storage`)."""
 
 from __future__ import annotations
 
 import math
-import re
 import sys
 import time
 import warnings
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ...controllers import registry as _registry
-from ...extras import require
 from ...params import AcrobotParams
-from ...records import Record
 from .objective import GAIN_NAMES, Score, _range, evaluate
+from .result import TuneResult
+from .storage import HEARTBEAT_S, _import_optuna, mask_url, open_storage
 
 if TYPE_CHECKING:  # pragma: no cover
     pass
@@ -44,46 +44,11 @@ OBJECTIVES: tuple[str, ...] = ("graded", "lexicographic")
 #: Initial step of CMA-ES in search coordinates (symlog/log10 units: 0.5 is a factor of
 #: about 3 on a gain or a weight), so that it starts as a local search around the reference.
 CMAES_SIGMA0 = 0.5
-#: Seconds SQLite waits for a lock held by another process.
-_SQLITE_TIMEOUT = 60.0
-#: Seconds between the heartbeats of a running trial in a stored study: a trial whose worker
-#: has been silent for twice as long (killed, its host down) is marked failed by the next
-#: worker that looks, and its parameters are tried again once (Optuna's heartbeat).
-HEARTBEAT_S = 30
 #: Seconds a worker waits between looks at a study whose last trials other workers are running.
 _POLL_S = 0.5
 #: User attribute of a trial failed on purpose (interrupted, or beyond the budget): its
 #: sampler seed is given again to the next trial (see :func:`_make_sampler`).
 _REDO = "acrobot_redo"
-
-
-def mask_url(url: str | None) -> str | None:
-    """``url`` with its password replaced by ``***`` (``postgresql://me:***@host/db``): the only
-    form of a storage URL that is printed, stored or put in a message."""
-    if url is None:
-        return None
-    try:
-        from sqlalchemy.engine import make_url
-
-        u = make_url(url)
-    except Exception:  # not a URL SQLAlchemy reads: hide whatever sits between : and @
-        return re.sub(r"(//[^/:@]*:)[^@/]*@", r"\1***@", url)
-    return url if u.password is None else u.render_as_string(hide_password=True)
-
-
-def scrub(text: str, url: str | None) -> str:
-    """``text`` with ``url`` masked (:func:`mask_url`) and its password, raw or URL-decoded,
-    replaced by ``***`` wherever else it appears (e.g. in a driver's error message)."""
-    if url is None:
-        return text
-    text = text.replace(url, mask_url(url) or "")
-    m = re.search(r"//[^/:@]*:([^@/]*)@", url)
-    if m and m.group(1):
-        from urllib.parse import unquote
-
-        for pw in {m.group(1), unquote(m.group(1))}:
-            text = text.replace(pw, "***")
-    return text
 
 
 def to_search(gain: float) -> float:
@@ -116,139 +81,6 @@ def _check_ranges(ranges) -> tuple[tuple[float, float], ...]:
 
 
 # ---------------------------------------------------------------------------- the search
-@dataclass(repr=False)
-class TuneResult(Record):
-    """Outcome of :func:`tune_design` (and :func:`tune_gains`).
-
-    Attributes
-    ----------
-    family : str
-        The controller family searched.
-    values : dict of str to float
-        Best parameter values found (every parameter of the family; exact order of
-        :attr:`Score.key`-like keys, ties to the earlier trial).
-    gains : tuple of float
-        The CoM-SIP gains ``(Kpθ, Kdθ, Kpr, Kdr)`` of the best trial, for the families that
-        have them, else ``()``.
-    fraction : float
-        Its converged fraction.
-    converged, n_states : int
-        Its converged count k and the number of design states N.
-    mean_settle : float
-        Its mean settle time over the converged states [s] (NaN if none).
-    max_torque : float
-        Its largest ``|τa|`` over the design set [N m].
-    value : float
-        Its objective value.
-    trial : int
-        Its trial number.
-    reference : dict or None
-        Row (as in :attr:`top`) of the reference trial, if any.
-    top : list of dict
-        The best :data:`TOP` trials, best first: ``rank, trial``, one key per searched
-        parameter, ``values, converged, n, fraction, closeness, mean_settle [s],
-        max_torque [N m], diverged, helicopter, value, reference``.
-    history : dict of str to ndarray
-        All complete trials in trial order, arrays of shape (T,): ``trial`` (int),
-        ``value``, ``fraction``, ``closeness``, ``best_fraction`` and ``best_value`` (of the
-        best so far), ``reference`` (bool); ``vectors``, shape (T, P) (the family's full
-        parameter vectors), and for CoM-SIP families ``gains``, shape (T, 4).
-    n_trials : int
-        Complete trials in the study.
-    budget : int
-        Requested number of complete trials.
-    resumed_from : int
-        Complete trials the study held before this call.
-    study_name : str
-    storage : str or None
-        Storage URL with its password masked (:func:`mask_url`), or None for an in-memory
-        study.
-    info : dict
-        ``problem`` (what the study was made for), ``elapsed`` [s], ``processes``, ``ran``
-        (the numbers of the trials this call completed, in all its processes).
-    """
-
-    family: str
-    values: dict[str, float]
-    gains: tuple[float, ...]
-    fraction: float
-    converged: int
-    n_states: int
-    mean_settle: float
-    max_torque: float
-    value: float
-    trial: int
-    reference: dict[str, Any] | None
-    top: list[dict[str, Any]]
-    history: dict[str, np.ndarray]
-    n_trials: int
-    budget: int
-    resumed_from: int
-    study_name: str
-    storage: str | None
-    info: dict[str, Any] = field(default_factory=dict)
-
-    def _summary_lines(self) -> list[str]:
-        lim = self.info.get("problem", {}).get("torque_limit")
-        vals = ", ".join(f"{k} = {v:.4g}" for k, v in list(self.values.items())[:6])
-        more = ", …" if len(self.values) > 6 else ""
-        return [
-            f"{self.family}: best trial {self.trial} of {self.n_trials} (budget {self.budget}), "
-            f"|τa| <= {lim if lim is not None else 'inf'} N m",
-            f"converged {self.converged}/{self.n_states} ({self.fraction:.1%}), mean settle "
-            f"{self.mean_settle:.3g} s, peak |τa| {self.max_torque:.4g} N m",
-            f"{vals}{more}",
-        ]
-
-
-def result_design(
-    result: TuneResult, params: AcrobotParams, design_set_info: Mapping[str, Any]
-) -> Any:
-    """The best design of ``result`` as an :class:`acrobot.design.Design`: its family,
-    values, options, plant and torque limit, what it was found for (``design_set_info``, the
-    run, the criterion, the search) and its scores on that design set."""
-    from ...design import Design
-
-    p = result.info["problem"]
-    best = result.top[0]
-    return Design(
-        family=result.family,
-        values=result.values,
-        params=params,
-        torque_limit=p["torque_limit"],
-        options=p["options"],
-        found_for={
-            "design_set": dict(design_set_info),
-            "t_final": p["t_final"],
-            "dt": p["dt"],
-            "criterion": dict(
-                zip(("angle_tol_deg", "rate_tol_rad_s", "hold_s"), p["criterion"], strict=True)
-            ),  # fmt: skip
-            "search": f"acrobot tune: {p['sampler']} seed {p['seed']}, objective "
-            f"{p['objective']}, {result.n_trials} trials ("
-            + ("chosen on validation sets" if "selection" in result.info else "best")
-            + f": trial {result.trial})",
-            "searched": p["searched"],
-            "ranges_z": p["ranges_z"],
-            **({"selection": result.info["selection"]} if "selection" in result.info else {}),
-        },
-        scores={
-            "converged": best["converged"],
-            "n": best["n"],
-            "fraction": best["fraction"],
-            "closeness": best["closeness"],
-            "mean_settle": best["mean_settle"],
-            "max_torque": best["max_torque"],
-            "diverged": best["diverged"],
-            "helicopter": best["helicopter"],
-        },
-    )
-
-
-def _import_optuna():
-    optuna = require("optuna", "tune", "the gain search")
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    return optuna
 
 
 def _make_sampler(seed: int, worker: int, n_startup: int, kind: str = "tpe", x0=None, widths=None,
@@ -310,68 +142,6 @@ def _make_sampler(seed: int, worker: int, n_startup: int, kind: str = "tpe", x0=
             self._inner.reseed_rng()
 
     return _Reseeded()
-
-
-def open_storage(url: str, heartbeat: int = HEARTBEAT_S):
-    """An Optuna RDB storage on ``url`` (``sqlite:///file.db``, ``postgresql://...``; any URL
-    SQLAlchemy reads) with a heartbeat every ``heartbeat`` seconds: a running trial silent for
-    ``2 * heartbeat`` s is failed by the next worker that looks, and retried once.
-
-    Raises
-    ------
-    ValueError
-        The storage cannot be opened; the message shows the URL masked (:func:`mask_url`).
-    """
-    optuna = _import_optuna()
-    import inspect
-
-    from optuna.storages import RDBStorage
-
-    heartbeat = _positive_int(heartbeat, "heartbeat")
-    url = _with_driver(url)
-    if url.startswith("sqlite"):
-        engine = {"connect_args": {"timeout": _SQLITE_TIMEOUT}}
-    else:  # a server: drop connections it closed, do not hang on an unreachable host
-        engine = {"pool_pre_ping": True}  # type: ignore[dict-item]
-        if url.startswith("postgres"):
-            engine["connect_args"] = {"connect_timeout": 30}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # experimental / deprecated-argument warnings
-        try:
-            retry = optuna.storages.RetryHeartbeatStaleTrialCallback(max_retry=1)
-            hook = "heartbeat_stale_trial_callback"
-        except AttributeError:  # Optuna < 4.9
-            retry = optuna.storages.RetryFailedTrialCallback(max_retry=1)
-            hook = "failed_trial_callback"
-        if hook not in inspect.signature(RDBStorage).parameters:  # pragma: no cover
-            hook = "failed_trial_callback"
-        for attempt in range(3):
-            try:
-                return RDBStorage(url, engine_kwargs=engine, heartbeat_interval=heartbeat,
-                                  grace_period=2 * heartbeat, **{hook: retry})  # fmt: skip
-            except Exception as e:  # sqlalchemy errors: not a database, unreachable server, ...
-                text = scrub(str(e), url).split("(Background on")[0].strip()
-                # workers started together on a new database race to create its tables: the
-                # loser sees "already exists" or a unique key violated, and finds them made
-                race = ("already exists", "duplicate key", "UNIQUE constraint", "IntegrityError")
-                if attempt < 2 and any(r in text or r in type(e).__name__ for r in race):
-                    continue
-                raise ValueError(f"cannot open the study storage {mask_url(url)}: {text}") from None
-    raise AssertionError("unreachable")  # pragma: no cover
-
-
-def _with_driver(url: str) -> str:
-    """``postgresql://`` names no driver: SQLAlchemy 2.0 then loads psycopg2, 2.1 psycopg 3;
-    use whichever of them is installed (the ``storage`` extra installs psycopg 3)."""
-    import importlib.util
-
-    scheme, sep, rest = url.partition("://")
-    if scheme not in ("postgresql", "postgres") or not sep:
-        return url
-    for module, driver in (("psycopg", "psycopg"), ("psycopg2", "psycopg2")):
-        if importlib.util.find_spec(module) is not None:
-            return f"postgresql+{driver}://{rest}"
-    return url
 
 
 def _open_study(storage, study_name: str, seed: int, worker: int, problem: dict[str, Any],
@@ -570,12 +340,6 @@ def _row(t, dt: float, problem: dict[str, Any]) -> dict[str, Any]:
         "reference": bool(a.get("reference", False)),
         "_key": (*(sc.graded_key if graded else sc.key), t.number),
     }
-
-
-def _positive_int(v: Any, what: str) -> int:
-    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-        raise ValueError(f"{what} must be a positive integer, got {v!r}")
-    return int(v)
 
 
 def _check_problem(study, problem: dict[str, Any], study_name: str) -> None:
