@@ -6,9 +6,11 @@ planning measurements), and checks that the numbers agree, so a regenerated repo
 changes a number fails here until the README says the same. Whitespace and the minus sign
 (− or -) are normalised; a README number rounded from the report's is compared rounded.
 
+The "Side by side" table is a command's output, not a report's: its test re-runs the
+commands the README names (about 14 M trajectory-steps, seconds) and compares.
+
 Not covered (no committed output holds them): the speed paragraph and the tune throughput
-(``bench/``), the ``compare`` table and the robustness scores (command outputs), the physics
-checks (tests).
+(``bench/``), the robustness scores (a command of minutes), the physics checks (tests).
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ import re
 from pathlib import Path
 
 import pytest
+
+from acrobot.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 REPORTS = ROOT / "docs" / "reproduction"
@@ -276,3 +280,50 @@ def test_the_planning_numbers_are_the_reports():
     assert m.group(5) == t150["elbow range median / p90 [°]"].split(" / ")[0]
     rep = _norm(PLANNING.read_text(encoding="utf-8"))
     assert f"only {m.group(6)} % without a helicopter phase" in rep
+
+
+# ------------------------------------------------------------ side by side (a command's output)
+def _compare(capsys, args: list[str]) -> dict[str, tuple[float, int, int]]:
+    """``acrobot compare ARGS``: {controller: (converged %, diverged, helicopter)}."""
+    assert main(args) == 0
+    lines = capsys.readouterr().out.splitlines()
+    i = next(i for i, ln in enumerate(lines) if ln.split()[:2] == ["controller", "converged"])
+    out = {}
+    for ln in lines[i + 2 :]:
+        cols = ln.split()
+        if not cols:
+            break
+        out[cols[0]] = (float(cols[1].rstrip("%")), int(cols[-2]), int(cols[-1]))
+    return out
+
+
+def test_the_side_by_side_table_is_what_compare_prints(capsys):
+    readme = _readme()
+    cmd = _find(readme, r"`acrobot compare (--preset paper [^`]+)`", "README").group(1).split()
+    clip = _find(readme, r"is `--controllers spong (--param limit=\d+)`", "README").group(1)
+    spong_plant = [a if a != "paper" else "spong" for a in cmd]
+    only_spong = cmd[: cmd.index("--controllers")] + ["--controllers", "spong", *clip.split()]
+    runs = {
+        "paper": _compare(capsys, ["compare", *cmd]),
+        "spong": _compare(capsys, ["compare", *spong_plant]),
+    }
+    clipped = {
+        "paper": _compare(capsys, ["compare", *only_spong])["spong"],
+        "spong": _compare(
+            capsys, ["compare", *[a if a != "paper" else "spong" for a in only_spong]]
+        )["spong"],
+    }
+    rows = _table(ROOT / "README.md", "| controller | paper plant: converged |")
+    names = []
+    for r in rows:
+        label = r["controller"]
+        name = label.split()[0].rstrip(",")
+        if name == "spong" and "N m" in label:
+            paper, spong = clipped["paper"], clipped["spong"]
+        else:
+            paper, spong = runs["paper"][name], runs["spong"][name]
+            names.append(name)
+        assert _same(r["paper plant: converged"].rstrip(" %"), paper[0]), label
+        assert (int(r["diverged"]), int(r["helicopter"])) == paper[1:], label
+        assert _same(r["Spong plant: converged"].rstrip(" %"), spong[0]), label
+    assert sorted(names) == sorted(runs["paper"])  # every controller the command runs
