@@ -114,7 +114,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
             q.add_argument("--design", action="append", default=[], metavar="FILE.json",
                            help="also a design file (acrobot.design) on their v2 plant, as "
                            "an entry named after the file (repeatable; e.g. "
-                           "designs/realaigym/*.json)")  # fmt: skip
+                           "designs/realaigym/global_spong.json)")  # fmt: skip
     return p
 
 
