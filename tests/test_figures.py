@@ -131,7 +131,7 @@ def test_robustness_identical_curves_are_named_together_and_one_severity_is_cent
     cfg = RobustnessConfig.quick(n_starts=2, t_final=0.5, categories=("delay", "model"),
                                  delay=(0.02,))  # fmt: skip
     res = robustness_benchmark({"a": c, "b": c}, PAPER, cfg, 0)
-    fig = plot_category(res, "delay")
+    fig = plot_category(res, category="delay")
     assert_inside_canvas(fig)
     ax = fig.axes[0]
     (line,) = ax.get_lines()  # the same controller twice: one curve, both names
@@ -143,7 +143,7 @@ def test_robustness_identical_curves_are_named_together_and_one_severity_is_cent
     ]
     assert lo < ax.get_xticks()[0] < hi and math.isclose(ax.get_xticks()[0] - lo,
                                                          hi - ax.get_xticks()[0])  # fmt: skip
-    assert_inside_canvas(plot_category(res, "model"))
+    assert_inside_canvas(plot_category(res, category="model"))
 
 
 def test_tune_history_inside_canvas():

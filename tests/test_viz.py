@@ -107,10 +107,10 @@ def test_push_window_is_shaded_on_every_panel(push):
 def test_draws_into_given_axes_and_rejects_a_wrong_count():
     fig = new_figure()
     axes = fig.subplots(4, 1)
-    assert plot_trajectory(make_traj(), axes=axes) is fig
+    assert plot_trajectory(make_traj(), ax=axes) is fig
     assert all(ax.get_lines() for ax in axes)
-    with pytest.raises(ValueError, match="4 Axes"):
-        plot_trajectory(make_traj(), axes=axes[:3])
+    with pytest.raises(ValueError, match=r"one Axes per panel \(4\)"):
+        plot_trajectory(make_traj(), ax=axes[:3])
 
 
 def test_figure_saves_without_a_display(tmp_path):

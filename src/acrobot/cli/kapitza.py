@@ -232,7 +232,7 @@ def run(args: argparse.Namespace) -> int:
 
         fig = new_figure(figsize=(11, 8), layout="constrained")
         axes = fig.subplots(2, 2)
-        plot_fig2(data, axes=(axes[0, 0], axes[0, 1]))
+        plot_fig2(data, ax=(axes[0, 0], axes[0, 1]))
         plot_effective_potential(data.analysis, ax=(axes[1, 0], axes[1, 1]))
         fig.suptitle(desc, fontsize=8)
         with Outputs() as out:

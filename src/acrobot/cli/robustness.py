@@ -225,5 +225,7 @@ def write_result(res: Any, out_dir: str | Path, figures: bool = True) -> list[Pa
             from ..viz.robustness import plot_category  # matplotlib only when asked for
 
             for cat in res.config.categories:
-                plot_category(res, cat).savefig(out.path(d / f"robustness_{cat}.png"), dpi=120)
+                plot_category(res, category=cat).savefig(
+                    out.path(d / f"robustness_{cat}.png"), dpi=120
+                )
         return out.commit()

@@ -210,7 +210,7 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
     n = cfg.upright_n
     axis = -180.0 + 360.0 * np.arange(n) / n
     figures = {
-        "upright_pareto.png": plot_pareto(pareto["curves"], pareto["references"]),
+        "upright_pareto.png": plot_pareto(pareto["curves"], references=pareto["references"]),
         "upright_map.png": plot_outcome_map(
             axis, axis, rest.kind.reshape(n, n), title=f"{best.family}, |τa| ≤ {lim:g} N m"
         ),  # fmt: skip

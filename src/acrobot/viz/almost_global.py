@@ -7,6 +7,8 @@ from typing import Any
 
 import numpy as np
 
+from .plots import figure_of, new_figure
+
 __all__ = ["plot_pareto", "plot_outcome_map"]
 
 _KIND_COLOURS = {
@@ -20,10 +22,11 @@ _KIND_COLOURS = {
 
 def plot_pareto(
     curves: Mapping[str, tuple[Sequence[float], Sequence[float]]],
+    *,
     references: Mapping[str, tuple[float, float]] | None = None,
     ax: Any = None,
     title: str = "Converged fraction against the torque limit",
-):
+) -> Any:
     """Converged fraction [%] against the torque limit [N m], one curve per family.
 
     Parameters
@@ -38,12 +41,11 @@ def plot_pareto(
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib.pyplot as plt
-
     if ax is None:
-        fig, ax = plt.subplots(figsize=(7.0, 4.2), layout="constrained")
+        fig = new_figure(figsize=(7.0, 4.2), layout="constrained")
+        ax = fig.subplots()
     else:
-        fig = ax.figure
+        fig = figure_of(ax)
     for label, (lim, frac) in curves.items():
         ax.plot(lim, 100 * np.asarray(frac, dtype=float), "o-", label=label)
     for label, (ref_lim, ref_frac) in (references or {}).items():
@@ -63,9 +65,10 @@ def plot_outcome_map(
     thp_deg: np.ndarray,
     tha_deg: np.ndarray,
     kind: np.ndarray,
+    *,
     ax: Any = None,
     title: str = "",
-):
+) -> Any:
     """Outcome per initial state of a torus at rest: converged or the failure kind.
 
     Parameters
@@ -80,16 +83,16 @@ def plot_outcome_map(
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
     names = list(_KIND_COLOURS)
     code = np.vectorize(names.index)(kind)
     if ax is None:
-        fig, ax = plt.subplots(figsize=(5.0, 4.4), layout="constrained")
+        fig = new_figure(figsize=(5.0, 4.4), layout="constrained")
+        ax = fig.subplots()
     else:
-        fig = ax.figure
+        fig = figure_of(ax)
     step = (thp_deg[1] - thp_deg[0]) if len(thp_deg) > 1 else 1.0
     ext = [tha_deg[0] - step / 2, tha_deg[-1] + step / 2, thp_deg[0] - step / 2,
            thp_deg[-1] + step / 2]  # fmt: skip

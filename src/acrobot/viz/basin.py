@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .plots import new_figure
+from .plots import asked, figure_of, new_figure, panel_axes
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -133,8 +133,12 @@ def _slice_label(ds: Any, k: int) -> str:
 
 def plot_basin(
     ds: Any,
+    *,
     ax: Axes | Sequence[Axes] | None = None,
     variable: str = "converged",
+    title: bool | None = None,
+    legend: bool | None = None,
+    colorbar: bool | None = None,
 ) -> Figure:
     """Draw the basin map of every velocity slice of ``ds``.
 
@@ -148,6 +152,10 @@ def plot_basin(
     variable : str
         ``"converged"`` (default: settle time / not converged / diverged / helicopter) or
         the name of another variable of ``ds`` to draw as a colour map.
+    title, legend, colorbar : bool, optional
+        The figure-level suptitle, outcome legend and colour bar; default: drawn on a new
+        figure, not into the caller's ``ax`` (where the helper draws inside the given axes
+        only) unless asked.
 
     Returns
     -------
@@ -170,10 +178,9 @@ def plot_basin(
             extra.set_visible(False)
         axes = axes[:n_v]
     else:
-        axes = [ax] if not isinstance(ax, Sequence | np.ndarray) else list(np.ravel(ax))  # type: ignore[arg-type]  # an array of Axes
-        if len(axes) != n_v:
-            raise ValueError(f"need one Axes per velocity slice ({n_v}), got {len(axes)}")
-        fig = axes[0].figure
+        axes = panel_axes(ax, n_v, "velocity slice")
+        fig = figure_of(axes[0])
+    own = ax is None
     grid = ds.attrs.get("grid", {})
     xe = _edges(ds["theta_p"].values, grid.get("theta_p_deg"))
     ye = _edges(ds["theta_a"].values, grid.get("theta_a_deg"))
@@ -202,12 +209,17 @@ def plot_basin(
     if variable == "converged":
         label = "settle time [s]"
         handles = outcome_handles()
-        loc = "outside lower center" if ax is None else "lower center"  # constrained layout
-        fig.legend(handles=handles, loc=loc, ncols=3 if len(axes) > 1 else 2, fontsize="small")  # type: ignore[call-overload]  # "outside ..." locs are not in the stubs
+        loc = "outside lower center" if own else "lower center"  # constrained layout
+        if asked(legend, own):
+            fig.legend(handles=handles, loc=loc, ncols=3 if len(axes) > 1 else 2,
+                       fontsize="small")  # type: ignore[call-overload]  # fmt: skip
     else:
         units = ds[variable].attrs.get("units")
         label = f"{variable} [{units}]" if units else variable
-    fig.colorbar(mesh, ax=axes, label=label, shrink=0.9)  # type: ignore[arg-type]  # mesh is set: n_v >= 1
+    if asked(colorbar, own):
+        fig.colorbar(mesh, ax=axes, label=label, shrink=0.9)  # type: ignore[arg-type]  # mesh is set: n_v >= 1
+    if not asked(title, own):
+        return fig
     controller = ds.attrs.get("controller", {}).get("description", "")
     criterion = ds.attrs.get("criterion", {}).get("description", "")
     frac = ds.attrs.get("converged_fraction")

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .basin import draw_outcomes, outcome_handles
-from .plots import new_figure
+from .plots import asked, figure_of, new_figure, panel_axes
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -39,15 +39,26 @@ def _edges(v: np.ndarray) -> np.ndarray:
     return np.concatenate([v - step / 2, [v[-1] + step / 2]])
 
 
-def plot_compare_basins(result: CompareResult, axes: Sequence[Axes] | None = None) -> Figure:
+def plot_compare_basins(
+    result: CompareResult,
+    *,
+    ax: Axes | Sequence[Axes] | None = None,
+    title: bool | None = None,
+    legend: bool | None = None,
+    colorbar: bool | None = None,
+) -> Figure:
     """Draw the basin map of every controller of ``result``.
 
     Parameters
     ----------
     result : CompareResult
         From :func:`~acrobot.analysis.compare.compare_grid` (``result.grid`` set).
-    axes : sequence of Axes, optional
+    ax : Axes or sequence of Axes, optional
         One per controller; default a new figure with a panel per controller.
+    title, legend, colorbar : bool, optional
+        The figure-level suptitle, outcome legend and colour bar; default: drawn on a new
+        figure, not into the caller's ``ax`` (where the helper draws inside the given axes
+        only) unless asked.
 
     Returns
     -------
@@ -62,7 +73,8 @@ def plot_compare_basins(result: CompareResult, axes: Sequence[Axes] | None = Non
         raise ValueError("the comparison was not made on a grid: no basin map to draw")
     names = result.names
     k = len(names)
-    if axes is None:
+    own = ax is None
+    if own:
         cols = min(k, MAX_COLUMNS)
         nrows = -(-k // cols)
         fig = new_figure(figsize=(4.2 * cols + 0.9, 3.9 * nrows + 1.0), layout="constrained")
@@ -71,33 +83,35 @@ def plot_compare_basins(result: CompareResult, axes: Sequence[Axes] | None = Non
             extra.set_visible(False)
         axs = grid_axes[:k]
     else:
-        axs = list(np.ravel(axes))  # type: ignore[arg-type]  # an array of Axes
-        if len(axs) != k:
-            raise ValueError(f"need one Axes per controller ({k}), got {len(axs)}")
-        fig = axs[0].figure
+        axs = panel_axes(ax, k, "controller")
+        fig = figure_of(axs[0])
     p = np.asarray(result.grid["theta_p_deg"], dtype=float)
     a = np.asarray(result.grid["theta_a_deg"], dtype=float)
     xe, ye = _edges(p), _edges(a)
     shape = (p.size, a.size)
     mesh = None
-    for ax, name in zip(axs, names, strict=True):
+    for a_, name in zip(axs, names, strict=True):
         r = result.rows[name]
         conv = np.asarray(r["converged"], dtype=bool).reshape(shape)
         mesh = draw_outcomes(
-            ax, xe, ye, conv, np.asarray(r["diverged"], bool).reshape(shape),
+            a_, xe, ye, conv, np.asarray(r["diverged"], bool).reshape(shape),
             np.asarray(r["helicopter"], bool).reshape(shape),
             np.asarray(r["settle_time"], float).reshape(shape), result.t_final,
         )  # fmt: skip
-        ax.set_title(f"{name}: converged {100 * conv.mean():.1f}%", fontsize="small")
-        ax.set_xlim(xe[0], xe[-1])
-        ax.set_ylim(ye[0], ye[-1])
-        ax.set_aspect("equal" if np.isclose(np.ptp(xe), np.ptp(ye)) else "auto")
-        ax.set_xlabel("initial θp [deg]")
-        ax.set_ylabel("initial θa [deg]")
+        a_.set_title(f"{name}: converged {100 * conv.mean():.1f}%", fontsize="small")
+        a_.set_xlim(xe[0], xe[-1])
+        a_.set_ylim(ye[0], ye[-1])
+        a_.set_aspect("equal" if np.isclose(np.ptp(xe), np.ptp(ye)) else "auto")
+        a_.set_xlabel("initial θp [deg]")
+        a_.set_ylabel("initial θa [deg]")
     handles = outcome_handles()
-    loc = "outside lower center" if axes is None else "lower center"
-    fig.legend(handles=handles, loc=loc, ncols=3 if k > 1 else 2, fontsize="small")  # type: ignore[call-overload]  # "outside ..." locs are not in the stubs
-    fig.colorbar(mesh, ax=axs, label="settle time [s]", shrink=0.9)  # type: ignore[arg-type]  # mesh is set: k >= 1
+    loc = "outside lower center" if own else "lower center"
+    if asked(legend, own):
+        fig.legend(handles=handles, loc=loc, ncols=3 if k > 1 else 2, fontsize="small")  # type: ignore[call-overload]  # "outside ..." locs are not in the stubs
+    if asked(colorbar, own):
+        fig.colorbar(mesh, ax=axs, label="settle time [s]", shrink=0.9)  # type: ignore[arg-type]  # mesh is set: k >= 1
+    if not asked(title, own):
+        return fig
     width = max(40, int(fig.get_figwidth() * 13))
     lines = ("controllers side by side: basins of attraction", result.describe())
     text = "\n".join(textwrap.fill(s, width) for s in lines)

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .plots import figure_of, new_figure
+from .plots import asked, figure_of, new_figure, panel_axes
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -20,7 +20,11 @@ __all__ = ["plot_denominator"]
 
 
 def plot_denominator(
-    ang: np.ndarray, den: np.ndarray, axes: Sequence[Axes] | None = None
+    ang: np.ndarray,
+    den: np.ndarray,
+    *,
+    ax: Sequence[Axes] | None = None,
+    colorbar: bool | None = None,
 ) -> Figure:
     """``|A + Mp P|`` over (θp, θa) (log colour scale), and against θa at the first θp.
 
@@ -30,8 +34,11 @@ def plot_denominator(
         Grid angles [rad], the same for θp and θa.
     den : ndarray, shape (n, n)
         ``A + Mp P`` at (θp = ang[i], θa = ang[j]), at rest.
-    axes : (Axes, Axes), optional
+    ax : (Axes, Axes), optional
         Map and profile axes; default a new 10 x 4 in figure.
+    colorbar : bool, optional
+        The map's colour bar (beside it, outside the given axes): default on a new figure
+        only.
 
     Returns
     -------
@@ -39,17 +46,18 @@ def plot_denominator(
     """
     from matplotlib.colors import LogNorm
 
-    if axes is None:
+    if ax is None:
         fig = new_figure(figsize=(10, 4), layout="constrained")
         ax0, ax1 = fig.subplots(1, 2)
     else:
-        ax0, ax1 = list(axes)
+        ax0, ax1 = panel_axes(ax, 2)
         fig = figure_of(ax0)
     deg = np.degrees(ang)
     step = deg[1] - deg[0]
     edges = np.concatenate([deg - step / 2, [deg[-1] + step / 2]])
     mesh = ax0.pcolormesh(edges, edges, np.abs(den).T, norm=LogNorm(), cmap="viridis")
-    fig.colorbar(mesh, ax=ax0, label="abs(A + Mp P)")
+    if asked(colorbar, ax is None):
+        fig.colorbar(mesh, ax=ax0, label="abs(A + Mp P)")
     ax0.set_xlabel("θp [deg]")
     ax0.set_ylabel("θa [deg]")
     ax0.set_aspect("equal")

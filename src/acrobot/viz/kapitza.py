@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .plots import figure_of, new_figure
+from .plots import figure_of, new_figure, panel_axes
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -68,7 +68,7 @@ def _draw_direction(ax: Axes, d: DirectionResult) -> None:
 
 
 def plot_effective_potential(
-    result: KapitzaResult, ax: Sequence[Axes] | None = None, *, title: str | None = None
+    result: KapitzaResult, *, ax: Sequence[Axes] | None = None, title: str | None = None
 ) -> Figure:
     """Tangential and radial potentials of a :class:`~acrobot.analysis.kapitza.KapitzaResult`.
 
@@ -92,10 +92,8 @@ def plot_effective_potential(
         fig = new_figure(figsize=(10, 4), layout="constrained")
         axes = fig.subplots(1, 2)
     else:
-        axes = list(ax)
-        if len(axes) != 2:
-            raise ValueError("ax must be two axes (tangential, radial)")
-        fig = axes[0].figure
+        axes = panel_axes(ax, 2, "direction (tangential, radial)")
+        fig = figure_of(axes[0])
     _draw_direction(axes[0], result.tangential)
     _draw_direction(axes[1], result.radial)
     w = result.omega
@@ -108,7 +106,7 @@ def plot_effective_potential(
 
 
 def plot_fig2(
-    data: Fig2Data, axes: Sequence[Axes] | None = None, title: str | None = None
+    data: Fig2Data, *, ax: Sequence[Axes] | None = None, title: str | None = None
 ) -> Figure:
     """The paper's Fig. 2: θs against time with its slow part, and the θs spectrum.
 
@@ -117,7 +115,7 @@ def plot_fig2(
     data : Fig2Data
         From :func:`~acrobot.analysis.kapitza.fig2.fig2_spectrum` or
         :func:`~acrobot.analysis.kapitza.fig2.spectrum_data`.
-    axes : (Axes, Axes), optional
+    ax : (Axes, Axes), optional
         Time and spectrum axes; default a new figure with two stacked panels.
     title : str, optional
         Figure title.
@@ -126,11 +124,11 @@ def plot_fig2(
     -------
     Figure
     """
-    if axes is None:
+    if ax is None:
         fig = new_figure(figsize=(9, 6), layout="constrained")
         ax_t, ax_f = fig.subplots(2, 1)
     else:
-        ax_t, ax_f = list(axes)
+        ax_t, ax_f = panel_axes(ax, 2)
         fig = figure_of(ax_t)
     deg = math.degrees(1.0)
     ax_t.plot(data.t, data.theta_s * deg, lw=0.5, color="C0", label="θs")
@@ -175,6 +173,7 @@ def plot_pendulum_chart(
     thresholds: Sequence[dict[str, float]],
     length: float,
     g: float,
+    *,
     ax: Axes | None = None,
 ) -> Figure:
     """Stability chart of the classic Kapitza pendulum, the methods' thresholds on it.

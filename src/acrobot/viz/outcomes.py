@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .plots import figure_of, new_figure
+from .plots import asked, figure_of, new_figure, panel_axes
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -50,9 +50,11 @@ def _axes_grid(fig: Figure, n: int, ncols: int) -> np.ndarray:
 
 def plot_outcome_maps(
     panels: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray]],
-    ncols: int,
-    title: str,
-    axes: Sequence[Axes] | None = None,
+    *,
+    ncols: int = 3,
+    title: str | None = None,
+    ax: Axes | Sequence[Axes] | None = None,
+    legend: bool | None = None,
 ) -> Figure:
     """Outcome category maps over initial (θp, θa), helicopter runs marked.
 
@@ -65,10 +67,13 @@ def plot_outcome_maps(
         runs helicopter.
     ncols : int
         Panels per row of a new figure.
-    title : str
-        Figure title.
-    axes : sequence of Axes, optional
+    title : str, optional
+        Figure title (a suptitle: drawn when given).
+    ax : Axes or sequence of Axes, optional
         One per panel; default a new figure.
+    legend : bool, optional
+        The figure-level legend of the categories: default on a new figure only (inside
+        the caller's ``ax`` nothing is drawn outside them unless asked).
 
     Returns
     -------
@@ -78,11 +83,13 @@ def plot_outcome_maps(
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    if axes is None:
+    own = ax is None
+    if own:
         nrows = -(-len(panels) // ncols)
         fig = new_figure(figsize=(3.3 * ncols + 0.4, 3.2 * nrows + 0.9), layout="constrained")
         axes = list(_axes_grid(fig, len(panels), ncols))
     else:
+        axes = panel_axes(ax, len(panels))
         fig = figure_of(axes[0])
     cmap = ListedColormap(OUTCOME_COLOURS)
     norm = BoundaryNorm(np.arange(-0.5, 5.0, 1.0), cmap.N)
@@ -124,16 +131,20 @@ def plot_outcome_maps(
             label="no helicopter (panels where most runs helicopter)",
         )
     )
-    fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=7)
-    fig.suptitle(title, fontsize=9)
+    if asked(legend, own):
+        loc = "outside lower center" if own else "lower center"
+        fig.legend(handles=handles, loc=loc, ncols=3, fontsize=7)
+    if title:
+        fig.suptitle(title, fontsize=9)
     return fig
 
 
 def plot_horizon_curves(
     horizons: Sequence[float],
     panels: Mapping[str, Mapping[str, Sequence[float]]],
+    *,
     dashed: Sequence[str] = ("helicopter",),
-    axes: Sequence[Axes] | None = None,
+    ax: Axes | Sequence[Axes] | None = None,
 ) -> Figure:
     """Fractions [%] against the horizon, one panel per gain set.
 
@@ -145,7 +156,7 @@ def plot_horizon_curves(
         Each curve has one value per horizon.
     dashed : sequence of str
         Curve labels drawn as black dashed lines (the rest as markers and lines).
-    axes : sequence of Axes, optional
+    ax : Axes or sequence of Axes, optional
         One per panel; default a new figure, two panels per row.
 
     Returns
@@ -153,12 +164,13 @@ def plot_horizon_curves(
     Figure
     """
     n = len(panels)
-    if axes is None:
+    if ax is None:
         cols = min(n, 2)
         rows = -(-n // cols)
         fig = new_figure(figsize=(5.2 * cols, 3.4 * rows + 0.4), layout="constrained")
         axes = list(_axes_grid(fig, n, cols))
     else:
+        axes = panel_axes(ax, n)
         fig = figure_of(axes[0])
     hs = list(horizons)
     for ax, (name, curves) in zip(axes, panels.items(), strict=False):
@@ -181,6 +193,7 @@ def plot_horizon_curves(
 
 def plot_elbow_travel(
     lines: Mapping[str, tuple[np.ndarray, np.ndarray]],
+    *,
     threshold_deg: float = 60.0,
     ax: Axes | None = None,
 ) -> Figure:

@@ -20,7 +20,15 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from ..simulate import Trajectory
 
-__all__ = ["new_figure", "plot_trajectory", "shade_push", "wrapped_deg", "fit_title"]
+__all__ = [
+    "new_figure",
+    "plot_trajectory",
+    "shade_push",
+    "wrapped_deg",
+    "fit_title",
+    "panel_axes",
+    "asked",
+]
 
 #: Number of stacked panels drawn by :func:`plot_trajectory`.
 N_PANELS = 4
@@ -30,6 +38,23 @@ def figure_of(ax: Axes) -> Figure:
     """The figure ``ax`` is drawn on (typed: Matplotlib types ``Axes.figure`` as a figure or
     a subfigure)."""
     return cast("Figure", ax.figure)
+
+
+def asked(flag: bool | None, own: bool) -> bool:
+    """Whether to draw a figure-level element (a suptitle, a figure legend, a colour bar
+    outside the panels): ``flag`` if the caller said, else only on a figure of the helper's
+    own (``own``: no ``ax`` was given). The one rule of every ``plot_*`` helper: given the
+    caller's axes, it draws inside them and nowhere else unless asked."""
+    return own if flag is None else bool(flag)
+
+
+def panel_axes(ax: Any, n: int, what: str = "panel") -> list[Axes]:
+    """The caller's ``ax`` (one Axes, or a sequence or array of them) as a list of ``n``
+    Axes; ValueError naming ``what`` if it does not hold ``n``."""
+    axes = [ax] if not isinstance(ax, Sequence | np.ndarray) else list(np.ravel(ax))  # type: ignore[arg-type]  # an array of Axes
+    if len(axes) != n:
+        raise ValueError(f"ax must hold one Axes per {what} ({n}), got {len(axes)}")
+    return axes
 
 
 def new_figure(**kwargs: Any) -> Figure:
@@ -95,8 +120,7 @@ def shade_push(ax: Axes, traj: Trajectory, label: str | None = None) -> None:
 def plot_trajectory(
     traj: Trajectory,
     *,
-    fig: Figure | None = None,
-    axes: Sequence[Axes] | None = None,
+    ax: Sequence[Axes] | None = None,
     title: str | None = None,
 ) -> Figure:
     """Stacked time histories of a run, sharing the time axis.
@@ -111,25 +135,20 @@ def plot_trajectory(
     ----------
     traj : Trajectory
         The run (``t`` (n,), ``x`` (n, 4), ``u`` (n,)).
-    fig : Figure, optional
-        Draw into this (empty) figure; default a new one, 8 x 9 in.
-    axes : sequence of 4 Axes, optional
-        Draw into these instead (``fig`` is then their figure).
+    ax : sequence of 4 Axes, optional
+        Draw into these, top to bottom; default a new figure, 8 x 9 in.
     title : str, optional
-        Figure title.
+        Figure title (a suptitle: drawn when given).
 
     Returns
     -------
     Figure
     """
-    if axes is not None:
-        axes = list(axes)
-        if len(axes) != N_PANELS:
-            raise ValueError(f"axes must hold {N_PANELS} Axes, got {len(axes)}")
+    if ax is not None:
+        axes = panel_axes(ax, N_PANELS)
         fig = figure_of(axes[0])
     else:
-        if fig is None:
-            fig = new_figure(figsize=(8.0, 9.0), layout="constrained")
+        fig = new_figure(figsize=(8.0, 9.0), layout="constrained")
         axes = list(fig.subplots(N_PANELS, 1, sharex=True))
     t = np.asarray(traj.t)
     x = np.asarray(traj.x)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from .plots import figure_of, new_figure
+from .plots import figure_of, new_figure, panel_axes
 
 if TYPE_CHECKING:  # pragma: no cover
     from collections.abc import Sequence
@@ -27,9 +27,10 @@ __all__ = ["plot_timeseries"]
 
 def plot_timeseries(
     traj: Trajectory,
+    *,
+    ax: Sequence[Axes] | None = None,
     torque_limit: float = 6.0,
     title: str | None = None,
-    axes: Sequence[Axes] | None = None,
 ) -> Figure:
     """Their time-series figure of ``traj``.
 
@@ -37,21 +38,22 @@ def plot_timeseries(
     ----------
     traj : Trajectory
         Samples in this package's convention (drawn in theirs).
+    ax : three Axes, optional
+        Draw into these (positions, velocities, torques); else a new figure.
     torque_limit : float
         Elbow torque limit [N m], drawn as dashed lines.
     title : str, optional
-        Figure title.
-    axes : three Axes, optional
-        Draw into these (positions, velocities, torques); else a new figure.
+        Figure title (a suptitle: drawn when given).
 
     Returns
     -------
     Figure
     """
-    if axes is None:
+    if ax is None:
         fig = new_figure(figsize=(9, 7), constrained_layout=True)
-        axes = fig.subplots(3, 1, sharex=True)
+        axes = list(fig.subplots(3, 1, sharex=True))
     else:
+        axes = panel_axes(ax, 3)
         fig = figure_of(axes[0])
     ax_q, ax_v, ax_u = axes
     t = traj.t
@@ -70,9 +72,9 @@ def plot_timeseries(
         ax_u.axhline(y, color="0.6", lw=0.6, ls="--")
     ax_u.set_ylabel("torque [N m]")
     ax_u.set_xlabel("time [s]")
-    for ax in axes:
-        ax.legend(loc="upper right", fontsize=8)
-        ax.grid(True, lw=0.4, alpha=0.5)
+    for a in axes:
+        a.legend(loc="upper right", fontsize=8)
+        a.grid(True, lw=0.4, alpha=0.5)
     if title:
         fig.suptitle(title)
     return fig

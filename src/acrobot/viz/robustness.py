@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .plots import figure_of, new_figure
+from .plots import asked, figure_of, new_figure
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -74,7 +74,13 @@ def _draw(ax: Axes, result: RobustnessResult, category: str, case: str, scores: 
     ax.grid(True, lw=0.4, alpha=0.5)
 
 
-def plot_category(result: RobustnessResult, category: str, ax: Axes | None = None) -> Figure:
+def plot_category(
+    result: RobustnessResult,
+    *,
+    category: str,
+    ax: Axes | None = None,
+    title: bool | None = None,
+) -> Figure:
     """Success against severity of ``category`` for every controller.
 
     Parameters
@@ -85,6 +91,8 @@ def plot_category(result: RobustnessResult, category: str, ax: Axes | None = Non
     ax : Axes, optional
         Where to draw (not for ``model``, which needs a panel per sub-case); default a new
         figure.
+    title : bool, optional
+        The figure-level title (category and run): default on a new figure only.
 
     Returns
     -------
@@ -102,7 +110,8 @@ def plot_category(result: RobustnessResult, category: str, ax: Axes | None = Non
             f"category {category!r} not in the result ({', '.join(result.config.categories)})"
         )
     scores = result.scores()
-    title = f"{CATEGORY_TITLES[category]}: {result.describe()}"
+    own = ax is None
+    text = f"{CATEGORY_TITLES[category]}: {result.describe()}"
     if category == "model":
         if ax is not None:
             raise ValueError("the model category draws one panel per sub-case: pass no ax")
@@ -128,13 +137,14 @@ def plot_category(result: RobustnessResult, category: str, ax: Axes | None = Non
             fig = figure_of(ax)
         _draw(ax, result, category, category, scores)
         ax.legend(fontsize="small", title="controller (score)", title_fontsize="small")
-    import textwrap
+    if asked(title, own):
+        import textwrap
 
-    width = max(40, int(fig.get_figwidth() * 13))
-    fig.suptitle(textwrap.fill(title, width), fontsize="small")
+        width = max(40, int(fig.get_figwidth() * 13))
+        fig.suptitle(textwrap.fill(text, width), fontsize="small")
     return fig
 
 
 def plot_robustness(result: RobustnessResult) -> dict[str, Figure]:
     """:func:`plot_category` for every category of ``result``: ``{category: Figure}``."""
-    return {cat: plot_category(result, cat) for cat in result.config.categories}
+    return {cat: plot_category(result, category=cat) for cat in result.config.categories}

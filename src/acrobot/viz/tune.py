@@ -6,12 +6,12 @@ pyplot (:func:`acrobot.viz.plots.new_figure`); matplotlib is imported only when 
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .plots import figure_of, new_figure
+from .plots import figure_of, new_figure, panel_axes
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -23,7 +23,7 @@ __all__ = ["plot_history", "plot_histories"]
 
 
 def plot_history(
-    result: TuneResult, ax: Axes | None = None, reference_label: str | None = None
+    result: TuneResult, *, ax: Axes | None = None, reference_label: str | None = None
 ) -> Figure:
     """Converged fraction of every trial and the best so far, the reference trial marked.
 
@@ -89,21 +89,29 @@ def plot_history(
     return fig
 
 
-def plot_histories(results: Mapping[str, TuneResult]) -> Figure:
+def plot_histories(
+    results: Mapping[str, TuneResult], *, ax: Axes | Sequence[Axes] | None = None
+) -> Figure:
     """:func:`plot_history` of several searches side by side, one panel each (titled by key).
 
     Parameters
     ----------
     results : mapping of str to TuneResult
         E.g. one search per variant of the controller.
+    ax : Axes or sequence of Axes, optional
+        One per search; default a new figure, side by side.
 
     Returns
     -------
     Figure
     """
-    fig = new_figure(figsize=(5.0 * len(results), 3.6), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(1, len(results)))
-    for ax, (name, r) in zip(axes, results.items(), strict=True):
-        plot_history(r, ax=ax)
-        ax.set_title(f"{name}: converged fraction per trial", fontsize=9)
+    if ax is None:
+        fig = new_figure(figsize=(5.0 * len(results), 3.6), layout="constrained")
+        axes = list(np.atleast_1d(fig.subplots(1, len(results))))
+    else:
+        axes = panel_axes(ax, len(results), "search")
+        fig = figure_of(axes[0])
+    for a, (name, r) in zip(axes, results.items(), strict=True):
+        plot_history(r, ax=a)
+        a.set_title(f"{name}: converged fraction per trial", fontsize=9)
     return fig
