@@ -5,6 +5,7 @@ baselines (:mod:`acrobot.controllers`), simulation (:func:`simulate`), and analy
 State convention: :mod:`acrobot.conventions`.
 """
 
+from . import notices  # noqa: F401  # first: the compile notice covers every kernel
 from .controllers import LQR, ComSip, Saturated
 from .conventions import from_hanging, to_hanging, wrap_angle
 from .criteria import ConvergenceCriterion

@@ -164,8 +164,12 @@ def controller_config(controller: Controller | None) -> Mapping[str, Any]:
     spec = controller_spec(controller)
     if spec is None:
         raise ValueError(
-            f"basin maps need a controller the batch engine compiles (ComSip, LQR, Saturated "
-            f"of them, or None), got {type(controller).__name__}"
+            f"basin maps need a controller the batch engine compiles, got "
+            f"{type(controller).__name__}: any registered family (acrobot.controllers."
+            "make_controller: comsip, lqr, spong, ...), Saturated of one, None, or your own "
+            "numba function as Compiled(fn, data) (acrobot.controllers.compiled); a plain "
+            "Python callable runs through compare_grid(...) or simulate_many(...), which "
+            "accept it (slower, no store)"
         )
     kind, data, limit = spec.kind, spec.data, spec.limit
     desc = _describe(controller)
@@ -484,8 +488,10 @@ def basin_map(
     ----------
     params : AcrobotParams
         The plant.
-    controller : ComSip, LQR, Saturated of them, or None
-        Any controller with a ``kernel_spec()`` the batch engine compiles.
+    controller : Controller or None
+        Any controller with a ``kernel_spec()`` the batch engine compiles: a registered
+        family, a ``Saturated`` of one, ``Compiled(fn, data)``; a plain Python callable is
+        refused (run it through ``compare_grid`` or ``simulate_many``).
     thp_deg, tha_deg : (start, stop, n)
         Initial θp and θa [deg]: ``n`` points over ``[start, stop)`` (endpoint excluded);
         default 37 points over ``[-180, 180)``.
