@@ -29,7 +29,7 @@ _state = {"installed": False, "said": False}
 def _listener() -> Any:
     from numba.core import event
 
-    class _FirstCompile(event.Listener):  # type: ignore[misc]  # numba is untyped
+    class _FirstCompile(event.Listener):
         def on_start(self, ev: Any) -> None:
             if _state["said"]:
                 return

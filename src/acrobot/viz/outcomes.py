@@ -93,27 +93,27 @@ def plot_outcome_maps(
         fig = figure_of(axes[0])
     cmap = ListedColormap(OUTCOME_COLOURS)
     norm = BoundaryNorm(np.arange(-0.5, 5.0, 1.0), cmap.N)
-    for ax, (name, thp, tha, cat, heli) in zip(axes, panels, strict=False):
+    for a, (name, thp, tha, cat, heli) in zip(axes, panels, strict=False):
         thp, tha = np.asarray(thp), np.asarray(tha)
         step_p = thp[1] - thp[0] if thp.size > 1 else 360.0
         step_a = tha[1] - tha[0] if tha.size > 1 else 360.0
         xe = np.concatenate([thp - step_p / 2, [thp[-1] + step_p / 2]])
         ye = np.concatenate([tha - step_a / 2, [tha[-1] + step_a / 2]])
-        ax.pcolormesh(xe, ye, np.asarray(cat).T, cmap=cmap, norm=norm)
+        a.pcolormesh(xe, ye, np.asarray(cat).T, cmap=cmap, norm=norm)
         heli = np.asarray(heli, dtype=bool)
         xp, ya = np.meshgrid(thp, tha, indexing="ij")
         ms = max(0.6, min(3.0, 90.0 / max(thp.size, 1)))
         if heli.mean() <= 0.5:
-            ax.plot(xp[heli], ya[heli], ".", color="k", ms=ms, ls="none")
+            a.plot(xp[heli], ya[heli], ".", color="k", ms=ms, ls="none")
         else:
-            ax.plot(xp[~heli], ya[~heli], "o", mfc="w", mec="k", mew=0.3, ms=ms, ls="none")
-        ax.set_title(name, fontsize=8)
-        ax.set_xlabel("initial θp [deg]", fontsize=8)
-        ax.set_ylabel("initial θa [deg]", fontsize=8)
-        ax.tick_params(labelsize=7)
-        ax.set_aspect("equal")
-    for ax in list(axes)[len(panels) :]:
-        ax.set_visible(False)
+            a.plot(xp[~heli], ya[~heli], "o", mfc="w", mec="k", mew=0.3, ms=ms, ls="none")
+        a.set_title(name, fontsize=8)
+        a.set_xlabel("initial θp [deg]", fontsize=8)
+        a.set_ylabel("initial θa [deg]", fontsize=8)
+        a.tick_params(labelsize=7)
+        a.set_aspect("equal")
+    for a in list(axes)[len(panels) :]:
+        a.set_visible(False)
     handles: list[Any] = [
         Patch(color=c, label=n) for c, n in zip(OUTCOME_COLOURS, OUTCOME_NAMES, strict=True)
     ]
@@ -132,8 +132,10 @@ def plot_outcome_maps(
         )
     )
     if asked(legend, own):
-        loc = "outside lower center" if own else "lower center"
-        fig.legend(handles=handles, loc=loc, ncols=3, fontsize=7)
+        if own:
+            fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=7)
+        else:
+            fig.legend(handles=handles, loc="lower center", ncols=3, fontsize=7)
     if title:
         fig.suptitle(title, fontsize=9)
     return fig
@@ -173,20 +175,20 @@ def plot_horizon_curves(
         axes = panel_axes(ax, n)
         fig = figure_of(axes[0])
     hs = list(horizons)
-    for ax, (name, curves) in zip(axes, panels.items(), strict=False):
+    for a, (name, curves) in zip(axes, panels.items(), strict=False):
         for label, values in curves.items():
             if label not in dashed:
-                ax.plot(hs, list(values), "o-", label=label)
+                a.plot(hs, list(values), "o-", label=label)
         for label in dashed:
             if label in curves:
-                ax.plot(hs, list(curves[label]), "k--", label=label)
-        ax.set_title(name, fontsize=9)
-        ax.set_xlabel("horizon T [s]")
-        ax.set_ylabel("fraction of the grid [%]")
-        ax.set_ylim(-3, 103)
-        ax.grid(alpha=0.3)
-    for ax in list(axes)[n:]:
-        ax.set_visible(False)
+                a.plot(hs, list(curves[label]), "k--", label=label)
+        a.set_title(name, fontsize=9)
+        a.set_xlabel("horizon T [s]")
+        a.set_ylabel("fraction of the grid [%]")
+        a.set_ylim(-3, 103)
+        a.grid(alpha=0.3)
+    for a in list(axes)[n:]:
+        a.set_visible(False)
     axes[0].legend(fontsize=7)
     return fig
 

@@ -51,7 +51,7 @@ def asked(flag: bool | None, own: bool) -> bool:
 def panel_axes(ax: Any, n: int, what: str = "panel") -> list[Axes]:
     """The caller's ``ax`` (one Axes, or a sequence or array of them) as a list of ``n``
     Axes; ValueError naming ``what`` if it does not hold ``n``."""
-    axes = [ax] if not isinstance(ax, Sequence | np.ndarray) else list(np.ravel(ax))  # type: ignore[arg-type]  # an array of Axes
+    axes = [ax] if not isinstance(ax, Sequence | np.ndarray) else list(np.ravel(ax))
     if len(axes) != n:
         raise ValueError(f"ax must hold one Axes per {what} ({n}), got {len(axes)}")
     return axes
@@ -157,56 +157,56 @@ def plot_trajectory(
     push = traj.push
     push_label = None if push is None else f"push ({push.fx:g}, {push.fy:g}) N"
 
-    ax = axes[0]
-    shade_push(ax, traj, push_label)
+    a = axes[0]
+    shade_push(a, traj, push_label)
     wound = False
     for k, name in ((0, "θp (passive)"), (1, "θa (active)")):
         w, turns = wrapped_deg(x[:, k])
         wound |= np.nanmax(np.abs(np.degrees(x[:, k]))) > 180.0
         label = name + (f", net {turns:+.0f} turns" if abs(turns) >= 0.5 else "")
-        ax.plot(_with_breaks(t, x[:, k]), w, label=label)
-    ax.axhline(0.0, color="0.5", lw=0.6)
-    ax.set_ylabel("joint angle [deg]" + (", wrapped" if wound else ""))
+        a.plot(_with_breaks(t, x[:, k]), w, label=label)
+    a.axhline(0.0, color="0.5", lw=0.6)
+    a.set_ylabel("joint angle [deg]" + (", wrapped" if wound else ""))
     if wound:
-        ax.set_ylim(-190.0, 190.0)
-        ax.set_yticks([-180, -90, 0, 90, 180])
-    ax.legend(loc="upper right", fontsize="small")
+        a.set_ylim(-190.0, 190.0)
+        a.set_yticks([-180, -90, 0, 90, 180])
+    a.legend(loc="upper right", fontsize="small")
 
-    ax = axes[1]
-    shade_push(ax, traj)
+    a = axes[1]
+    shade_push(a, traj)
     if np.nanmax(np.abs(ths)) > 180.0:  # winds: wrapped, so that the panel keeps its detail
         w, _ = wrapped_deg(sip[:, 0])
-        ax.plot(_with_breaks(t, sip[:, 0]), w, color="C2")
-        ax.set_ylim(-190.0, 190.0)
-        ax.set_yticks([-180, -90, 0, 90, 180])
-        ax.set_ylabel("θs [deg], wrapped")
+        a.plot(_with_breaks(t, sip[:, 0]), w, color="C2")
+        a.set_ylim(-190.0, 190.0)
+        a.set_yticks([-180, -90, 0, 90, 180])
+        a.set_ylabel("θs [deg], wrapped")
     else:
-        ax.plot(t, ths, color="C2")
-        ax.set_ylabel("θs [deg]")
-    ax.axhline(0.0, color="0.5", lw=0.6)
+        a.plot(t, ths, color="C2")
+        a.set_ylabel("θs [deg]")
+    a.axhline(0.0, color="0.5", lw=0.6)
 
-    ax = axes[2]
-    shade_push(ax, traj)
-    ax.plot(t, sip[:, 1], color="C3")
-    ax.axhline(traj.params.r_upright, color="0.4", lw=0.8, ls="--", label="rs at upright")
-    ax.set_ylabel("rs [m]")
-    ax.legend(loc="upper right", fontsize="small")
+    a = axes[2]
+    shade_push(a, traj)
+    a.plot(t, sip[:, 1], color="C3")
+    a.axhline(traj.params.r_upright, color="0.4", lw=0.8, ls="--", label="rs at upright")
+    a.set_ylabel("rs [m]")
+    a.legend(loc="upper right", fontsize="small")
 
-    ax = axes[3]
-    shade_push(ax, traj)
+    a = axes[3]
+    shade_push(a, traj)
     held = traj.info.get("method") == "rk4" and traj.info.get("zoh", False)  # zero-order hold
-    ax.plot(t, traj.u, color="C4", drawstyle="steps-post" if held else "default")
+    a.plot(t, traj.u, color="C4", drawstyle="steps-post" if held else "default")
     lim = traj.info.get("torque_limit")
     if lim is not None:
         for s in (-1.0, 1.0):
-            ax.axhline(s * lim, color="0.4", lw=0.8, ls="--")
-    ax.axhline(0.0, color="0.5", lw=0.6)
-    ax.set_ylabel("τa [N m]")
-    ax.set_xlabel("time [s]")
+            a.axhline(s * lim, color="0.4", lw=0.8, ls="--")
+    a.axhline(0.0, color="0.5", lw=0.6)
+    a.set_ylabel("τa [N m]")
+    a.set_xlabel("time [s]")
 
-    for ax in axes:
-        ax.set_xlim(t[0], t[-1])
-        ax.grid(True, lw=0.3, alpha=0.6)
+    for a in axes:
+        a.set_xlim(t[0], t[-1])
+        a.grid(True, lw=0.3, alpha=0.6)
     if title:
         fit_title(fig, title)
     return fig
