@@ -264,22 +264,25 @@ def test_the_kapitza_pendulum_is_the_reports():
 def test_the_planning_numbers_are_the_reports():
     rows = _table(PLANNING, "| limit [N m] | set | converged | converged, no helicopter |")
     at = {(r["limit [N m]"], r["set"].split(",")[0]): r for r in rows}
+    big = _table(PLANNING, "| limit [N m] | design | converged | converged, no helicopter |")
+    t37 = next(r for r in _table(PLANNING, "## Torus at rest, 37²") if r["limit [N m]"] == "150")
+    assert big  # the engine's 12² rows exist too
     readme = _readme()
-    m = _find(readme, rf"the 12² torus at rest converges from ({NUM}) % at 150 and 100 N m and "
-                      rf"({NUM}) % at 60 N m, 200 random 4-D states from ({NUM}) % at 150 N m; "
-                      rf"({NUM}) % of the torus at 150 N m without a helicopter phase \(median "
-                      rf"elbow range (\d+)°; ({NUM}) % without the bound\)", "README")  # fmt: skip
-    conv = lambda k: _num(at[k]["converged"])  # noqa: E731
-    assert _same(m.group(1), conv(("150", "torus 12²"))) and _same(
-        m.group(1), conv(("100", "torus 12²"))
-    )
-    assert _same(m.group(2), conv(("60", "torus 12²")))
-    assert _same(m.group(3), conv(("150", "random 4-D")))
-    t150 = at[("150", "torus 12²")]
-    assert _same(m.group(4), _num(t150["converged, no helicopter"]))
-    assert m.group(5) == t150["elbow range median / p90 [°]"].split(" / ")[0]
+    m = _find(readme, rf"the 37² torus at rest converges from ({NUM}) % \((\d+)/(\d+)\) at 150 "
+                      rf"N m, ({NUM}) % of it without a helicopter phase \(median elbow range "
+                      rf"(\d+)°; ({NUM}) % without the bound on the 12² torus\); the 12² torus "
+                      rf"from ({NUM}) % at 100 N m and ({NUM}) % at 60 N m, 200 random 4-D "
+                      rf"states from ({NUM}) % at 150 N m", "README")  # fmt: skip
+    conv = lambda r: _num(r["converged"])  # noqa: E731
+    assert _same(m.group(1), conv(t37))
+    assert f"({m.group(2)}/{m.group(3)})" in t37["converged"]
+    assert _same(m.group(4), _num(t37["converged, no helicopter"]))
+    assert m.group(5) == t37["elbow range median / p90 [°]"].split(" / ")[0]
     rep = _norm(PLANNING.read_text(encoding="utf-8"))
     assert f"only {m.group(6)} % without a helicopter phase" in rep
+    assert _same(m.group(7), conv(at[("100", "torus 12²")]))
+    assert _same(m.group(8), conv(at[("60", "torus 12²")]))
+    assert _same(m.group(9), conv(at[("150", "random 4-D")]))
 
 
 # ------------------------------------------------------------ side by side (a command's output)
