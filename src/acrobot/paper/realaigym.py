@@ -91,7 +91,10 @@ def section_realaigym(cfg: ReproConfig, designs: dict[str, Design] | None = None
         drows = []
         for k, d in designs.items():
             sc = dict(d.scores.get("global_policy", {}))
-            res = rg.global_policy(p2, d.controller, n_ep, int(sc.get("seed", seed)))
+            d_seed = int(sc.get("seed", seed))
+            # the table above ran it already when the committed seed is the run's
+            res = (results[f"design {k}"] if d_seed == seed
+                   else rg.global_policy(p2, d.controller, n_ep, d_seed))  # fmt: skip
             same = int(sc.get("episodes", -1)) == n_ep
             data["designs"][k] = {"committed": sc, "recomputed": res.mean, "same_episodes": same}
             drows.append([

@@ -231,22 +231,32 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
             "n": len(mj.ours),
             "disagree": len(mj.disagree),
         },  # fmt: skip
-        "moonshot": _moonshot(cfg, params, designs),
+        "moonshot": _moonshot(cfg, params, designs, design_rows),
     }
     data["planning"] = [{"family": d.family, "torque_limit": d.torque_limit} for d in planning]
     return Section("upright", title, _markdown(cfg, designs, best, data), figures, data)
 
 
-def _moonshot(cfg: ReproConfig, params: AcrobotParams, designs: list[Design]) -> dict:
-    """The best converged fraction at 150 N m on the verification torus, by any design."""
+def _moonshot(cfg: ReproConfig, params: AcrobotParams, designs: list[Design],
+              rows: list[dict[str, Any]]) -> dict:  # fmt: skip
+    """The best converged fraction at 150 N m on the verification torus, by any design at
+    150 N m or below: a design made for 150 N m is read from its verification (``rows``,
+    whose first set is that torus at the same limit); one made for less runs at 150 N m on
+    the SIMD kernel."""
     x0 = torus_states(cfg.upright_n)
     best: tuple[str | None, float] = (None, -1.0)
     for d in designs:
-        if d.torque_limit is not None and d.torque_limit <= 150.0:
-            r = evaluate_set("moonshot", params, d.controller, x0, cfg.upright_t, cfg.dt,
-                             torque_limit=150.0)  # fmt: skip
-            if r.fraction > best[1]:
-                best = (d.family, r.fraction)
+        if d.torque_limit is None or d.torque_limit > 150.0:
+            continue
+        row = next((r for r in rows if r["family"] == d.family
+                    and r["torque_limit"] == 150.0 == d.torque_limit), None)  # fmt: skip
+        if row is not None:
+            frac = float(row["fractions"][0])
+        else:
+            frac = evaluate_set("moonshot", params, d.controller, x0, cfg.upright_t, cfg.dt,
+                                torque_limit=150.0, precision="fast").fraction  # fmt: skip
+        if frac > best[1]:
+            best = (d.family, frac)
     return {"family": best[0], "fraction": best[1], "met": best[1] >= 0.99}
 
 
@@ -393,7 +403,8 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
         f"**Moonshot (≥ 99 % of the {cfg.upright_n}² torus at |τa| ≤ 150 N m, any family): "
         + ("met" if ms["met"] else "not met")
         + (
-            f"** — best {md.pct(ms['fraction'])} ({ms['family']})."
+            f"** — best {md.pct(ms['fraction'])} ({ms['family']}; the verification "
+            "above, or the SIMD kernel at 150 N m for a design made for less)."
             if ms["family"]
             else "** — no design file for 150 N m or below."
         ),  # fmt: skip
