@@ -54,14 +54,14 @@ def test_check_env_passes():
         warnings.simplefilter("always")
         check_env(env.unwrapped)
     # The only warning allowed: Gymnasium's advice to normalise the action box to [-1, 1];
-    # the action is a torque in N m by design (the brief asks for Box(±max_torque)).
+    # the action is a torque in N m by design (the brief asks for Box(±torque_limit)).
     rest = [str(w.message) for w in caught if "symmetric and normalized" not in str(w.message)]
     assert rest == []
     env.close()
 
 
 def test_spaces():
-    env = agym.BalanceEnv(max_torque=150.0)
+    env = agym.BalanceEnv(torque_limit=150.0)
     assert env.action_space.dtype == np.float32 and env.action_space.shape == (1,)
     assert env.action_space.low[0] == -150.0 and env.action_space.high[0] == 150.0
     assert env.observation_space.dtype == np.float32 and env.observation_space.shape == (6,)
@@ -144,7 +144,7 @@ def test_import_without_gymnasium_names_the_extra(monkeypatch):
 @pytest.mark.parametrize(
     "kwargs",
     [
-        {"max_torque": 0.0},
+        {"torque_limit": 0.0},
         {"dt": -1e-3},
         {"frame_skip": 0},
         {"frame_skip": 2.5},
@@ -191,7 +191,7 @@ def test_step_matches_simulate_bit_for_bit(paper):
 
 
 def test_actions_are_clipped_to_the_box():
-    env = agym.BalanceEnv(max_torque=100.0)
+    env = agym.BalanceEnv(torque_limit=100.0)
     x0 = np.array([0.01, -0.02, 0.0, 0.0])
     env.reset(options={"state": x0})
     _, _, _, _, over = env.step(np.array([1e4], dtype=np.float32))
@@ -203,7 +203,7 @@ def test_actions_are_clipped_to_the_box():
 
 def test_reward_definition(paper):
     w, tmax = 0.3, 200.0
-    env = agym.BalanceEnv(reward_torque_weight=w, max_torque=tmax)
+    env = agym.BalanceEnv(reward_torque_weight=w, torque_limit=tmax)
     env.reset(options={"state": [0.1, -0.2, 0.0, 0.0]})
     _, r, _, _, info = env.step(np.array([50.0], dtype=np.float32))
     thp, tha = info["state"][:2]
@@ -242,7 +242,7 @@ def test_lqr_through_the_observation_balances_for_the_episode(paper):
     # The LQR's region of attraction on the paper's plant is small (about 1° of initial
     # tilt; its elbow swings ~45x the initial tilt): 0.5° starts are inside it.
     ctrl = LQR(paper)
-    env = gymnasium.make(agym.ENV_ID, init_noise=0.5)
+    env = gymnasium.make(agym.ENV_ID, init_noise=math.radians(0.5))
     crit = ConvergenceCriterion()
     for seed in range(3):
         obs, _ = env.reset(seed=seed)
@@ -261,12 +261,12 @@ def test_lqr_through_the_observation_balances_for_the_episode(paper):
 
 
 def test_runaway_and_non_finite_states_terminate_inside_the_space():
-    env = agym.BalanceEnv(max_torque=1e6)  # a huge torque: rates beyond MAX_RATE in 10 ms
+    env = agym.BalanceEnv(torque_limit=1e6)  # a huge torque: rates beyond MAX_RATE in 10 ms
     env.reset(options={"state": np.zeros(4)})
     obs, _, term, _, info = env.step(np.array([1e6], dtype=np.float32))
     assert term and abs(info["state"][3]) > agym.MAX_RATE
     assert env.observation_space.contains(obs)  # observed rates clipped to the box
-    env = agym.BalanceEnv(dt=0.5, frame_skip=10, max_torque=1e30)  # absurd step: overflow
+    env = agym.BalanceEnv(dt=0.5, frame_skip=10, torque_limit=1e30)  # absurd step: overflow
     obs0, _ = env.reset(options={"state": np.zeros(4)})
     obs, r, term, _, info = env.step(np.array([1e30], dtype=np.float32))
     assert term and not np.all(np.isfinite(info["state"])) and math.isfinite(r)
@@ -275,7 +275,7 @@ def test_runaway_and_non_finite_states_terminate_inside_the_space():
 
 # ------------------------------------------------------------------ seeding, noise, delay
 def test_same_seed_same_episode():
-    env = agym.BalanceEnv(init_noise=3.0, obs_noise_std=0.05)
+    env = agym.BalanceEnv(init_noise=math.radians(3.0), obs_noise_std=0.05)
     a = _rollout(env, seed=7, n=300)
     b = _rollout(env, seed=7, n=300)
     c = _rollout(env, seed=8, n=300)
@@ -307,7 +307,7 @@ def test_observation_noise_on_the_rates_only():
 
 def test_delay_shifts_the_observations():
     d, n = 3, 80
-    kwargs = {"init_noise": 2.0, "obs_noise_std": 0.0}
+    kwargs = {"init_noise": math.radians(2.0), "obs_noise_std": 0.0}
     acts = [np.array([v], dtype=np.float32) for v in np.linspace(-20.0, 20.0, n)]
     now = _rollout(agym.BalanceEnv(**kwargs), seed=4, n=n, actions=acts)
     late = _rollout(agym.BalanceEnv(delay_steps=d, **kwargs), seed=4, n=n, actions=acts)
@@ -318,7 +318,7 @@ def test_delay_shifts_the_observations():
     np.testing.assert_array_equal(late["obs"][:d], np.tile(now["obs"][0], (d, 1)))
     assert not np.array_equal(late["obs"], now["obs"])
     # with noise as well, still deterministic under the seed
-    env = agym.BalanceEnv(delay_steps=d, init_noise=2.0, obs_noise_std=0.1)
+    env = agym.BalanceEnv(delay_steps=d, init_noise=math.radians(2.0), obs_noise_std=0.1)
     e1 = _rollout(env, seed=5, n=n, actions=acts)
     e2 = _rollout(env, seed=5, n=n, actions=acts)
     np.testing.assert_array_equal(e1["obs"], e2["obs"])

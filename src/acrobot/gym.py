@@ -5,7 +5,7 @@ passive base link from the **upward** vertical, counter-clockwise positive; ``θ
 angle of the active (elbow-driven) link **relative** to the base link; upright is
 ``θp = θa = 0``. (Gymnasium's own ``Acrobot-v1`` measures ``θ1`` from hanging down.)
 
-- Action: the elbow torque ``τa`` [N m], ``Box([-max_torque], [max_torque])`` float32;
+- Action: the elbow torque ``τa`` [N m], ``Box([-torque_limit], [torque_limit])`` float32;
   actions outside the box are clipped to it.
 - Observation: ``(cos θp, sin θp, cos θa, sin θa, θ̇p, θ̇a)`` float32 [-, -, -, -, rad/s,
   rad/s]; the rates are bounded by ``±MAX_RATE`` (observed values are clipped to it).
@@ -13,7 +13,7 @@ angle of the active (elbow-driven) link **relative** to the base link; upright i
   carry Gaussian noise of std ``obs_noise_std``. The true state is ``info["state"]``.
 - Reward of a step, evaluated at the state it ends in, with ``τa`` the applied torque::
 
-      r = (lp cos θp + la cos(θp + θa)) / (lp + la) − reward_torque_weight (τa / max_torque)²
+      r = (lp cos θp + la cos(θp + θa)) / (lp + la) − reward_torque_weight (τa / torque_limit)²
 
   The first term is the tip height over its upright value: 1 at upright, and for the
   paper's plant at least 0.1 until termination at 60° (its least at ``θp = θa = ±60°``).
@@ -117,7 +117,7 @@ class BalanceEnv(gym.Env):
     ----------
     params : AcrobotParams or str, optional
         The plant, or a preset name; default the paper's (:meth:`AcrobotParams.paper`).
-    max_torque : float
+    torque_limit : float
         Elbow torque limit [N m], the action bound; default 200 (the paper's plant needs
         about 150 N m to hold its CoM 1 m out horizontally, ``ms g rs``).
     dt : float
@@ -126,15 +126,15 @@ class BalanceEnv(gym.Env):
         Integration steps per control step; the control period is ``dt * frame_skip``
         (10 ms by default).
     init_noise : float
-        Half-width [deg] of the uniform perturbation of ``θp`` and ``θa`` at reset (rates
-        start at zero); 0 starts exactly upright.
+        Half-width [rad] of the uniform perturbation of ``θp`` and ``θa`` at reset (rates
+        start at zero); default 1° (``math.radians(1.0)``); 0 starts exactly upright.
     obs_noise_std : float
         Standard deviation [rad/s] of the Gaussian noise added to the observed rates.
     delay_steps : int
         Measurement delay [control steps]: the observation after step ``k`` is the state
         after step ``k - delay_steps`` (the initial state until then).
     reward_torque_weight : float
-        Weight of the torque penalty ``(τa / max_torque)²`` in the reward.
+        Weight of the torque penalty ``(τa / torque_limit)²`` in the reward.
     terminate_deg : float
         Termination threshold [deg] on ``|wrap(θp)|`` and ``|wrap(θa)|``, in (0, 180].
     render_mode : {None, "rgb_array"}
@@ -157,10 +157,10 @@ class BalanceEnv(gym.Env):
     def __init__(
         self,
         params: AcrobotParams | str | None = None,
-        max_torque: float = 200.0,
+        torque_limit: float = 200.0,
         dt: float = 1e-3,
         frame_skip: int = 10,
-        init_noise: float = 1.0,
+        init_noise: float = math.radians(1.0),
         obs_noise_std: float = 0.0,
         delay_steps: int = 0,
         reward_torque_weight: float = 0.1,
@@ -174,7 +174,7 @@ class BalanceEnv(gym.Env):
         elif not isinstance(params, AcrobotParams):
             raise ValueError(f"params must be AcrobotParams or a preset name, got {params!r}")
         self.params = params
-        self.max_torque = _positive("max_torque", max_torque)
+        self.torque_limit = _positive("torque_limit", torque_limit)
         self.dt = _positive("dt", dt)
         self.frame_skip = _count("frame_skip", frame_skip, 1)
         self.init_noise = _non_negative("init_noise", init_noise)
@@ -191,8 +191,8 @@ class BalanceEnv(gym.Env):
         self.metadata = {**self.metadata, "render_fps": max(1, round(1.0 / self.control_period))}
 
         self.action_space = spaces.Box(
-            low=np.array([-self.max_torque], dtype=np.float32),
-            high=np.array([self.max_torque], dtype=np.float32),
+            low=np.array([-self.torque_limit], dtype=np.float32),
+            high=np.array([self.torque_limit], dtype=np.float32),
             dtype=np.float32,
         )
         hi = np.array([1.0, 1.0, 1.0, 1.0, MAX_RATE, MAX_RATE], dtype=np.float32)
@@ -234,7 +234,7 @@ class BalanceEnv(gym.Env):
             if x0.shape != (4,) or not np.all(np.isfinite(x0)):
                 raise ValueError(f"options['state'] must be 4 finite numbers, got {x0}")
         else:
-            half = math.radians(self.init_noise)
+            half = self.init_noise
             x0 = np.zeros(4)
             x0[:2] = self.np_random.uniform(-half, half, size=2)
         self._x = x0
@@ -258,7 +258,7 @@ class BalanceEnv(gym.Env):
         tau = float(np.asarray(action, dtype=float).reshape(-1)[0])
         if not math.isfinite(tau):
             raise ValueError(f"action must be finite, got {action!r}")
-        tau = min(max(tau, -self.max_torque), self.max_torque)
+        tau = min(max(tau, -self.torque_limit), self.torque_limit)
         x = _rk4_zoh(self._p, self._x, tau, self.dt, self.frame_skip)
         self._x = x
         self._t += self.control_period
@@ -277,7 +277,7 @@ class BalanceEnv(gym.Env):
         else:  # the observation repeats the last finite measurement, info shows the truth
             terminated = True
             height = 0.0
-        reward = height - self.reward_torque_weight * (tau / self.max_torque) ** 2
+        reward = height - self.reward_torque_weight * (tau / self.torque_limit) ** 2
         return self._observe(), float(reward), terminated, False, self._info(tau)
 
     def render(self) -> np.ndarray | None:

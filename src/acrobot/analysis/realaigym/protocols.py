@@ -99,7 +99,26 @@ def leaderboard_run(
 @dataclass(frozen=True)
 class GlobalPolicyConfig:
     """Their v3 settings (``calculate_leaderboard_score.py`` and the defaults of
-    ``GlobalPolicyTestingControllerV2`` and ``PointPIDController``)."""
+    ``GlobalPolicyTestingControllerV2`` and ``PointPIDController``).
+
+    Attributes
+    ----------
+    n_disturbances : int
+        Resets per episode.
+    t_final, dt : float
+        Episode length and control step [s].
+    reset_length : float
+        Duration of one reset (the PID drive to a random goal) [s].
+    kp, ki, kd : float
+        Gains of their reset PID (proportional, integral, derivative; SI: N m per rad, per
+        rad s, per rad/s).
+    dt_pid : float
+        The PID's own step [s] (their code integrates with it, not with ``dt``).
+    torque_limit : float
+        The run's torque limit on both joints [N m] (their ``mpar_nolim``: 6 N m).
+    height : float
+        Tip-height threshold of "up", a fraction of ``lp + la`` (their ``height=0.9``).
+    """
 
     n_disturbances: int = 15
     t_final: float = 60.0
@@ -109,7 +128,7 @@ class GlobalPolicyConfig:
     ki: float = 0.1
     kd: float = 1.0
     dt_pid: float = 0.001
-    tau_limit: float = 6.0
+    torque_limit: float = 6.0
     height: float = rg.HEIGHT
 
 
@@ -216,14 +235,15 @@ def global_policy(
     t0 = time.perf_counter()
     if spec is not None and engine != "python":
         up, rows, resets, k_fail, xr, ur, tr = gp_episodes(
-            p, spec, cfg.tau_limit, goals, times, cfg.t_final, cfg.dt, gains,
+            p, spec, cfg.torque_limit, goals, times, cfg.t_final, cfg.dt, gains,
             cfg.reset_length, thr, RUNAWAY_RATE, n_rec,
         )  # fmt: skip
     else:
+        lim = cfg.torque_limit
         outs = [
             _episode_python(
-                p, controller, cfg.tau_limit, goals[i], times[i], cfg, thr, n_rec if i == 0 else 0
-            )  # fmt: skip
+                p, controller, lim, goals[i], times[i], cfg, thr, n_rec if i == 0 else 0
+            )
             for i in range(n_episodes)
         ]
         up = np.array([o[0] for o in outs])
@@ -240,7 +260,7 @@ def global_policy(
     )  # fmt: skip
 
 
-def _episode_python(p, controller, tau_limit, goals, reset_times, cfg, thr, n_rec):
+def _episode_python(p, controller, torque_limit, goals, reset_times, cfg, thr, n_rec):
     """The reference loop of one episode: the compiled kernel's steps written in Python
     with the controller called as a Python callable (``None``: passive), reset at the start
     and at every reset, run every ``control_period`` of its steps."""
@@ -271,7 +291,7 @@ def _episode_python(p, controller, tau_limit, goals, reset_times, cfg, thr, n_re
             errs.append(e)
             s = s + e
             d = cfg.kd * (errs[-1] - errs[-2]) / cfg.dt_pid if len(errs) > 2 else np.zeros(2)
-            u = np.clip(cfg.kp * e + cfg.ki * s * cfg.dt_pid + d, -tau_limit, tau_limit)
+            u = np.clip(cfg.kp * e + cfg.ki * s * cfg.dt_pid + d, -torque_limit, torque_limit)
             u = u + np.array(bias_jit(p, x[0], x[1], 0.0, 0.0))
             reset_timer += t - last_t
         else:
@@ -281,7 +301,7 @@ def _episode_python(p, controller, tau_limit, goals, reset_times, cfg, thr, n_re
             wait -= 1
             u = np.array([0.0, ua])
         last_t = t
-        u = np.clip(u, -tau_limit, tau_limit)
+        u = np.clip(u, -torque_limit, torque_limit)
         if k < n_rec:
             xr[k], ur[k], tr[k] = x, u, t
         x = np.array(rk4_hold_step(p, x[0], x[1], x[2], x[3], u[0], u[1], 0.0, 0.0, cfg.dt))
