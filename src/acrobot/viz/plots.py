@@ -134,7 +134,9 @@ def plot_trajectory(
     Parameters
     ----------
     traj : Trajectory
-        The run (``t`` (n,), ``x`` (n, 4), ``u`` (n,)).
+        The run (``t`` (n,), ``x`` (n, 4), ``u`` (n,)); a RealAIGym record
+        (:class:`acrobot.analysis.realaigym.Trajectory`) converts with
+        ``record.to_run(params)`` (it draws the CoM of a plant).
     ax : sequence of 4 Axes, optional
         Draw into these, top to bottom; default a new figure, 8 x 9 in.
     title : str, optional
@@ -143,7 +145,17 @@ def plot_trajectory(
     Returns
     -------
     Figure
+
+    Raises
+    ------
+    TypeError
+        ``traj`` is not a simulated run (a RealAIGym record: the message says how to convert).
     """
+    if not hasattr(traj, "sip"):
+        raise TypeError(
+            f"plot_trajectory draws a simulated run (acrobot.simulate.Trajectory), got "
+            f"{type(traj).__name__}: a RealAIGym record converts with record.to_run(params)"
+        )
     if ax is not None:
         axes = panel_axes(ax, N_PANELS)
         fig = figure_of(axes[0])

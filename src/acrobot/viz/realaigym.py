@@ -21,12 +21,13 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
     from ..analysis.realaigym import Trajectory
+    from ..simulate import Trajectory as Run
 
 __all__ = ["plot_timeseries"]
 
 
 def plot_timeseries(
-    traj: Trajectory,
+    traj: Trajectory | Run,
     *,
     ax: Sequence[Axes] | None = None,
     torque_limit: float = 6.0,
@@ -36,8 +37,9 @@ def plot_timeseries(
 
     Parameters
     ----------
-    traj : Trajectory
-        Samples in this package's convention (drawn in theirs).
+    traj : Trajectory or acrobot.simulate.Trajectory
+        Samples in this package's convention (drawn in theirs); a simulated run is drawn
+        with a zero shoulder torque (:func:`~acrobot.analysis.realaigym.as_trajectory`).
     ax : three Axes, optional
         Draw into these (positions, velocities, torques); else a new figure.
     torque_limit : float
@@ -55,6 +57,9 @@ def plot_timeseries(
     else:
         axes = panel_axes(ax, 3)
         fig = figure_of(axes[0])
+    from ..analysis.realaigym import as_trajectory
+
+    traj = as_trajectory(traj)
     ax_q, ax_v, ax_u = axes
     t = traj.t
     ax_q.plot(t, traj.x[:, 0] + math.pi, label="q1 (shoulder)")

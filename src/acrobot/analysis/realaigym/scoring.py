@@ -48,12 +48,16 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ...integrate import steps
 from ...params import AcrobotParams
 from ...records import Record
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ...simulate import Trajectory as Run
 
 __all__ = [
     "HEIGHT",
@@ -63,6 +67,7 @@ __all__ = [
     "SCORES",
     "ScoreSpec",
     "Trajectory",
+    "as_trajectory",
     "Criteria",
     "read_csv",
     "read_csv_text",
@@ -170,6 +175,60 @@ class Trajectory(Record):
                 f"{np.shape(self.t)}, {np.shape(self.x)}, {np.shape(self.u)}"
             )
 
+    @classmethod
+    def from_run(cls, run: Run) -> Trajectory:
+        """Their layout of a simulated run (:class:`acrobot.simulate.Trajectory`): the same
+        samples and states, the elbow torque ``u`` (N,) as ``u[:, 1]``, the passive
+        shoulder's torque ``u[:, 0] = 0``."""
+        u = np.asarray(run.u, dtype=np.float64)
+        if u.ndim != 1:
+            raise ValueError(f"a simulated run has one torque per sample (N,), got {u.shape}")
+        return cls(t=np.asarray(run.t, dtype=np.float64), x=np.asarray(run.x, dtype=np.float64),
+                   u=np.column_stack([np.zeros_like(u), u]))  # fmt: skip
+
+    def to_run(self, params: AcrobotParams) -> Run:
+        """This record as a simulated run of the plant ``params``
+        (:class:`acrobot.simulate.Trajectory`: the elbow torque ``u[:, 1]`` (N,) [N m]),
+        for what draws or measures one (``plot_trajectory``, the CoM ``sip``).
+
+        Raises
+        ------
+        ValueError
+            The record has a non-zero shoulder torque: the Acrobot's base is passive.
+        """
+        from ...simulate import Trajectory as SimulatedRun
+
+        if np.any(self.u[:, 0] != 0.0):
+            raise ValueError(
+                "the record drives the shoulder (u[:, 0] != 0): the Acrobot's base is "
+                "passive, a simulated run holds the elbow torque only"
+            )
+        return SimulatedRun(t=self.t, x=self.x, u=self.u[:, 1].copy(), params=params,
+                            info={"source": "RealAIGym record"})  # fmt: skip
+
+
+def as_trajectory(traj: Trajectory | Run) -> Trajectory:
+    """``traj`` in their layout: a :class:`Trajectory` as it is, a simulated run
+    (:class:`acrobot.simulate.Trajectory`) by :meth:`Trajectory.from_run`. Every criterion
+    and scorer of this module (and ``acrobot.viz.plot_timeseries``) calls it, so either
+    type is accepted.
+
+    Raises
+    ------
+    TypeError
+        Anything else (the message says what is accepted).
+    """
+    if isinstance(traj, Trajectory):
+        return traj
+    from ...simulate import Trajectory as SimulatedRun
+
+    if isinstance(traj, SimulatedRun):
+        return Trajectory.from_run(traj)
+    raise TypeError(
+        f"expected a run: acrobot.analysis.realaigym.Trajectory (t, x, u (N, 2)) or "
+        f"acrobot.simulate.Trajectory (what simulate returns), got {type(traj).__name__}"
+    )
+
 
 # ------------------------------------------------------------------------- CSV edge
 _X_COLS = (("pos_meas1", "pos_meas2", "vel_meas1", "vel_meas2"), ("pos1", "pos2", "vel1", "vel2"))
@@ -255,9 +314,10 @@ def read_csv(path: str | Path) -> Trajectory:
     return read_csv_text(text, source=str(path))
 
 
-def to_csv_text(traj: Trajectory) -> str:
+def to_csv_text(traj: Trajectory | Run) -> str:
     """Their CSV layout (``time,pos_meas1,pos_meas2,vel_meas1,vel_meas2,tau_con1,tau_con2``,
     ``%.18e``), angles converted back (``q1 = θp + π``)."""
+    traj = as_trajectory(traj)
     q = traj.x.copy()
     q[:, 0] += math.pi
     data = np.column_stack([traj.t, q, traj.u])
@@ -280,9 +340,10 @@ def is_up(params: AcrobotParams, x: np.ndarray, height: float = HEIGHT) -> np.nd
 
 
 def swingup_time(
-    params: AcrobotParams, traj: Trajectory, height: float = HEIGHT, t_final: float = T_FINAL
+    params: AcrobotParams, traj: Trajectory | Run, height: float = HEIGHT, t_final: float = T_FINAL
 ) -> float:
     """Their swing-up time with ``has_to_stay=True`` [s] (see the module docstring)."""
+    traj = as_trajectory(traj)
     t = traj.t
     if t[-1] < 0.99 * t_final:
         return math.inf
@@ -294,52 +355,60 @@ def swingup_time(
     return float(t[downs[-1] + 2] if downs.size else t[1])
 
 
-def energy(traj: Trajectory) -> float:
+def energy(traj: Trajectory | Run) -> float:
     """``Σ_j Σ_{k<N−1} |u_{j,k} Δq_{j,k}|`` [J]."""
+    traj = as_trajectory(traj)
     dq = np.diff(traj.x[:, :2], axis=0)
     return float(
         np.sum(np.abs(dq[:, 0] * traj.u[:-1, 0])) + np.sum(np.abs(dq[:, 1] * traj.u[:-1, 1]))
     )
 
 
-def max_tau(traj: Trajectory) -> float:
+def max_tau(traj: Trajectory | Run) -> float:
     """``max |u|`` over both joints [N m]."""
+    traj = as_trajectory(traj)
     return float(np.max(np.abs(traj.u)))
 
 
-def integrated_torque(traj: Trajectory) -> float:
+def integrated_torque(traj: Trajectory | Run) -> float:
     """``Σ_j Σ_{k<N−1} |u_{j,k}| Δt_k`` [N m s]."""
+    traj = as_trajectory(traj)
     dt = np.diff(traj.t)
     return float(np.sum(np.abs(traj.u[:-1, 0]) * dt) + np.sum(np.abs(traj.u[:-1, 1]) * dt))
 
 
-def torque_cost(traj: Trajectory) -> float:
+def torque_cost(traj: Trajectory | Run) -> float:
     """``Σ_{k<N−1} u_kᵀ u_k Δt_k`` [N² m² s] (their ``R = I``)."""
+    traj = as_trajectory(traj)
     u = traj.u[:-1]
     return float(np.einsum("ij,i,jk,ik", u, np.diff(traj.t), np.eye(2), u))
 
 
-def torque_smoothness(traj: Trajectory) -> float:
+def torque_smoothness(traj: Trajectory | Run) -> float:
     """``std(Δu_1) + std(Δu_2)`` [N m]."""
+    traj = as_trajectory(traj)
     return float(np.std(np.diff(traj.u[:, 0])) + np.std(np.diff(traj.u[:, 1])))
 
 
-def velocity_cost(traj: Trajectory) -> float:
+def velocity_cost(traj: Trajectory | Run) -> float:
     """``Σ_{k<N−1} q̇_kᵀ q̇_k Δt_k`` [rad²/s] (their ``Q = I``)."""
+    traj = as_trajectory(traj)
     v = traj.x[:-1, 2:]
     return float(np.einsum("ij,i,jk,ik", v, np.diff(traj.t), np.eye(2), v))
 
 
-def uptime(params: AcrobotParams, traj: Trajectory, height: float = HEIGHT) -> float:
+def uptime(params: AcrobotParams, traj: Trajectory | Run, height: float = HEIGHT) -> float:
     """Time with the tip up [s], ``Σ Δt_k [up_k]`` with ``Δt_0 = t_0``."""
+    traj = as_trajectory(traj)
     dt = np.diff(traj.t, prepend=0.0)
     return float(np.sum(dt[is_up(params, traj.x, height)]))
 
 
 def number_of_swingups(
-    params: AcrobotParams, traj: Trajectory, height: float = HEIGHT, deadtime: float = 1.0
+    params: AcrobotParams, traj: Trajectory | Run, height: float = HEIGHT, deadtime: float = 1.0
 ) -> int:
     """Rising edges of *up* more than ``deadtime`` [s] after the last counted one."""
+    traj = as_trajectory(traj)
     up = is_up(params, traj.x, height)
     rising = np.flatnonzero(up & ~np.concatenate([[False], up[:-1]]))
     last, n = -deadtime, 0
@@ -370,9 +439,10 @@ class Criteria(Record):
 
 
 def criteria(
-    params: AcrobotParams, traj: Trajectory, height: float = HEIGHT, t_final: float = T_FINAL
+    params: AcrobotParams, traj: Trajectory | Run, height: float = HEIGHT, t_final: float = T_FINAL
 ) -> Criteria:
     """All criteria of ``traj`` on the plant ``params`` (only its lengths matter)."""
+    traj = as_trajectory(traj)
     ts = swingup_time(params, traj, height, t_final)
     return Criteria(
         success=int(ts < traj.t[-1]),
@@ -485,7 +555,7 @@ class Replay(Record):
 
 def replay(
     params: AcrobotParams,
-    traj: Trajectory,
+    traj: Trajectory | Run,
     t_final: float,
     x0: Sequence[float] = (-math.pi, 0.0, 0.0, 0.0),
 ) -> Replay:
@@ -497,6 +567,7 @@ def replay(
     the step that *ends* there); for those the start is ``x0`` (their protocol's hanging
     rest, here ``θp = −π``) and the pairing ``"end"``.
     """
+    traj = as_trajectory(traj)
     from ...conventions import wrap_angle
     from ...simulate import simulate
 
