@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -30,9 +31,28 @@ def test_committed_report_is_current(report):
         # written before reports were stamped: stale by construction (the lead regenerates
         # them with `acrobot reproduce`); a stamped report must match below
         pytest.xfail(reasons[0])
+    reasons += body_contradictions(report)
     assert reasons == [], (
         "\n".join(reasons) + "\nregenerate: acrobot reproduce --out " + str(report.parent)
     )
+
+
+def body_contradictions(report: Path) -> list[str]:
+    """Where the body of a stamped report disagrees with its stamp's section list: it must
+    hold one numbered section (``## i. title``) and one line of contents (``i. [title]``)
+    per key of the stamp, numbered 1 to n in order (a section cut out of the body by hand
+    leaves the stamp as it was)."""
+    text = report.read_text(encoding="utf-8")
+    n = len(read_stamp(report)["sections"])
+    want = list(range(1, n + 1))
+    out = []
+    headings = [int(i) for i in re.findall(r"^## (\d+)\. ", text, flags=re.MULTILINE)]
+    contents = [int(i) for i in re.findall(r"^(\d+)\. \[", text, flags=re.MULTILINE)]
+    if headings != want:
+        out.append(f"{report}: body: sections numbered {headings}, the stamp has {n}")
+    if contents != want:
+        out.append(f"{report}: body: contents numbered {contents}, the stamp has {n}")
+    return out
 
 
 def test_there_is_a_committed_full_report():
@@ -62,6 +82,23 @@ def test_a_report_just_rendered_is_current(tmp_path):
     report = _fresh_report(tmp_path)
     assert report.read_text(encoding="utf-8").splitlines()[1].startswith("# Reproduction")
     assert stale_reasons(report) == []
+    assert body_contradictions(report) == []
+
+
+def _cut_section(path: Path, i: int) -> None:
+    """Remove section ``i`` (its heading to the next ``## ``) from the body of ``path``."""
+    text = path.read_text(encoding="utf-8")
+    start = re.search(rf"^## {i}\. ", text, flags=re.MULTILINE).start()
+    end = text.index("\n## ", start + 1) + 1
+    path.write_text(text[:start] + text[end:], encoding="utf-8")
+
+
+def test_a_report_with_a_section_cut_from_its_body_contradicts_its_stamp(tmp_path):
+    report = _fresh_report(tmp_path)
+    _cut_section(report, 3)
+    assert stale_reasons(report) == []  # the stamp alone does not see it ...
+    (reason,) = body_contradictions(report)  # ... the body check does
+    assert "body: sections numbered [1, 2, 4," in reason
 
 
 @pytest.mark.parametrize(
@@ -108,14 +145,30 @@ def test_a_report_without_a_stamp_is_stale(tmp_path):
     assert "no stamp" in reason
 
 
-def test_a_doctored_copy_of_a_committed_report_is_stale(tmp_path):
-    """On a committed report itself: a copy whose stamp names another engine fails."""
+@pytest.mark.parametrize("doctoring", ["engine", "config", "sections", "body"])
+def test_a_doctored_copy_of_a_committed_report_is_stale(tmp_path, doctoring):
+    """On the committed full report itself: a copy with another engine digest, another
+    configuration, a section missing from its stamp or cut from its body fails the check
+    :func:`test_committed_report_is_current` makes."""
     src = REPORTS / REPORT_NAME
     copy = tmp_path / REPORT_NAME
     copy.write_text(src.read_text(encoding="utf-8"), encoding="utf-8")
-    if read_stamp(copy) is None:  # an unstamped one is stale already
+    found = read_stamp(copy)
+    if found is None:  # an unstamped one is stale already
         assert stale_reasons(copy)
         return
     assert stale_reasons(copy) == stale_reasons(src)
-    _doctor(copy, engine="doctored")
-    assert any("engine sources (exact kernel)" in r for r in stale_reasons(copy))
+    if doctoring == "engine":
+        _doctor(copy, engine="doctored")
+        expected = "engine sources (exact kernel)"
+    elif doctoring == "config":
+        _doctor(copy, config={**found["config"], "rest_n": found["config"]["rest_n"] + 1})
+        expected = "configuration: settings rest_n differ"
+    elif doctoring == "sections":
+        _doctor(copy, sections=found["sections"][:-1])
+        expected = f"sections: missing ['{found['sections'][-1]}']"
+    else:
+        _cut_section(copy, 2)
+        expected = "body: sections numbered [1, 3,"
+    reasons = stale_reasons(copy) + body_contradictions(copy)
+    assert any(expected in r for r in reasons), reasons
