@@ -4,13 +4,18 @@ line ``acrobot COMMAND: error: interrupted`` (issue 13, defect 1 and "prompt int
 Each command is started as the program (``acrobot.cli.main()`` with ``sys.argv``, exactly
 what the console script does) on a size that would run for minutes; SIGINT is sent once it
 is at work (it says so on stderr, :mod:`tests._at_work`: past its imports, inside its run)
-and the time to the process's end is measured. What the mechanism guarantees
-(:mod:`acrobot._interrupt`): the main thread raises at its next bytecode, within a block of
-compiled work, and else the watchdog ends the process ``GRACE`` s after the signal, or
-``GRACE`` s after a handled interrupt that did not end the block: at most ``2 GRACE``
-(2.5 s), which the bound allows plus the scheduling of a loaded machine. The watchdog that
-covers one long compiled call that cannot be cut into blocks is tested on such a call
-directly.
+and what the process does from the signal to its end is measured. What the mechanism
+guarantees (:mod:`acrobot._interrupt`): the main thread raises at its next bytecode, within a
+block of compiled work, and else the watchdog ends the process ``GRACE`` s after the signal,
+or ``GRACE`` s after a handled interrupt that did not end the block: at most ``2 GRACE``
+(2.5 s) of wall time, in which the process can spend at most ``2 GRACE`` CPU seconds per
+core. The bound that does not depend on the machine's load is therefore on the CPU time the
+process spends after the signal (:data:`CPU_BOUND`: a missed interrupt spends the minutes of
+work left); the wall time is bounded too, with a margin that holds on a loaded machine
+(:data:`BOUND`: a process that gets a small share of the cores, as under ``nice`` beside
+busy ones, takes many times its CPU time to end), which catches a process that waits idle.
+The watchdog that covers one long compiled call that cannot be cut into blocks is tested on
+such a call directly.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -31,33 +37,76 @@ from acrobot._interrupt import GRACE
 
 from . import _at_work
 
-#: The bound [s]: the watchdog's two grace periods, plus a margin for a loaded machine.
-BOUND = 2 * GRACE + 1.0
+#: The wall-time bound [s]: far above the watchdog's two grace periods, for a loaded machine
+#: (under ``nice -n 19`` beside two busy processes on 2 cores, simulate took 9.5 s to end
+#: after the signal, for 0.28 CPU s), far below the minutes a missed interrupt runs on.
+BOUND = 60.0
+#: Cores the child can run on: its threads spend at most this many CPU seconds per second.
+CORES = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+#: The CPU-time bound [s] after the signal, independent of load: ``2 GRACE`` of wall time on
+#: every core, plus 1 s for the one-line message and the exit.
+CPU_BOUND = 2 * GRACE * CORES + 1.0
+#: Seconds after which a child that has not ended is killed (a hang, not a measurement).
+HANG = 120.0
 
 
-def interrupt(
-    args: list[str], cwd: Path, until: Callable[[], bool] | None = None
-) -> tuple[float, int, str, int]:
-    """Run ``acrobot <args>``, SIGINT it once it is at work (and once ``until()`` holds);
-    returns (seconds from SIGINT to the end, exit code, stderr, peak resident memory
-    [bytes])."""
-    proc, before = _at_work.start(args, cwd=cwd, stdout=subprocess.DEVNULL)
+def cpu_seconds(pid: int) -> float | None:
+    """CPU time [s] process ``pid`` has spent so far, its threads and waited-for children
+    included (what :func:`os.wait4` reports at its end); None without ``/proc``."""
     try:
-        deadline = time.monotonic() + 120.0
-        while until is not None and not until() and time.monotonic() < deadline:
-            time.sleep(0.01)
-        assert proc.poll() is None, f"ended before the signal: {proc.stderr.read()}"
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    fields = stat.rsplit(")", 1)[1].split()  # after "pid (comm)", which may hold spaces
+    utime, stime, cutime, cstime = (int(v) for v in fields[11:15])  # fields 14-17 of proc(5)
+    return (utime + stime + cutime + cstime) / os.sysconf("SC_CLK_TCK")
+
+
+def signal_and_wait(proc: subprocess.Popen) -> tuple[float, float | None, int, int]:
+    """SIGINT ``proc`` and wait for its end (killed after :data:`HANG` s); returns (wall
+    seconds from the signal to the end, CPU seconds it spent meanwhile or None, exit status
+    of :func:`os.wait4`, peak resident memory [bytes])."""
+    cpu0 = cpu_seconds(proc.pid)
+    guard = threading.Timer(HANG, proc.kill)
+    guard.start()
+    try:
         t0 = time.monotonic()
         proc.send_signal(signal.SIGINT)
         _, status, usage = os.wait4(proc.pid, 0)
         elapsed = time.monotonic() - t0
+    finally:
+        guard.cancel()
+    cpu = None if cpu0 is None else usage.ru_utime + usage.ru_stime - cpu0
+    return elapsed, cpu, status, usage.ru_maxrss * 1024
+
+
+def assert_prompt(what: str, elapsed: float, cpu: float | None) -> None:
+    """The process ended within what the mechanism guarantees after the signal."""
+    assert elapsed < BOUND, f"{what}: {elapsed:.2f} s after SIGINT"
+    if cpu is not None:
+        assert cpu < CPU_BOUND, f"{what}: {cpu:.2f} CPU s after SIGINT"
+
+
+def interrupt(
+    args: list[str], cwd: Path, until: Callable[[], bool] | None = None
+) -> tuple[float, float | None, int, str, int]:
+    """Run ``acrobot <args>``, SIGINT it once it is at work (and once ``until()`` holds);
+    returns (wall seconds from SIGINT to the end, CPU seconds meanwhile or None, exit code,
+    stderr, peak resident memory [bytes])."""
+    proc, before = _at_work.start(args, cwd=cwd, stdout=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + HANG  # a bound on a hung child, not a measurement
+        while until is not None and not until() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert proc.poll() is None, f"ended before the signal: {proc.stderr.read()}"
+        elapsed, cpu, status, peak = signal_and_wait(proc)
     finally:
         if proc.returncode is None and proc.poll() is None:
             proc.kill()
     proc.returncode = os.waitstatus_to_exitcode(status)
     err = "".join(before) + proc.stderr.read()
     proc.stderr.close()
-    return elapsed, proc.returncode, err, usage.ru_maxrss * 1024
+    return elapsed, cpu, proc.returncode, err, peak
 
 
 #: ``acrobot robustness`` of a million starts, the request of defect 1 made small enough per
@@ -83,19 +132,20 @@ LONG_RUNS = {
 
 @pytest.mark.parametrize("command", list(LONG_RUNS))
 def test_sigint_during_a_long_run_ends_it_promptly_with_exit_130(command, tmp_path):
-    elapsed, code, err, _ = interrupt(LONG_RUNS[command], tmp_path)
+    elapsed, cpu, code, err, _ = interrupt(LONG_RUNS[command], tmp_path)
     assert code == 130, err
     assert err.strip().splitlines()[-1] == f"acrobot {command}: error: interrupted", err
     assert "Traceback" not in err
-    assert elapsed < BOUND, f"{command}: {elapsed:.2f} s after SIGINT"
+    assert_prompt(command, elapsed, cpu)
 
 
 def test_robustness_of_a_million_starts_stops_promptly_in_bounded_memory(tmp_path):
     """Defect 1: ``--n-starts 1000000`` ignored Ctrl-C for minutes; now it works in blocks.
     The process's peak covers what is made for all starts before the first block (starts,
     result columns); the draws made per block are checked next, in-process."""
-    elapsed, code, err, peak = interrupt(LONG_RUNS["robustness"], tmp_path)
-    assert code == 130 and elapsed < BOUND, err
+    elapsed, cpu, code, err, peak = interrupt(LONG_RUNS["robustness"], tmp_path)
+    assert code == 130, err
+    assert_prompt("robustness", elapsed, cpu)
     assert peak < 1.5e9, f"{peak / 1e9:.2f} GB resident"
 
 
@@ -144,8 +194,9 @@ def test_interrupted_basin_keeps_its_store_and_releases_the_lock(tmp_path):
     args = ["basin", "--thp", "-180,180,40", "--tha", "-180,180,40", "--t-final", "30",
             "--chunk-rows", "16", "--store", str(store)]  # fmt: skip
     done = store / BOOKKEEPING / DONE / "c"
-    elapsed, code, err, _ = interrupt(args, tmp_path, until=lambda: _count(done) >= 2)
-    assert code == 130 and elapsed < BOUND, err
+    elapsed, cpu, code, err, _ = interrupt(args, tmp_path, until=lambda: _count(done) >= 2)
+    assert code == 130, err
+    assert_prompt("basin", elapsed, cpu)
     lines = err.strip().splitlines()
     assert lines[-1] == "acrobot basin: error: interrupted"
     if len(lines) > 1:  # stopped between two blocks (else, on a very loaded machine, by the
@@ -197,14 +248,12 @@ def test_watchdog_ends_one_long_compiled_call_promptly():
     try:
         assert proc.stderr.readline().strip() == "READY"
         assert proc.poll() is None
-        t0 = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=30)
-        elapsed = time.monotonic() - t0
+        elapsed, cpu, status, _ = signal_and_wait(proc)
     finally:
-        if proc.poll() is None:
+        if proc.returncode is None and proc.poll() is None:
             proc.kill()
+    proc.returncode = os.waitstatus_to_exitcode(status)
     err = proc.stderr.read()
     proc.stderr.close()
     assert proc.returncode == 130 and err.strip() == "interrupted by the watchdog", err
-    assert elapsed < BOUND
+    assert_prompt("the long call", elapsed, cpu)
