@@ -162,19 +162,22 @@ def test_a_store_of_the_old_flat_layout_is_refused(tmp_path):
 
 
 # --------------------------------------------------------------------- one writer
+#: A process holding a store's lock until it reads a line on stdin (or the pipe closes).
 _HOLDER = textwrap.dedent("""
-    import sys, time
+    import sys
     from acrobot.analysis.sweep import StoreLock
     lock = StoreLock(sys.argv[1])
     lock.acquire(0)
     print("locked", flush=True)
-    time.sleep(float(sys.argv[2]))
+    sys.stdin.readline()
     lock.release()
+    print("released", flush=True)
 """)
 
 
-def _holder(store: Path, seconds: float) -> subprocess.Popen:
-    proc = subprocess.Popen([sys.executable, "-c", _HOLDER, str(store), str(seconds)],
+def _holder(store: Path) -> subprocess.Popen:
+    """Start :data:`_HOLDER` on ``store``; returns once it holds the lock."""
+    proc = subprocess.Popen([sys.executable, "-c", _HOLDER, str(store)], stdin=subprocess.PIPE,
                             stdout=subprocess.PIPE, text=True)  # fmt: skip
     assert proc.stdout.readline().strip() == "locked"
     return proc
@@ -183,7 +186,7 @@ def _holder(store: Path, seconds: float) -> subprocess.Popen:
 def test_second_writer_is_refused_naming_the_holder_then_takes_over_a_stale_lock(tmp_path):
     store = tmp_path / "b.zarr"
     sweep = basin_sweep(P, COMSIP, **SMALL)
-    holder = _holder(store, 60)
+    holder = _holder(store)
     try:
         with pytest.raises(StoreLocked) as info:
             run_sweep(sweep, store=store)
@@ -198,6 +201,7 @@ def test_second_writer_is_refused_naming_the_holder_then_takes_over_a_stale_lock
     finally:
         holder.send_signal(signal.SIGKILL)
         holder.wait(timeout=30)
+        holder.stdin.close()
         holder.stdout.close()
     assert _lock_file(store).exists()  # left behind by the killed holder: stale
     res = run_sweep(sweep, store=store)
@@ -207,18 +211,35 @@ def test_second_writer_is_refused_naming_the_holder_then_takes_over_a_stale_lock
 
 
 def test_a_waiting_writer_gets_the_lock_when_the_holder_releases_it(tmp_path):
+    """The holder releases only once the waiter has found the lock held (its ``on_wait``):
+    the waiter must have waited, whatever the machine's load, and then takes the lock the
+    holder released, not a stale one."""
     store = tmp_path / "b.zarr"
-    holder = _holder(store, 1.0)
-    t0 = time.monotonic()
+    holder = _holder(store)
+    seen = []
+
+    def release_once_waiting(found: dict) -> None:
+        seen.append(found)
+        holder.stdin.write("release\n")
+        holder.stdin.flush()
+
     lock = StoreLock(store)
-    lock.acquire(timeout=60)
     try:
-        assert time.monotonic() - t0 > 0.5 and lock.held and lock.taken_over is None
-        assert lock.holder()["pid"] == os.getpid()
+        lock.acquire(timeout=120, on_wait=release_once_waiting)  # a hang guard only
+        try:
+            assert [found["pid"] for found in seen] == [holder.pid]  # it waited, for it
+            assert lock.held and lock.taken_over is None
+            assert lock.holder()["pid"] == os.getpid()
+        finally:
+            lock.release()
+        assert holder.stdout.readline().strip() == "released"
+        holder.wait(timeout=30)
     finally:
-        lock.release()
-    holder.wait(timeout=30)
-    holder.stdout.close()
+        if holder.poll() is None:
+            holder.kill()
+            holder.wait()
+        holder.stdin.close()
+        holder.stdout.close()
     assert holder.returncode == 0 and not _lock_file(store).exists()
 
 
