@@ -308,26 +308,37 @@ def test_dask_worker_processes_give_the_same_bits(small_ref):
     xr.testing.assert_identical(ds, small_ref)
 
 
-def test_unreachable_scheduler_fails_fast_with_one_line():
-    """It gives up after the connect timeout: no slower than the same command without a
-    scheduler (interpreter start, imports, the run: measured beside it, under the same
-    load) plus that timeout and a margin."""
+def test_unreachable_scheduler_fails_fast_with_one_line(capsys, monkeypatch):
+    """It gives up after the connect timeout, before any work, with one line. What bounds
+    the wait is the timeout the connection is attempted with (distributed's ``connect``
+    gives up at it), recorded here in-process: not a clock, which a loaded machine
+    stretches. The real command is then run as the program against a closed port: one line,
+    no traceback, and it ends (a Client that failed to connect used to hang at exit; the
+    subprocess timeout is that hang's guard, not a measurement)."""
+    import distributed.comm
+
     from acrobot.analysis.sweep import CONNECT_TIMEOUT
 
-    cmd = [*CLI, "basin", "--thp", "0,10,2", "--tha", "0,10,2", "--t-final", "3"]
-    t0 = time.perf_counter()
-    local = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
-    baseline = time.perf_counter() - t0
-    assert local.returncode == 0, local.stderr
-    t0 = time.perf_counter()
-    r = subprocess.run([*cmd, "--scheduler", "tcp://127.0.0.1:9"], capture_output=True,
+    timeouts = []
+
+    async def refused(address, timeout=None, **kwargs):
+        timeouts.append(timeout)
+        raise OSError(f"connection to {address} refused")
+
+    monkeypatch.setattr(distributed.comm, "connect", refused)
+    args = ["basin", "--thp", "0,10,2", "--tha", "0,10,2", "--t-final", "3"]
+    assert main([*args, "--scheduler", "tcp://127.0.0.1:9"]) == 2
+    out, err = capsys.readouterr()
+    assert timeouts == [CONNECT_TIMEOUT] and out == ""
+    assert err.count("\n") == 1 and f"within {CONNECT_TIMEOUT:g} s" in err, err
+    monkeypatch.undo()
+
+    r = subprocess.run([*CLI, *args, "--scheduler", "tcp://127.0.0.1:9"], capture_output=True,
                        text=True, timeout=120)  # fmt: skip
-    elapsed = time.perf_counter() - t0
     assert r.returncode == 2 and r.stdout == ""
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "cannot connect to the Dask scheduler" in lines[0], r.stderr
     assert f"within {CONNECT_TIMEOUT:g} s" in lines[0]
-    assert elapsed < 2 * baseline + 2 * CONNECT_TIMEOUT, (elapsed, baseline)
 
 
 # ------------------------------------------------------------------------------ CLI
