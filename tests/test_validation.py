@@ -216,13 +216,24 @@ def test_memory_estimate_bounds_the_growth(tmp_path, argv):
     _refused(r2, "--max-memory")
 
 
-def test_refusal_takes_no_time_in_process(capsys):
-    """The refusal is an estimate, not an allocation: far under a second in-process."""
-    main(["--version"])
-    t0 = time.perf_counter()
-    assert main(["compare", "--set", "random", "--n", "100000000"]) == 2
-    assert main(["tune", "--n", "100000"]) == 2
-    assert time.perf_counter() - t0 < 1.0
+def test_refusal_is_an_estimate_not_an_allocation(capsys):
+    """The refusal allocates almost nothing (measured with :mod:`tracemalloc`, which NumPy
+    reports to; not with a clock, which a loaded machine stretches): 1e8 random starts
+    would be 3.2 GB of states. A first refusal of each imports what the command needs."""
+    import tracemalloc
+
+    argvs = [["compare", "--set", "random", "--n", "100000000"], ["tune", "--n", "100000"]]
+    for argv in argvs:
+        assert main(argv) == 2
+    capsys.readouterr()
+    tracemalloc.start()
+    try:
+        for argv in argvs:
+            assert main(argv) == 2
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 16e6, f"{peak / 1e6:.1f} MB allocated to refuse"
     lines = capsys.readouterr().err.splitlines()
     assert len(lines) == 2 and all("more than --max-memory" in line for line in lines)
 
