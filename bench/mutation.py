@@ -1,0 +1,649 @@
+"""Mutation testing of the package's core modules: do their tests catch a planted mistake?
+
+Usage::
+
+    nice -n 19 python bench/mutation.py [MODULE ...] [--list] [--jit] [--no-write]
+
+``MODULE`` is a key of :data:`TARGETS` (``criteria``, ``design``, ...); none means all. The
+results go to ``docs/mutation/results.json`` (merged per module, so one module can be rerun
+alone) and the table ``docs/mutation/README.md``.
+
+Why a small mutator of its own rather than ``mutmut`` or ``cosmic-ray``: mutmut 3 rewrites
+every function into a trampoline that dispatches through Python globals, which numba's
+``@jit`` functions (the model, the CoM kinematics, the controllers) cannot compile or call;
+cosmic-ray mutates the files of the work tree in place, and a run that is killed midway
+leaves a mutant in an engine module (which changes the engine digest of every report). Both
+also offer more operators than the questions asked here (issue 19: operators, comparisons,
+constants, ``and``/``or``, a skipped ``raise``), so the runs would be several times longer.
+
+How a module is tested
+    1. ``src/acrobot`` is copied to a temporary directory; the work tree is never written.
+    2. Each mutant is one textual change of one AST node of the module's copy (the rest of
+       the file stays byte for byte), kept only if it parses to a different AST:
+
+       - binary and augmented operators: ``+ ↔ -``, ``* ↔ /``, ``// → *``, ``% → //``,
+         ``** → *``, ``& ↔ |``;
+       - comparisons at their boundary: ``< ↔ <=``, ``> ↔ >=``, ``== ↔ !=``, ``in ↔ not in``,
+         ``is ↔ is not``;
+       - numbers: ``n → n + 1`` (so ``x[..., 2:]`` becomes ``x[..., 3:]``), ``True ↔ False``;
+       - ``and ↔ or``; ``not x → x``; ``-x → x``;
+       - ``raise ...`` → ``pass``.
+
+       Not mutated: docstrings and strings, f-strings (messages), annotations, decorators
+       (compile options), ``__all__``, ``if TYPE_CHECKING:`` blocks, and the names a target
+       lists in ``skip`` (data tables and code that another target covers).
+    3. The target's test files run on the copy (``python -m pytest -x``, ``PYTHONPATH`` the
+       copy, ``NUMBA_DISABLE_JIT=1`` so that the kernels run as plain Python: no
+       recompilation per mutant, and the same semantics; ``--jit`` compiles instead). A
+       mutant is *killed* when they fail (or exceed the time limit, ``timeout``),
+       *survived* when they pass. The copy's file is restored after each mutant
+       (``try/finally``), and at the end the tool checks that the work tree's copy of every
+       mutated module is unchanged (``git diff --quiet``).
+    4. A surviving mutant listed in :data:`EQUIVALENT` (with why it cannot change any
+       result) counts as *equivalent*; the score is ``killed / (mutants − equivalent)``.
+
+A mutant is named by ``(function, original text, mutated text, occurrence)``, which does not
+move when unrelated lines do; that name is the key of :data:`EQUIVALENT`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import hashlib
+import io
+import json
+import os
+import select
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import tokenize
+from collections.abc import Iterator, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT_DIR = ROOT / "docs" / "mutation"
+
+
+@dataclass(frozen=True)
+class Target:
+    """One module under mutation.
+
+    Attributes
+    ----------
+    path : str
+        Module file, relative to ``src/acrobot``.
+    tests : tuple of str
+        pytest arguments (files or node ids, ``-k`` expressions) that are the module's own
+        fast tests (seconds per run, not minutes).
+    skip : tuple of str
+        Qualified names (``Class.method``, ``function`` or a module-level assignment's
+        target) whose bodies are not mutated.
+    only : tuple of str
+        If given, only these qualified names are mutated.
+    """
+
+    path: str
+    tests: tuple[str, ...]
+    skip: tuple[str, ...] = ()
+    only: tuple[str, ...] = ()
+
+
+TARGETS: dict[str, Target] = {
+    "criteria": Target("criteria.py", ("tests/test_criteria.py",)),
+    "design": Target("design.py", ("tests/test_design_files.py", "tests/test_design_schema.py")),
+    "realaigym_scoring": Target(
+        "analysis/realaigym/scoring.py",
+        ("tests/test_realaigym_scoring.py", "tests/test_realaigym.py", "-k", "not replay"),
+        skip=("PUBLISHED", "replay", "Replay", "read_leaderboard"),
+    ),
+    "com_sip": Target("controllers/com_sip.py", ("tests/test_com_sip_law.py",)),
+}
+
+#: Surviving mutants that cannot change any result, per target: name -> why.
+EQUIVALENT: dict[str, dict[str, str]] = {
+    "criteria": {
+        "ConvergenceCriterion.inside: - -> + #1": (
+            "`π - mod(π + x, 2π)` is the wrap of −x instead of x; only its absolute value is "
+            "compared with the bound, and round-to-nearest on the uniform grid around π is "
+            "symmetric, so |wrap(−x)| = |wrap(x)|"
+        ),
+    },
+}
+
+
+# --------------------------------------------------------------------------- mutants
+@dataclass(frozen=True)
+class Mutant:
+    """One planted change: bytes ``[start, end)`` of the module become ``new``."""
+
+    scope: str
+    line: int
+    kind: str
+    old: str
+    new: str
+    start: int
+    end: int
+    occurrence: int = 0
+
+    @property
+    def name(self) -> str:
+        """Stable name: ``scope: old -> new #occurrence``."""
+        return f"{self.scope}: {_short(self.old)} -> {_short(self.new)} #{self.occurrence}"
+
+
+_BINOP = {
+    ast.Add: ("+", "-"),
+    ast.Sub: ("-", "+"),
+    ast.Mult: ("*", "/"),
+    ast.Div: ("/", "*"),
+    ast.FloorDiv: ("//", "*"),
+    ast.Mod: ("%", "//"),
+    ast.Pow: ("**", "*"),
+    ast.BitAnd: ("&", "|"),
+    ast.BitOr: ("|", "&"),
+}
+_CMPOP = {
+    ast.Lt: ("<", "<="),
+    ast.LtE: ("<=", "<"),
+    ast.Gt: (">", ">="),
+    ast.GtE: (">=", ">"),
+    ast.Eq: ("==", "!="),
+    ast.NotEq: ("!=", "=="),
+    ast.In: ("in", "not in"),
+    ast.NotIn: ("not in", "in"),
+    ast.Is: ("is", "is not"),
+    ast.IsNot: ("is not", "is"),
+}
+
+
+class _Offsets:
+    """(line, byte column) of the AST -> byte offset in the file."""
+
+    def __init__(self, src: bytes) -> None:
+        self.starts = [0]
+        for i, b in enumerate(src):
+            if b == 0x0A:
+                self.starts.append(i + 1)
+
+    def __call__(self, line: int, col: int) -> int:
+        return self.starts[line - 1] + col
+
+
+def _significant_span(src: bytes, lo: int, hi: int) -> tuple[int, int]:
+    """The operator between two operands: bytes ``[lo, hi)`` less whitespace, parentheses,
+    line continuations and comments."""
+    text = src[lo:hi].decode()
+    keep = []
+    toks = tokenize.generate_tokens(io.StringIO(text).readline)
+    try:
+        for tok in toks:
+            if tok.type in (tokenize.OP, tokenize.NAME) and tok.string not in "()":
+                keep.append(tok)
+    except (tokenize.TokenError, SyntaxError):
+        pass
+    if not keep:
+        raise ValueError(f"no operator in {text!r}")
+    lines = text.split("\n")
+
+    def offset(row: int, col: int) -> int:
+        return (
+            lo
+            + len("\n".join(lines[: row - 1]).encode())
+            + (row > 1)
+            + len(lines[row - 1][:col].encode())
+        )
+
+    return offset(*keep[0].start), offset(*keep[-1].end)
+
+
+def _docstring_nodes(tree: ast.AST) -> set[int]:
+    ids = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                ids.add(id(body[0].value))
+    return ids
+
+
+def mutants(src: bytes, target: Target) -> list[Mutant]:
+    """Every mutant of a module's source (module docstring, step 2), in file order.
+
+    Parameters
+    ----------
+    src : bytes
+        The module's source.
+    target : Target
+        Which names to skip or keep.
+
+    Returns
+    -------
+    list of Mutant
+        Each parses, and to an AST different from the original's.
+    """
+    tree = ast.parse(src)
+    at = _Offsets(src)
+    docs = _docstring_nodes(tree)
+    found: list[Mutant] = []
+
+    def seg(node: ast.AST) -> tuple[int, int]:
+        return at(node.lineno, node.col_offset), at(node.end_lineno, node.end_col_offset)
+
+    def add(scope: str, node: ast.AST, kind: str, start: int, end: int, new: str) -> None:
+        found.append(Mutant(scope, node.lineno, kind, src[start:end].decode(), new, start, end))
+
+    def visit(node: ast.AST, scope: str) -> None:
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+            scope = f"{scope}.{node.name}" if scope else node.name
+            if _skipped(scope, target):
+                return
+            for child in node.body:  # not the decorators, annotations or bases
+                visit(child, scope)
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                for d in [*node.args.defaults, *node.args.kw_defaults]:
+                    if d is not None:
+                        visit(d, scope)
+            return
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            return
+        if isinstance(node, ast.Assign | ast.AnnAssign) and not scope:
+            names = [t.id for t in getattr(node, "targets", [getattr(node, "target", None)])
+                     if isinstance(t, ast.Name)]  # fmt: skip
+            if "__all__" in names or any(_skipped(n, target) for n in names):
+                return
+            if target.only and not any(n in target.only for n in names):
+                return
+        if isinstance(node, ast.AnnAssign):
+            if node.value is not None:
+                visit(node.value, scope)
+            return
+        if isinstance(node, ast.Expr | ast.Import | ast.ImportFrom) and not scope:
+            if not isinstance(node, ast.Expr) or id(node.value) in docs:
+                return
+        if isinstance(node, ast.JoinedStr):
+            return
+        if target.only and scope and not any(_within(scope, o) for o in target.only):
+            return
+        if isinstance(node, ast.BinOp | ast.AugAssign) and type(node.op) in _BINOP:
+            old, new = _BINOP[type(node.op)]
+            left = node.left if isinstance(node, ast.BinOp) else node.target
+            right = node.right if isinstance(node, ast.BinOp) else node.value
+            lo, hi = _significant_span(src, seg(left)[1], seg(right)[0])
+            add(scope, node, "operator", lo, hi, new + ("=" if isinstance(node, ast.AugAssign)
+                                                         else ""))  # fmt: skip
+        elif isinstance(node, ast.Compare):
+            prev = node.left
+            for op, right in zip(node.ops, node.comparators, strict=True):
+                if type(op) in _CMPOP:
+                    lo, hi = _significant_span(src, seg(prev)[1], seg(right)[0])
+                    add(scope, node, "comparison", lo, hi, _CMPOP[type(op)][1])
+                prev = right
+        elif isinstance(node, ast.BoolOp):
+            # one mutant that swaps every keyword of the chain: text from first to last
+            lo, hi = seg(node)
+            new = src[lo:hi].decode()
+            kw, other = ("and", "or") if isinstance(node.op, ast.And) else ("or", "and")
+            pieces = []
+            cursor = lo
+            for a, b in zip(node.values, node.values[1:], strict=False):
+                s, e = _significant_span(src, seg(a)[1], seg(b)[0])
+                pieces.append(src[cursor:s].decode() + other)
+                cursor = e
+            new = "".join(pieces) + src[cursor:hi].decode()
+            add(scope, node, "and/or", lo, hi, new)
+            del kw
+        elif isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.Not | ast.USub):
+            lo, _ = seg(node)
+            op_lo, _ = seg(node.operand)
+            add(scope, node, "unary", lo, op_lo, "")
+        elif isinstance(node, ast.Constant) and id(node) not in docs:
+            v = node.value
+            lo, hi = seg(node)
+            if isinstance(v, bool):
+                add(scope, node, "constant", lo, hi, str(not v))
+            elif isinstance(v, int | float) and not isinstance(v, complex):
+                add(scope, node, "constant", lo, hi, repr(v + 1))
+        elif isinstance(node, ast.Raise):
+            lo, hi = seg(node)
+            add(scope, node, "raise", lo, hi, "pass")
+        for child in ast.iter_child_nodes(node):
+            if isinstance(node, ast.Raise):
+                break  # the raise is one mutant; its message is not mutated
+            visit(child, scope)
+
+    for child in tree.body:
+        visit(child, "")
+    ref = ast.dump(tree)
+    kept: list[Mutant] = []
+    seen: dict[tuple[str, str, str], int] = {}
+    for m in found:
+        text = src[: m.start] + m.new.encode() + src[m.end :]
+        try:
+            if ast.dump(ast.parse(text)) == ref:
+                continue
+        except SyntaxError:
+            continue
+        key = (m.scope, _short(m.old), _short(m.new))
+        occ = seen.get(key, 0)
+        seen[key] = occ + 1
+        kept.append(Mutant(m.scope, m.line, m.kind, m.old, m.new, m.start, m.end, occ))
+    return kept
+
+
+def _short(text: str) -> str:
+    """One line of ``text``, whitespace collapsed, at most 70 characters."""
+    one = " ".join(text.split())
+    return one if len(one) <= 70 else one[:67] + "..."
+
+
+def _within(scope: str, name: str) -> bool:
+    return scope == name or scope.startswith(name + ".")
+
+
+def _skipped(scope: str, target: Target) -> bool:
+    return any(_within(scope, s) for s in target.skip)
+
+
+def apply(src: bytes, m: Mutant) -> bytes:
+    """The module's source with mutant ``m`` planted."""
+    return src[: m.start] + m.new.encode() + src[m.end :]
+
+
+# --------------------------------------------------------------------------- runs
+@dataclass
+class Outcome:
+    """What the tests said of one mutant."""
+
+    name: str
+    line: int
+    kind: str
+    old: str
+    new: str
+    status: str  # killed, timeout, survived, equivalent
+    seconds: float
+    reason: str = ""
+
+
+@dataclass
+class ModuleResult:
+    """One target's run."""
+
+    module: str
+    path: str
+    tests: list[str]
+    mutants: int
+    killed: int
+    survived: int
+    equivalent: int
+    score: float
+    seconds: float
+    baseline_seconds: float
+    source_sha256: str
+    outcomes: list[Outcome] = field(default_factory=list)
+
+
+def _env(copy_src: Path, jit: bool) -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(copy_src)
+    env["PYTHONDONTWRITEBYTECODE"] = "1"  # a mutant's .pyc must never outlive it
+    if jit:
+        env.pop("NUMBA_DISABLE_JIT", None)
+        env["NUMBA_CACHE_DIR"] = str(copy_src.parent / "numba-cache")
+    else:
+        env["NUMBA_DISABLE_JIT"] = "1"
+    return env
+
+
+_ZYGOTE = r"""
+import importlib, json, os, sys
+for name in sys.argv[1].split(","):
+    try:
+        importlib.import_module(name)
+    except Exception:
+        pass
+import pytest
+print("ready", flush=True)
+for line in sys.stdin:
+    args = json.loads(line)
+    pid = os.fork()
+    if pid == 0:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, 1)
+        os.dup2(null, 2)
+        os._exit(int(pytest.main(args)))
+    print(pid, flush=True)
+    _, status = os.waitpid(pid, 0)
+    print(os.waitstatus_to_exitcode(status), flush=True)
+"""
+
+
+class _Runner:
+    """Runs pytest in a fresh process per mutant, forked from a process that has already
+    imported the third-party modules the tests need (numpy, scipy, numba, pytest, ...) but
+    not the package: each run imports the package afresh from the copy, and is ~1 s cheaper.
+
+    Parameters
+    ----------
+    env : dict
+        Environment of the runs (``PYTHONPATH`` the copy, ``NUMBA_DISABLE_JIT``).
+    tests : sequence of str
+        pytest arguments.
+    """
+
+    def __init__(self, env: dict[str, str], tests: Sequence[str]) -> None:
+        probe = subprocess.run(
+            [sys.executable, "-c", "import sys, acrobot, pytest, numpy; print(','.join(sorted("
+             "{m.split('.')[0] for m in sys.modules if not m.startswith(('acrobot', '_'))})))"],
+            env=env, cwd=ROOT, capture_output=True, text=True, check=True,
+        )  # fmt: skip
+        self.args = ["-x", "-q", "-p", "no:cacheprovider", "-p", "no:xdist", "-W", "ignore",
+                     *tests]  # fmt: skip
+        self.proc = subprocess.Popen(
+            [sys.executable, "-c", _ZYGOTE, probe.stdout.strip()], env=env, cwd=ROOT,
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+        )  # fmt: skip
+        assert self.proc.stdout is not None and self.proc.stdin is not None
+        if self.proc.stdout.readline().strip() != "ready":
+            raise RuntimeError("the test runner did not start")
+
+    def run(self, timeout: float) -> tuple[str, float]:
+        """``("passed" | "failed" | "timeout" | "error N", seconds)`` of one pytest run."""
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        t0 = time.perf_counter()
+        self.proc.stdin.write(json.dumps(self.args) + "\n")
+        self.proc.stdin.flush()
+        pid = int(self.proc.stdout.readline())
+        timed_out = False
+        ready, _, _ = select.select([self.proc.stdout], [], [], timeout)
+        if not ready:
+            timed_out = True
+            os.kill(pid, signal.SIGKILL)
+        code = int(self.proc.stdout.readline())
+        dt = time.perf_counter() - t0
+        if timed_out:
+            return "timeout", dt
+        return {0: "passed", 1: "failed"}.get(code, f"error {code}"), dt
+
+    def close(self) -> None:
+        """End the forking process (it exits when its input closes)."""
+        if self.proc.stdin is not None:
+            self.proc.stdin.close()
+        self.proc.wait(timeout=60)
+
+
+def _run_all(
+    key: str, target: Target, runner: _Runner, copy_src: Path, original: bytes, log
+) -> tuple[list[Outcome], float]:
+    """The baseline run, then every mutant planted in the copy and reverted (``finally``)."""
+    status, base = runner.run(timeout=1800)
+    if status != "passed":
+        raise RuntimeError(f"{key}: the tests fail on the unmutated module ({status})")
+    equivalent = EQUIVALENT.get(key, {})
+    module_file = copy_src / "acrobot" / target.path
+    ms = mutants(original, target)
+    stale = sorted(set(equivalent) - {m.name for m in ms})
+    if stale:
+        log(f"{key}: EQUIVALENT names no mutant any more: {stale}")
+    log(f"{key}: {len(ms)} mutants, baseline {base:.1f} s")
+    outcomes = []
+    for i, m in enumerate(ms):
+        try:
+            module_file.write_bytes(apply(original, m))
+            status, dt = runner.run(timeout=5 * base + 60)
+        finally:
+            module_file.write_bytes(original)
+        if status.startswith("error"):
+            status = "killed"  # collection or import error: the tests noticed
+        status = {"failed": "killed", "passed": "survived"}.get(status, status)
+        reason = ""
+        if status == "survived" and m.name in equivalent:
+            status, reason = "equivalent", equivalent[m.name]
+        outcomes.append(Outcome(m.name, m.line, m.kind, m.old, m.new, status, dt, reason))
+        log(f"{key} [{i + 1}/{len(ms)}] line {m.line} {m.kind}: {_short(m.old)!r} -> "
+            f"{_short(m.new)!r}: {status} ({dt:.1f} s)")  # fmt: skip
+    return outcomes, base
+
+
+def run_target(key: str, target: Target, jit: bool = False, log=print) -> ModuleResult:
+    """Mutate one target, one mutant at a time, on a copy of the package.
+
+    Parameters
+    ----------
+    key : str
+        Name of the target (:data:`TARGETS`).
+    target : Target
+        The module and its tests.
+    jit : bool
+        Compile the kernels with numba instead of ``NUMBA_DISABLE_JIT=1``.
+    log : callable
+        Progress lines.
+
+    Returns
+    -------
+    ModuleResult
+        Counts and every mutant's outcome.
+    """
+    pkg = ROOT / "src" / "acrobot"
+    original = (pkg / target.path).read_bytes()
+    t_start = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="acrobot-mutation-") as tmp:
+        copy_src = Path(tmp) / "src"
+        shutil.copytree(pkg, copy_src / "acrobot", ignore=shutil.ignore_patterns("__pycache__"))
+        env = _env(copy_src, jit)
+        probe = subprocess.run([sys.executable, "-c", "import acrobot; print(acrobot.__file__)"],
+                               env=env, capture_output=True, text=True, check=True)  # fmt: skip
+        if not probe.stdout.strip().startswith(str(copy_src)):
+            raise RuntimeError(f"the tests would not import the copy: {probe.stdout}")
+        runner = _Runner(env, target.tests)
+        try:
+            outcomes, base = _run_all(key, target, runner, copy_src, original, log)
+        finally:
+            runner.close()
+    _check_untouched([target.path])
+    killed = sum(o.status in ("killed", "timeout") for o in outcomes)
+    eq = sum(o.status == "equivalent" for o in outcomes)
+    survived = sum(o.status == "survived" for o in outcomes)
+    n = len(outcomes)
+    return ModuleResult(
+        module=key, path=f"src/acrobot/{target.path}", tests=list(target.tests), mutants=n,
+        killed=killed, survived=survived, equivalent=eq,
+        score=killed / (n - eq) if n > eq else 1.0,
+        seconds=time.perf_counter() - t_start, baseline_seconds=base,
+        source_sha256=hashlib.sha256(original).hexdigest()[:16], outcomes=outcomes,
+    )  # fmt: skip
+
+
+def _check_untouched(paths: Sequence[str]) -> None:
+    """The work tree's module files are what they were (the tool writes only its copy)."""
+    files = [str(Path("src") / "acrobot" / p) for p in paths]
+    proc = subprocess.run(["git", "diff", "--quiet", "--", *files], cwd=ROOT)
+    if proc.returncode != 0:
+        raise SystemExit(f"the work tree's {files} differ from git: look before committing")
+
+
+# --------------------------------------------------------------------------- report
+def write_report(results: dict[str, dict], wall: float | None = None) -> None:
+    """``docs/mutation/results.json`` and its table ``docs/mutation/README.md``."""
+    OUT_DIR.mkdir(parents=True, exist_ok=True)
+    (OUT_DIR / "results.json").write_text(json.dumps(results, indent=1, ensure_ascii=False)
+                                          + "\n")  # fmt: skip
+    lines = [
+        "# Mutation testing of the core modules",
+        "",
+        "Written by `bench/mutation.py` (its docstring says how a mutant is made and run);",
+        "rerun with `nice -n 19 python bench/mutation.py [MODULE ...]`. A mutant is one planted",
+        "mistake (an operator, a comparison's boundary, a number + 1, `and`/`or`, a dropped",
+        "`not` or minus sign, a skipped `raise`); *killed* means the module's own tests failed.",
+        "Score = killed / (mutants − equivalent). The kernels run with `NUMBA_DISABLE_JIT=1`.",
+        "",
+        "| module | tests | mutants | killed | survived | equivalent | score | wall [s] |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]
+    for r in results.values():
+        lines.append(
+            f"| `{r['path']}` | {', '.join(f'`{t}`' for t in r['tests'])} | {r['mutants']} | "
+            f"{r['killed']} | {r['survived']} | {r['equivalent']} | {100 * r['score']:.1f} % | "
+            f"{r['seconds']:.0f} |"
+        )
+    lines += ["", "Wall times are on the shared 2-core machine, under `nice -n 19` beside other "
+              "work (each module's source hash is in `results.json`)."]  # fmt: skip
+    if wall is not None:
+        lines.append(f"This run: {wall:.0f} s.")
+    for r in results.values():
+        eqs = [o for o in r["outcomes"] if o["status"] == "equivalent"]
+        alive = [o for o in r["outcomes"] if o["status"] == "survived"]
+        if eqs:
+            lines += ["", f"## Equivalent mutants of `{r['path']}`", ""]
+            lines += [f"- line {o['line']}, `{o['old']}` → `{o['new']}`: {o['reason']}"
+                      for o in eqs]  # fmt: skip
+        if alive:
+            lines += ["", f"## Surviving mutants of `{r['path']}` (not killed yet)", ""]
+            lines += [f"- line {o['line']}, {o['kind']}: `{o['old']}` → `{o['new']}`"
+                      for o in alive]  # fmt: skip
+    (OUT_DIR / "README.md").write_text("\n".join(lines) + "\n")
+
+
+def _iter_targets(names: Sequence[str]) -> Iterator[tuple[str, Target]]:
+    for name in names or TARGETS:
+        if name not in TARGETS:
+            raise SystemExit(f"mutation.py: error: unknown module {name!r} "
+                             f"(choose from {', '.join(TARGETS)})")  # fmt: skip
+        yield name, TARGETS[name]
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Command line (module docstring)."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("modules", nargs="*", help=f"targets (default all: {', '.join(TARGETS)})")
+    ap.add_argument("--list", action="store_true", help="print the mutants, run nothing")
+    ap.add_argument("--jit", action="store_true", help="compile the kernels (slow)")
+    ap.add_argument("--no-write", action="store_true", help="do not update docs/mutation/")
+    args = ap.parse_args(argv)
+    targets = list(_iter_targets(args.modules))
+    if args.list:
+        for key, target in targets:
+            src = (ROOT / "src" / "acrobot" / target.path).read_bytes()
+            for m in mutants(src, target):
+                print(f"{key}: line {m.line} {m.kind}: {m.name}")
+        return
+    path = OUT_DIR / "results.json"
+    results = json.loads(path.read_text()) if path.exists() else {}
+    t0 = time.perf_counter()
+    for key, target in targets:
+        r = run_target(key, target, jit=args.jit)
+        print(f"{key}: {r.mutants} mutants, {r.killed} killed, {r.survived} survived, "
+              f"{r.equivalent} equivalent: {100 * r.score:.1f} % in {r.seconds:.0f} s")  # fmt: skip
+        results[key] = asdict(r)
+        results = {k: results[k] for k in TARGETS if k in results}
+        if not args.no_write:
+            write_report(results, time.perf_counter() - t0)
+
+
+if __name__ == "__main__":
+    main()
