@@ -80,7 +80,7 @@ def visit(ctx, url: str, ready: str):
     page.on("pageerror", lambda e: messages.append(f"pageerror: {e}"))
     page.on("requestfailed", lambda r: messages.append(f"request failed: {r.url}"))
     page.goto(url)
-    page.wait_for_selector(ready, timeout=20_000)
+    page.wait_for_selector(ready, timeout=120_000)  # a hang guard: a loaded machine is slow
     return page, messages
 
 

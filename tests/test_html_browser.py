@@ -102,7 +102,8 @@ def scrub_to(page, frame: int) -> dict:
 
 def wait_frames_advance(page) -> tuple[int, int]:
     first = page.evaluate("acrobotView.state().frame")
-    page.wait_for_function(f"acrobotView.state().frame > {first} + 2", timeout=10_000)
+    # a guard on a page that stopped playing, not a speed bound (a loaded machine draws slowly)
+    page.wait_for_function(f"acrobotView.state().frame > {first} + 2", timeout=120_000)
     return first, page.evaluate("acrobotView.state().frame")
 
 
