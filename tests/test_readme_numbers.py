@@ -25,7 +25,7 @@ from acrobot.cli import main
 ROOT = Path(__file__).resolve().parents[1]
 REPORTS = ROOT / "docs" / "reproduction"
 FULL = REPORTS / "reproduction.md"
-UPRIGHT = REPORTS / "upright" / "reproduction.md"
+UPRIGHT = FULL  # the upright section is a section of the full report
 PLANNING = REPORTS / "planning" / "README.md"
 
 NUM = r"-?\d+(?:\.\d+)?(?:e[+-]?\d+)?"
@@ -90,7 +90,7 @@ def _best_design() -> dict[str, dict[str, str]]:
 
 def test_the_headline_at_150_n_m_is_the_reports_moonshot_line():
     rep = _norm(UPRIGHT.read_text(encoding="utf-8"))
-    best = _find(rep, rf"best ({NUM}) % \((\w+)\)", UPRIGHT.name)
+    best = _find(rep, rf"best ({NUM}) % \((\w+)[;)]", UPRIGHT.name)
     readme = _readme()
     intro = _find(readme, rf"at 150 N m the best is ({NUM}) %", "README")
     bullet = _find(readme, rf"the best is (\w+) with ({NUM}) %", "README")
@@ -152,9 +152,11 @@ def test_the_per_limit_sentences_are_the_reports():
     limits, report = _limits_table()
     readme = _readme()
     ctl = dict(zip(limits, report["comsip_then_lqr"], strict=True))
-    down = float(_find(readme, r"keep 100 % of the torus down to (\d+) N m", "README").group(1))
-    assert all(v == 100.0 for lim, v in ctl.items() if lim >= down)
-    assert max(lim for lim, v in ctl.items() if v < 100.0) < down
+    m = _find(readme, rf"keep ({NUM})–100 % of the torus down to (\d+) N m", "README")
+    floor, down = float(m.group(1)), float(m.group(2))
+    kept = [v for lim, v in ctl.items() if lim >= down]
+    assert _same(m.group(1), min(kept)) and max(kept) == 100.0
+    assert max(lim for lim, v in ctl.items() if v < floor) < down
     m = _find(readme, rf"spong reaches ({NUM}) %, energy_lqr ({NUM}) %", "README")
     col = limits.index(150.0)
     assert _same(m.group(1), report["spong"][col])
@@ -286,6 +288,25 @@ def test_the_planning_numbers_are_the_reports():
 
 
 # ------------------------------------------------------------ side by side (a command's output)
+def test_the_global_policy_numbers_are_the_reports():
+    """The README's global-policy sentence (100 episodes) is section 17's table."""
+    rows = _table(FULL, "**Global-policy test**")
+    by = {r["Controller"]: r for r in rows}
+    readme = _readme()
+    m = _find(readme, rf"global_mpc.json` \(the `mpc` family, receding-horizon iLQR, 1.5 s "
+                      rf"horizon\) ({NUM}) ± ({NUM}) \(min ({NUM}), max ({NUM})\), tuned `spong` "
+                      rf"({NUM}) ± ({NUM}) \(min ({NUM}), max ({NUM})\), Drake's Spong ({NUM}) ± "
+                      rf"({NUM}),", "README")  # fmt: skip
+    cols = ("RealAI Score", "Score std", "Score min", "Score max")
+    for k, name in ((1, "design global_mpc"), (5, "spong")):
+        assert by[name]["Episodes"] == "100"
+        for j, col in enumerate(cols):
+            assert _same(m.group(k + j), _num(by[name][col])), (name, col)
+    drake = by["spong-drake"]
+    assert _same(m.group(9), _num(drake["RealAI Score"]))
+    assert _same(m.group(10), _num(drake["Score std"]))
+
+
 def _compare(capsys, args: list[str]) -> dict[str, tuple[float, int, int]]:
     """``acrobot compare ARGS``: {controller: (converged %, diverged, helicopter)}."""
     assert main(args) == 0
