@@ -114,6 +114,17 @@ EQUIVALENT: dict[str, dict[str, str]] = {
             "symmetric, so |wrap(−x)| = |wrap(x)|"
         ),
     },
+    "design": {
+        "save: 0 -> 1 #0": (
+            "`os.umask(0)` only reads the process's umask (and sets a temporary one, which "
+            "the next line replaces by the value read); `os.umask(1)` returns the same value"
+        ),
+        "save: True -> False #0": (
+            "`unlink(missing_ok=...)` of the temporary file after a failure: the file always "
+            "exists there (mkstemp made it, and only the `os.replace` that ends the `try` "
+            "removes it), so `missing_ok` is never consulted"
+        ),
+    },
 }
 
 

@@ -342,3 +342,35 @@ def test_trajectory_refuses_mismatched_shapes(x: tuple, u: tuple) -> None:
     with pytest.raises(ValueError, match="trajectory needs"):
         rg.Trajectory(t=np.zeros(3), x=np.zeros(x), u=np.zeros(u))
     assert len(rg.Trajectory(t=np.zeros(3), x=np.zeros((3, 4)), u=np.zeros((3, 2))).t) == 3
+
+
+# ------------------------------------------------------------------ the two layouts
+def _sim_run(u: np.ndarray):
+    from acrobot.simulate import Trajectory as Run
+
+    n = len(u)
+    return Run(t=0.01 * np.arange(n), x=np.full((n, 4), 0.1), u=u, params=PLANT)
+
+
+def test_a_simulated_run_is_scored_as_their_record_with_a_passive_shoulder() -> None:
+    run = _sim_run(np.array([1.0, -2.0, 3.0, 0.5]))
+    rec = rg.Trajectory.from_run(run)
+    assert rec.u.tolist() == [[0.0, 1.0], [0.0, -2.0], [0.0, 3.0], [0.0, 0.5]]
+    assert rg.as_trajectory(rec) is rec
+    np.testing.assert_array_equal(rg.as_trajectory(run).u, rec.u)
+    assert rg.max_tau(run) == 3.0
+    with pytest.raises(ValueError, match=r"one torque per sample \(N,\), got \(4, 2\)"):
+        rg.Trajectory.from_run(_sim_run(np.ones((4, 2))))
+    with pytest.raises(TypeError, match="got ndarray"):
+        rg.as_trajectory(np.zeros((4, 4)))
+
+
+def test_a_record_becomes_a_run_only_with_a_passive_shoulder() -> None:
+    u = np.zeros((4, 2))
+    u[:, 1] = [1.0, 2.0, 3.0, 4.0]
+    rec = rg.Trajectory(t=0.01 * np.arange(4), x=np.zeros((4, 4)), u=u)
+    run = rec.to_run(PLANT)
+    assert run.u.tolist() == [1.0, 2.0, 3.0, 4.0] and run.params == PLANT
+    u[-1, 0] = 1e-9  # one sample drives the shoulder
+    with pytest.raises(ValueError, match="drives the shoulder"):
+        rg.Trajectory(t=rec.t, x=rec.x, u=u).to_run(PLANT)
