@@ -53,7 +53,9 @@ import ast
 import hashlib
 import io
 import json
+import math
 import os
+import resource
 import select
 import shutil
 import signal
@@ -394,8 +396,10 @@ class ModuleResult:
     equivalent: int
     score: float
     seconds: float
+    cpu_seconds: float
     baseline_seconds: float
     source_sha256: str
+    scopes: list[str] = field(default_factory=list)
     outcomes: list[Outcome] = field(default_factory=list)
 
 
@@ -489,7 +493,13 @@ class _Runner:
 
 
 def _run_all(
-    key: str, target: Target, runner: _Runner, copy_src: Path, original: bytes, log
+    key: str,
+    target: Target,
+    runner: _Runner,
+    copy_src: Path,
+    original: bytes,
+    log,
+    scopes: Sequence[str] = (),
 ) -> tuple[list[Outcome], float]:
     """The baseline run, then every mutant planted in the copy and reverted (``finally``)."""
     status, base = runner.run(timeout=1800)
@@ -501,6 +511,8 @@ def _run_all(
     stale = sorted(set(equivalent) - {m.name for m in ms})
     if stale:
         log(f"{key}: EQUIVALENT names no mutant any more: {stale}")
+    if scopes:
+        ms = [m for m in ms if any(_within(m.scope, s) for s in scopes)]
     log(f"{key}: {len(ms)} mutants, baseline {base:.1f} s")
     outcomes = []
     for i, m in enumerate(ms):
@@ -521,7 +533,9 @@ def _run_all(
     return outcomes, base
 
 
-def run_target(key: str, target: Target, jit: bool = False, log=print) -> ModuleResult:
+def run_target(
+    key: str, target: Target, jit: bool = False, log=print, scopes: Sequence[str] = ()
+) -> ModuleResult:
     """Mutate one target, one mutant at a time, on a copy of the package.
 
     Parameters
@@ -534,6 +548,8 @@ def run_target(key: str, target: Target, jit: bool = False, log=print) -> Module
         Compile the kernels with numba instead of ``NUMBA_DISABLE_JIT=1``.
     log : callable
         Progress lines.
+    scopes : sequence of str
+        If given, only the mutants of these functions or classes (and what they contain).
 
     Returns
     -------
@@ -543,6 +559,7 @@ def run_target(key: str, target: Target, jit: bool = False, log=print) -> Module
     pkg = ROOT / "src" / "acrobot"
     original = (pkg / target.path).read_bytes()
     t_start = time.perf_counter()
+    cpu_start = _children_cpu()
     with tempfile.TemporaryDirectory(prefix="acrobot-mutation-") as tmp:
         copy_src = Path(tmp) / "src"
         shutil.copytree(pkg, copy_src / "acrobot", ignore=shutil.ignore_patterns("__pycache__"))
@@ -553,7 +570,7 @@ def run_target(key: str, target: Target, jit: bool = False, log=print) -> Module
             raise RuntimeError(f"the tests would not import the copy: {probe.stdout}")
         runner = _Runner(env, target.tests)
         try:
-            outcomes, base = _run_all(key, target, runner, copy_src, original, log)
+            outcomes, base = _run_all(key, target, runner, copy_src, original, log, scopes)
         finally:
             runner.close()
     _check_untouched([target.path])
@@ -565,9 +582,17 @@ def run_target(key: str, target: Target, jit: bool = False, log=print) -> Module
         module=key, path=f"src/acrobot/{target.path}", tests=list(target.tests), mutants=n,
         killed=killed, survived=survived, equivalent=eq,
         score=killed / (n - eq) if n > eq else 1.0,
-        seconds=time.perf_counter() - t_start, baseline_seconds=base,
-        source_sha256=hashlib.sha256(original).hexdigest()[:16], outcomes=outcomes,
+        seconds=time.perf_counter() - t_start, cpu_seconds=_children_cpu() - cpu_start,
+        baseline_seconds=base,
+        source_sha256=hashlib.sha256(original).hexdigest()[:16], scopes=list(scopes),
+        outcomes=outcomes,
     )  # fmt: skip
+
+
+def _children_cpu() -> float:
+    """CPU seconds (user + system) of this process's finished children so far."""
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
 
 
 def _check_untouched(paths: Sequence[str]) -> None:
@@ -579,7 +604,15 @@ def _check_untouched(paths: Sequence[str]) -> None:
 
 
 # --------------------------------------------------------------------------- report
-def write_report(results: dict[str, dict], wall: float | None = None) -> None:
+#: The mutants issue 19 names as survivors: (target, mutant name, what it does).
+NAMED = (
+    ("criteria", "ConvergenceCriterion.inside: 2 -> 3 #2",
+     "the rate check reads `x[..., 3:]` instead of `x[..., 2:]` (θ̇p unchecked)"),
+    ("realaigym_scoring", "real_ai_score: / -> * #0", "the v3 score is `uptime * 60`"),
+)  # fmt: skip
+
+
+def write_report(results: dict[str, dict]) -> None:
     """``docs/mutation/results.json`` and its table ``docs/mutation/README.md``."""
     OUT_DIR.mkdir(parents=True, exist_ok=True)
     (OUT_DIR / "results.json").write_text(json.dumps(results, indent=1, ensure_ascii=False)
@@ -593,19 +626,27 @@ def write_report(results: dict[str, dict], wall: float | None = None) -> None:
         "`not` or minus sign, a skipped `raise`); *killed* means the module's own tests failed.",
         "Score = killed / (mutants − equivalent). The kernels run with `NUMBA_DISABLE_JIT=1`.",
         "",
-        "| module | tests | mutants | killed | survived | equivalent | score | wall [s] |",
-        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| module | tests | mutants | killed | survived | equiv. | score | wall [s] | CPU [s] |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     for r in results.values():
         lines.append(
             f"| `{r['path']}` | {', '.join(f'`{t}`' for t in r['tests'])} | {r['mutants']} | "
             f"{r['killed']} | {r['survived']} | {r['equivalent']} | {100 * r['score']:.1f} % | "
-            f"{r['seconds']:.0f} |"
+            f"{r['seconds']:.0f} | {r.get('cpu_seconds', math.nan):.0f} |"
         )
+        if r.get("scopes"):
+            lines[-1] = lines[-1].replace(f"`{r['path']}`", f"`{r['path']}` (only "
+                                          f"{', '.join(r['scopes'])})", 1)  # fmt: skip
     lines += ["", "Wall times are on the shared 2-core machine, under `nice -n 19` beside other "
-              "work (each module's source hash is in `results.json`)."]  # fmt: skip
-    if wall is not None:
-        lines.append(f"This run: {wall:.0f} s.")
+              "work, so they measure the load more than the tool; CPU is that of the test "
+              "runs (each module's source hash is in `results.json`)."]  # fmt: skip
+    named = [(k, n, what) for k, n, what in NAMED if k in results]
+    if named:
+        lines += ["", "The survivors issue 19 names:", ""]
+    for key, name, what in named:
+        status = {o["name"]: o["status"] for o in results[key]["outcomes"]}.get(name, "absent")
+        lines.append(f"- {what} (`{name}` in `{results[key]['path']}`): {status}")
     for r in results.values():
         eqs = [o for o in r["outcomes"] if o["status"] == "equivalent"]
         alive = [o for o in r["outcomes"] if o["status"] == "survived"]
@@ -635,6 +676,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     ap.add_argument("--list", action="store_true", help="print the mutants, run nothing")
     ap.add_argument("--jit", action="store_true", help="compile the kernels (slow)")
     ap.add_argument("--no-write", action="store_true", help="do not update docs/mutation/")
+    ap.add_argument("--scope", action="append", default=[], metavar="NAME",
+                    help="only the mutants of this function or class (repeatable)")  # fmt: skip
     args = ap.parse_args(argv)
     targets = list(_iter_targets(args.modules))
     if args.list:
@@ -645,15 +688,14 @@ def main(argv: Sequence[str] | None = None) -> None:
         return
     path = OUT_DIR / "results.json"
     results = json.loads(path.read_text()) if path.exists() else {}
-    t0 = time.perf_counter()
     for key, target in targets:
-        r = run_target(key, target, jit=args.jit)
+        r = run_target(key, target, jit=args.jit, scopes=args.scope)
         print(f"{key}: {r.mutants} mutants, {r.killed} killed, {r.survived} survived, "
               f"{r.equivalent} equivalent: {100 * r.score:.1f} % in {r.seconds:.0f} s")  # fmt: skip
         results[key] = asdict(r)
         results = {k: results[k] for k in TARGETS if k in results}
         if not args.no_write:
-            write_report(results, time.perf_counter() - t0)
+            write_report(results)
 
 
 if __name__ == "__main__":
