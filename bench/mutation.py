@@ -121,6 +121,11 @@ EQUIVALENT: dict[str, dict[str, str]] = {
             "`os.umask(0)` only reads the process's umask (and sets a temporary one, which "
             "the next line replaces by the value read); `os.umask(1)` returns the same value"
         ),
+        '_check_schema: err.validator == "const" and where == "format" -> '
+        'err.validator == "const" or where == "format" #0': (
+            "the schema has one `const`, the format tag's, and `format` has nothing but that "
+            "`const`: an error is a `const` error exactly when it is at `format`"
+        ),
         "save: True -> False #0": (
             "`unlink(missing_ok=...)` of the temporary file after a failure: the file always "
             "exists there (mkstemp made it, and only the `os.replace` that ends the `try` "
@@ -629,15 +634,21 @@ def write_report(results: dict[str, dict]) -> None:
         "| module | tests | mutants | killed | survived | equiv. | score | wall [s] | CPU [s] |",
         "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
+    notes: list[str] = []
     for r in results.values():
         lines.append(
             f"| `{r['path']}` | {', '.join(f'`{t}`' for t in r['tests'])} | {r['mutants']} | "
             f"{r['killed']} | {r['survived']} | {r['equivalent']} | {100 * r['score']:.1f} % | "
             f"{r['seconds']:.0f} | {r.get('cpu_seconds', math.nan):.0f} |"
         )
+        if r.get("rerun"):
+            notes.append(f"`{r['path']}`: the mutants of {', '.join(r['rerun'])} were run "
+                         "again after new tests (`--scope`); the table counts the last outcome "
+                         "of each mutant, and its times add both runs.")  # fmt: skip
         if r.get("scopes"):
             lines[-1] = lines[-1].replace(f"`{r['path']}`", f"`{r['path']}` (only "
                                           f"{', '.join(r['scopes'])})", 1)  # fmt: skip
+    lines += notes and ["", *notes]
     lines += ["", "Wall times are on the shared 2-core machine, under `nice -n 19` beside other "
               "work, so they measure the load more than the tool; CPU is that of the test "
               "runs (each module's source hash is in `results.json`)."]  # fmt: skip
@@ -659,6 +670,24 @@ def write_report(results: dict[str, dict]) -> None:
             lines += [f"- line {o['line']}, {o['kind']}: `{o['old']}` → `{o['new']}`"
                       for o in alive]  # fmt: skip
     (OUT_DIR / "README.md").write_text("\n".join(lines) + "\n")
+
+
+def _merge(old: dict, new: dict) -> dict:
+    """A full run's result with the outcomes of a later run over some scopes replacing
+    theirs (same module source): the counts and times are recounted."""
+    redone = {o["name"]: o for o in new["outcomes"]}
+    outcomes = [redone.get(o["name"], o) for o in old["outcomes"]]
+    n = len(outcomes)
+    killed = sum(o["status"] in ("killed", "timeout") for o in outcomes)
+    eq = sum(o["status"] == "equivalent" for o in outcomes)
+    return old | {
+        "outcomes": outcomes, "mutants": n, "killed": killed, "equivalent": eq,
+        "survived": sum(o["status"] == "survived" for o in outcomes),
+        "score": killed / (n - eq) if n > eq else 1.0,
+        "seconds": old["seconds"] + new["seconds"],
+        "cpu_seconds": old["cpu_seconds"] + new["cpu_seconds"],
+        "rerun": sorted(set(old.get("rerun", [])) | set(new["scopes"])),
+    }  # fmt: skip
 
 
 def _iter_targets(names: Sequence[str]) -> Iterator[tuple[str, Target]]:
@@ -692,7 +721,11 @@ def main(argv: Sequence[str] | None = None) -> None:
         r = run_target(key, target, jit=args.jit, scopes=args.scope)
         print(f"{key}: {r.mutants} mutants, {r.killed} killed, {r.survived} survived, "
               f"{r.equivalent} equivalent: {100 * r.score:.1f} % in {r.seconds:.0f} s")  # fmt: skip
-        results[key] = asdict(r)
+        new = asdict(r)
+        old = results.get(key)
+        if r.scopes and old and old["source_sha256"] == r.source_sha256 and not old.get("scopes"):
+            new = _merge(old, new)
+        results[key] = new
         results = {k: results[k] for k in TARGETS if k in results}
         if not args.no_write:
             write_report(results)

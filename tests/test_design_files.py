@@ -118,6 +118,10 @@ def test_from_dict_refuses_what_a_saved_design_cannot_hold(data, message: str) -
         (_file(format="other"), "not a design file .format must be 'acrobot-design/1'.$"),
         ({k: v for k, v in _file().items() if k != "torque_limit"}, "missing torque_limit$"),
         (_file(torque_limit=-1.0), r"torque_limit: .*\(design.schema.json\)$"),
+        (
+            _file(plant={k: v for k, v in PAPER.to_dict().items() if k != "g"}),
+            r"plant: 'g' is a required property \(design.schema.json\)$",
+        ),
         ([1, 2], "a design file holds a JSON object$"),
     ],
 )
@@ -161,13 +165,13 @@ def test_a_committed_design_re_saves_byte_for_byte(tmp_path: Path, path: Path) -
 
 
 def test_save_sets_the_mode_from_the_umask(tmp_path: Path) -> None:
-    old = os.umask(0o027)
+    old = os.umask(0o022)
     try:
         mode = save(Design("lqr", {}, PAPER), tmp_path / "d.json").stat().st_mode & 0o777
-        left = os.umask(0o027)  # what save left behind: the umask it found
+        left = os.umask(0o022)  # what save left behind: the umask it found
     finally:
         os.umask(old)
-    assert mode == 0o640 and left == 0o027
+    assert mode == 0o644 and left == 0o022  # no execute bit for anyone
 
 
 def test_save_writes_beside_the_target_and_cleans_up_a_failure(tmp_path, monkeypatch) -> None:
