@@ -41,18 +41,20 @@ from acrobot.analysis.sweep import (
 )
 from acrobot.batch import simulate_many
 from acrobot.cli import main
+from acrobot.grids import torus
 
 P = AcrobotParams.paper()
 LQR_CTRL = LQR(P)
 COMSIP = ComSip(P)
 #: Near upright: a mix of converged, diverging and helicoptering LQR runs (two slices).
 LQR_GRID = dict(
-    thp_deg=(-1.0, 1.0, 4), tha_deg=(-2.0, 2.0, 4), velocities=((0.0, 0.0), (0.05, -0.1)),
+    thp_deg=(-1.0, 0.5, 4), tha_deg=(-2.0, 1.0, 4), rates=((0.0, 0.0), (0.05, -0.1)),
     t_final=4.0,
 )  # fmt: skip
-#: Whole circle, two velocity slices, short runs: 5 x 5 x 2 = 50 rows.
+#: Whole circle (the points of torus(5), as the command line spells them), two velocity
+#: slices, short runs: 5 x 5 x 2 = 50 rows.
 SMALL = dict(
-    thp_deg=(-180.0, 180.0, 5), tha_deg=(-90.0, 90.0, 5), velocities=((0.0, 0.0), (1.0, -3.0)),
+    thp_deg=(-180.0, 108.0, 5), tha_deg=(-90.0, 54.0, 5), rates=((0.0, 0.0), (1.0, -3.0)),
     t_final=3.0,
 )  # fmt: skip
 
@@ -75,9 +77,10 @@ def cli(capsys, *args: str) -> tuple[int, str, str]:
 
 
 def grid_x0s(thp_deg, tha_deg, velocities) -> np.ndarray:
-    """Initial states in the basin's row order (velocity, θp, θa), built independently."""
-    thp = np.linspace(thp_deg[0], thp_deg[1], thp_deg[2], endpoint=False)
-    tha = np.linspace(tha_deg[0], tha_deg[1], tha_deg[2], endpoint=False)
+    """Initial states in the basin's row order (velocity, θp, θa), built independently
+    (axes ``(lo, hi, n)``, both ends included)."""
+    thp = np.linspace(thp_deg[0], thp_deg[1], thp_deg[2])
+    tha = np.linspace(tha_deg[0], tha_deg[1], tha_deg[2])
     rows = [
         [np.radians(a), np.radians(b), v[0], v[1]] for v in velocities for a in thp for b in tha
     ]
@@ -98,7 +101,7 @@ def small_ref():
 def test_dataset_shape_coords_and_attrs(lqr_ref):
     ds = lqr_ref
     assert dict(ds.sizes) == {"velocity": 2, "theta_p": 4, "theta_a": 4, "state": 4}
-    np.testing.assert_array_equal(ds.theta_p, [-1.0, -0.5, 0.0, 0.5])  # [start, stop)
+    np.testing.assert_array_equal(ds.theta_p, [-1.0, -0.5, 0.0, 0.5])  # [lo, hi]
     np.testing.assert_array_equal(ds.theta_a, [-2.0, -1.0, 0.0, 1.0])
     np.testing.assert_array_equal(ds.dthp, [0.0, 0.05])
     np.testing.assert_array_equal(ds.dtha, [0.0, -0.1])
@@ -134,7 +137,7 @@ def test_dataset_shape_coords_and_attrs(lqr_ref):
 
 
 def test_rows_equal_simulate_many_on_the_same_states(lqr_ref):
-    x0s = grid_x0s(LQR_GRID["thp_deg"], LQR_GRID["tha_deg"], LQR_GRID["velocities"])
+    x0s = grid_x0s(LQR_GRID["thp_deg"], LQR_GRID["tha_deg"], LQR_GRID["rates"])
     res = simulate_many(P, LQR_CTRL, x0s, LQR_GRID["t_final"])
     shape = lqr_ref.converged.shape
     for name in ("converged", "diverged", "helicopter", "settle_time", "max_abs_torque",
@@ -153,9 +156,10 @@ def test_result_does_not_depend_on_chunks_or_threads(lqr_ref):
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"thp_deg": (0.0, 10.0, 0)}, "n >= 1"),
-        ({"tha_deg": (10.0, 0.0, 3)}, "start must be below stop"),
-        ({"velocities": ((1.0, 2.0, 3.0),)}, "pairs"),
+        ({"thp_deg": (0.0, 10.0, 0)}, "positive integer"),
+        ({"tha_deg": (10.0, 0.0, 3)}, "lo must be below hi"),
+        ({"thp_deg": (-3.14, 3.14)}, r"\(lo, hi, n\) \[deg\]"),
+        ({"rates": ((1.0, 2.0, 3.0),)}, "pairs"),
         ({"t_final": -1.0}, "positive"),
         ({"chunk_rows": 0}, "chunk_rows"),
     ],
@@ -164,6 +168,18 @@ def test_bad_arguments_are_value_errors(kwargs, match):
     args = {**SMALL, **kwargs}
     with pytest.raises(ValueError, match=match):
         basin_map(P, COMSIP, **args)
+
+
+def test_a_torus_axis_is_the_whole_turn_without_its_duplicate_end():
+    """torus(5) holds the points of (-180, 108, 5), and its record says it is half-open."""
+    a = basin_sweep(P, COMSIP, **{**SMALL, "thp_deg": torus(5)}).config["grid"]["theta_p_deg"]
+    b = basin_sweep(P, COMSIP, **SMALL).config["grid"]["theta_p_deg"]
+    assert a["values"] == b["values"] == [-180.0, -108.0, -36.0, 36.0, 108.0]
+    assert (a["start"], a["stop"], a["n"]) == (-180.0, 180.0, 5) and "ends" not in a
+    assert (b["lo"], b["hi"], b["ends"]) == (-180.0, 108.0, "included")
+    # both ends of (lo, hi, n) are points: a full turn given so repeats the angle ±180°
+    c = basin_sweep(P, COMSIP, **{**SMALL, "thp_deg": (-180.0, 180.0, 5)}).config
+    assert c["grid"]["theta_p_deg"]["values"][::4] == [-180.0, 180.0]
 
 
 def test_controller_without_kernel_is_refused():
@@ -349,9 +365,9 @@ def _done_count(store: Path) -> int:
 
 def test_cli_killed_then_rerun_equals_an_uninterrupted_run(tmp_path):
     """SIGKILL part way (after >= 2 chunks), rerun the same command, compare with a clean run."""
-    grid = dict(thp_deg=(-180.0, 180.0, 8), tha_deg=(-180.0, 180.0, 8), t_final=20.0)
+    grid = dict(thp_deg=(-180.0, 135.0, 8), tha_deg=(-180.0, 135.0, 8), t_final=20.0)
     store = tmp_path / "killed.zarr"
-    # LO,HI,N on the command line includes HI: -180,135,8 is the library's [-180, 180) in 8
+    # one grid convention: the command line's LO,HI,N is the library's (lo, hi, n)
     cmd = [*CLI, "basin", "--thp", "-180,135,8", "--tha", "-180,135,8", "--t-final", "20",
            "--chunk-rows", "1", "--workers", "1", "--store", str(store)]  # fmt: skip
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -380,7 +396,7 @@ def test_cli_killed_then_rerun_equals_an_uninterrupted_run(tmp_path):
 
 def test_cli_summary_and_plot(tmp_path, capsys, small_ref):
     png = tmp_path / "basin.png"
-    # SMALL's grid as the command line spells it (ends included, rates in deg/s)
+    # SMALL's grid as the command line spells it (rates in deg/s)
     code, out, err = cli(capsys, "basin", "--thp", "-180,108,5", "--tha", "-90,54,5",
                          "--velocities", "0:0," + VEL_DEG.replace(",", ":"), "--t-final", "3",
                          "--chunk-rows", "7",
@@ -388,7 +404,7 @@ def test_cli_summary_and_plot(tmp_path, capsys, small_ref):
     assert code == 0 and err == ""
     conv = small_ref.converged.values
     assert f"converged:   {100 * conv.mean():.1f}% ({conv.sum()} of 50)" in out
-    for k, (dthp, dtha) in enumerate(SMALL["velocities"]):
+    for k, (dthp, dtha) in enumerate(SMALL["rates"]):
         frac = 100 * conv[k].mean()
         d = f"({math.degrees(dthp):g}, {math.degrees(dtha):g}) °/s"
         assert f"(θ̇p, θ̇a) = {d}: {frac:.1f}% ({conv[k].sum()} of 25)" in out

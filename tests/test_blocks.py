@@ -99,9 +99,9 @@ def test_robustness_blocks_give_the_same_runs(monkeypatch):
     cfg = rb.RobustnessConfig.quick(n_starts=3, t_final=2.0)
     ctrls = {"comsip": ComSip(P), "lqr": LQR(P)}
     monkeypatch.setattr(rb.benchmark, "BLOCK_STEPS", 1 << 40)
-    whole = rb.robustness_benchmark(ctrls, P, cfg, seed=5)
+    whole = rb.robustness_benchmark(P, ctrls, cfg, seed=5)
     monkeypatch.setattr(rb.benchmark, "BLOCK_STEPS", 2001)  # n + 1 = 2001 samples: one row a call
-    blocked = rb.robustness_benchmark(ctrls, P, cfg, seed=5)
+    blocked = rb.robustness_benchmark(P, ctrls, cfg, seed=5)
     assert whole.runs.keys() == blocked.runs.keys()
     for k in whole.runs:
         assert whole.runs[k].dtype == blocked.runs[k].dtype, k

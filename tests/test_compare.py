@@ -68,7 +68,7 @@ def test_metrics_kernel_equals_simulate_many(plant):
     params = PLANTS[plant]
     x0s = _x0s()
     crit = ConvergenceCriterion()
-    cmp = compare_controllers(_controllers(params), params, x0s, T_FINAL, criterion=crit)
+    cmp = compare_controllers(params, _controllers(params), x0s, T_FINAL, criterion=crit)
     assert set(cmp.info["engine"].values()) == {"compiled"}
     for name, ctrl in _controllers(params).items():
         ref = simulate_many(params, ctrl, x0s, T_FINAL, criterion=crit, record_every=1)
@@ -103,7 +103,7 @@ def test_metrics_kernel_states_equal_simulate_many():
 def test_lqr_from_upright_costs_nothing(paper):
     """From exactly upright, LQR's torque is -K 0 = 0 at every step: zero effort, energy,
     smoothness and peak torque, converged at t = 0 (exact: no rounding enters)."""
-    cmp = compare_controllers({"lqr": make_controller("lqr", paper)}, paper,
+    cmp = compare_controllers(paper, {"lqr": make_controller("lqr", paper)},
                               np.zeros((1, 4)), 3.0)  # fmt: skip
     (s,) = cmp.totals
     assert s["converged_fraction"] == 1.0
@@ -117,8 +117,8 @@ def test_summary_aggregates_over_converged_rows(spong_plant):
     converged rows; fraction and counts over all rows)."""
     x0s, _ = grid_states((-6.0, 6.0, 3), (-6.0, 6.0, 3))
     cmp = compare_controllers(
-        {"spong": make_controller("spong", spong_plant, values={"limit": 20.0})},
         spong_plant,
+        {"spong": make_controller("spong", spong_plant, values={"limit": 20.0})},
         x0s,
         6.0,
     )
@@ -141,7 +141,7 @@ def test_python_fallback_gives_the_same_metrics(spong_plant):
     the peak torque)."""
     lqr = make_controller("lqr", spong_plant)
     x0s = _x0s(2, seed=1)
-    cmp = compare_controllers({"compiled": lqr, "python": lambda t, x: lqr(t, x)}, spong_plant,
+    cmp = compare_controllers(spong_plant, {"compiled": lqr, "python": lambda t, x: lqr(t, x)},
                               x0s, 0.5)  # fmt: skip
     assert cmp.info["engine"] == {"compiled": "compiled", "python": "python"}
     a, b = cmp.rows["compiled"], cmp.rows["python"]
@@ -166,9 +166,9 @@ def test_grid_order_and_endpoints():
 def test_tables_and_writers(paper, tmp_path):
     """Terminal, Markdown and CSV carry every summary column; Markdown escapes the | of
     |τa|; the CSV values are the summary's, at full precision."""
-    cmp = compare_grid({"lqr": make_controller("lqr", paper), "comsip":
-                        make_controller("comsip", paper)}, paper, (-0.2, 0.2, 2),
-                       (0.0, 0.0, 1), t_final=3.0)  # fmt: skip
+    cmp = compare_grid(paper, {"lqr": make_controller("lqr", paper), "comsip":
+                       make_controller("comsip", paper)}, thp_deg=(-0.2, 0.2, 2),
+                       tha_deg=(0.0, 0.0, 1), t_final=3.0)  # fmt: skip
     text = cmp.table()
     for _key, title, _unit, _how in SUMMARY_COLUMNS:
         assert title in text
@@ -185,7 +185,9 @@ def test_tables_and_writers(paper, tmp_path):
 
 def test_plot_one_basin_per_controller(spong_plant):
     ctrls = {n: make_controller(n, spong_plant) for n in ("lqr", "spong", "ncpfl")}
-    cmp = compare_grid(ctrls, spong_plant, (-4.0, 4.0, 3), (-4.0, 4.0, 2), t_final=2.5)
+    cmp = compare_grid(
+        spong_plant, ctrls, thp_deg=(-4.0, 4.0, 3), tha_deg=(-4.0, 4.0, 2), t_final=2.5
+    )
     from acrobot.viz.compare import plot_compare_basins
 
     fig = plot_compare_basins(cmp)

@@ -19,7 +19,7 @@ ROOT = Path(__file__).parents[1]
 def test_a_diverged_row_is_not_also_counted_as_helicopter(paper):
     rng = np.random.default_rng(1)
     x0s = np.column_stack([rng.uniform(-1.5, 1.5, (20, 2)), np.zeros((20, 2))])
-    res = compare_controllers({"lqr": LQR(paper)}, paper, x0s, 3.0)
+    res = compare_controllers(paper, {"lqr": LQR(paper)}, x0s, 3.0)
     rows = res.rows["lqr"]
     both = rows["diverged"] & rows["helicopter"]
     assert both.any()  # the case of the defect: runaway rows sweep θa too

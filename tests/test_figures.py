@@ -13,6 +13,7 @@ import pytest
 
 from acrobot import AcrobotParams
 from acrobot.controllers import make_controller
+from acrobot.grids import torus
 from acrobot.simulate import Trajectory
 from acrobot.viz.plots import plot_trajectory
 
@@ -112,7 +113,7 @@ def test_compare_map_marks_helicopters_as_its_table_counts_them():
     from acrobot.viz.compare import plot_compare_basins
 
     ctrls = {"comsip": make_controller("comsip", PAPER), "lqr": make_controller("lqr", PAPER)}
-    res = compare_grid(ctrls, PAPER, (-180.0, 150.0, 12), (-180.0, 150.0, 12), t_final=0.5)
+    res = compare_grid(PAPER, ctrls, thp_deg=torus(12), tha_deg=torus(12), t_final=0.5)
     fig = plot_compare_basins(res)
     assert_inside_canvas(fig)
     for ax, name in zip(fig.axes, res.names, strict=False):
@@ -130,7 +131,7 @@ def test_robustness_identical_curves_are_named_together_and_one_severity_is_cent
     c = make_controller("comsip", PAPER)
     cfg = RobustnessConfig.quick(n_starts=2, t_final=0.5, categories=("delay", "model"),
                                  delay=(0.02,))  # fmt: skip
-    res = robustness_benchmark({"a": c, "b": c}, PAPER, cfg, 0)
+    res = robustness_benchmark(PAPER, {"a": c, "b": c}, cfg, 0)
     fig = plot_category(res, category="delay")
     assert_inside_canvas(fig)
     ax = fig.axes[0]

@@ -42,8 +42,8 @@ def assert_self_contained(page: str) -> None:
 @pytest.fixture(scope="module")
 def small_basin():
     ctrl = ComSip(PARAMS, gains=PAPER_GAINS, variant="literal")
-    ds = basin_map(PARAMS, ctrl, (-30.0, 30.0, 4), (-30.0, 30.0, 3), ((0.0, 0.0), (0.5, 0.0)),
-                   t_final=3.0, dt=1e-3)  # fmt: skip
+    ds = basin_map(PARAMS, ctrl, thp_deg=(-30.0, 15.0, 4), tha_deg=(-30.0, 10.0, 3),
+                   rates=((0.0, 0.0), (0.5, 0.0)), t_final=3.0, dt=1e-3)  # fmt: skip
     return ctrl, ds
 
 
@@ -117,7 +117,9 @@ def test_basin_page_cells_match_the_dataset(small_basin):
 
 def test_compare_page_has_one_map_per_controller():
     ctrls = {"comsip": ComSip(PARAMS, gains=PAPER_GAINS, variant="literal"), "lqr": LQR(PARAMS)}
-    res = compare_grid(ctrls, PARAMS, (-10.0, 10.0, 3), (-10.0, 10.0, 2), t_final=2.0)
+    res = compare_grid(
+        PARAMS, ctrls, thp_deg=(-10.0, 10.0, 3), tha_deg=(-10.0, 10.0, 2), t_final=2.0
+    )
     reps = compare_replays(res, ctrls, frame_dt=0.2)
     d = page_data(compare_page(res, reps))
     assert [p["name"] for p in d["panels"]] == ["comsip", "lqr"]

@@ -150,7 +150,7 @@ def test_run_page_plays_scrubs_and_draws_the_right_state(browser_context, tmp_pa
 
 def test_basin_page_hover_and_click_play_that_cell(browser_context, tmp_path, shots):
     ctrl = ComSip(PARAMS, gains=PAPER_GAINS, variant="literal")
-    ds = basin_map(PARAMS, ctrl, (-40.0, 60.0, 5), (-40.0, 40.0, 4), t_final=4.0)
+    ds = basin_map(PARAMS, ctrl, thp_deg=(-40.0, 40.0, 5), tha_deg=(-40.0, 20.0, 4), t_final=4.0)
     reps = basin_replays(ds, ctrl, frame_dt=0.05)
     path = tmp_path / "map.html"
     path.write_text(basin_page(ds, reps), encoding="utf-8")
@@ -196,7 +196,9 @@ def test_basin_page_hover_and_click_play_that_cell(browser_context, tmp_path, sh
 
 def test_compare_page_click_plays_that_controllers_run(browser_context, tmp_path, shots):
     ctrls = {"comsip": ComSip(PARAMS, gains=PAPER_GAINS, variant="literal"), "lqr": LQR(PARAMS)}
-    res = compare_grid(ctrls, PARAMS, (-20.0, 20.0, 3), (-20.0, 20.0, 3), t_final=3.0)
+    res = compare_grid(
+        PARAMS, ctrls, thp_deg=(-20.0, 20.0, 3), tha_deg=(-20.0, 20.0, 3), t_final=3.0
+    )
     reps = compare_replays(res, ctrls, max_cells=4)  # a subset: every 2nd point of each axis
     path = tmp_path / "compare.html"
     path.write_text(compare_page(res, reps), encoding="utf-8")

@@ -176,7 +176,7 @@ def test_robustness_of_a_million_starts_draws_its_noise_per_block(monkeypatch):
     cfg = RobustnessConfig(n_starts=10**6, t_final=1.0, categories=("velocity_noise",),
                            velocity_noise=(0.1,))  # fmt: skip
     with pytest.raises(Seen):
-        robustness_benchmark({"lqr": LQR(p)}, p, cfg)
+        robustness_benchmark(p, {"lqr": LQR(p)}, cfg)
     n = calls[0][1]
     assert n == 1000
     assert all(rows <= BLOCK_ROWS and rows * (n + 1) <= BLOCK_STEPS for rows, _, _ in calls)

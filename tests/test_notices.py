@@ -45,7 +45,7 @@ def test_basin_map_refuses_a_python_callable_naming_what_it_accepts():
     from acrobot.analysis.basin import basin_map
 
     with pytest.raises(ValueError) as e:
-        basin_map(AcrobotParams.paper(), lambda t, x: 0.0, (-1, 1, 2), (-1, 1, 2), t_final=2.5)
+        basin_map(AcrobotParams.paper(), lambda t, x: 0.0, thp_deg=(-1, 1, 2), t_final=2.5)
     msg = str(e.value)
     for accepted in ("Compiled(fn, data)", "compare_grid", "simulate_many", "make_controller"):
         assert accepted in msg

@@ -37,14 +37,18 @@ def _basin():
     from acrobot import LQR
     from acrobot.analysis.basin import basin_map
 
-    return basin_map(PAPER, LQR(PAPER), (-2, 2, 3), (-2, 2, 3), t_final=2.5, progress=False)
+    return basin_map(
+        PAPER, LQR(PAPER), thp_deg=(-2, 2, 3), tha_deg=(-2, 2, 3), t_final=2.5, progress=False
+    )
 
 
 def _compare():
     from acrobot import LQR
     from acrobot.analysis.compare import compare_grid
 
-    return compare_grid({"lqr": LQR(PAPER)}, PAPER, (-2, 2, 3), (-2, 2, 3), 2.5)
+    return compare_grid(
+        PAPER, {"lqr": LQR(PAPER)}, thp_deg=(-2, 2, 3), tha_deg=(-2, 2, 3), t_final=2.5
+    )
 
 
 def _tune(family: str = "ncpfl"):
@@ -62,7 +66,7 @@ def _robustness():
     from acrobot.analysis.robustness import RobustnessConfig, robustness_benchmark
 
     cfg = RobustnessConfig.quick(n_starts=2, t_final=1.5)
-    return robustness_benchmark({"lqr": LQR(PAPER)}, PAPER, cfg, 0, progress=False)
+    return robustness_benchmark(PAPER, {"lqr": LQR(PAPER)}, cfg, 0, progress=False)
 
 
 def _direction(unit: str):

@@ -37,6 +37,7 @@ NOT_RESULTS = {
     "acrobot.analysis.robustness.config.RobustnessConfig",
     "acrobot.analysis.sweep.description.Sweep",
     "acrobot.analysis.sweep.description.Output",
+    "acrobot.grids.Torus",
 }
 #: Layers above the library (the report and the command line): not searched.
 ABOVE = ("acrobot.cli", "acrobot.paper", "acrobot.viz")
@@ -123,7 +124,7 @@ def _verification():
     from acrobot import LQR
     from acrobot.analysis.almost_global import verify_design
 
-    return verify_design(PAPER, LQR(PAPER), n_torus=4, slices=[(0.0, 0.0)], n_slice=3,
+    return verify_design(PAPER, LQR(PAPER), n_torus=4, rates=[(0.0, 0.0)], n_slice=3,
                          n_random=5, t_final=2.5)  # fmt: skip
 
 
@@ -131,7 +132,7 @@ def _compare():
     from acrobot import LQR, ComSip
     from acrobot.analysis.compare import compare_controllers
 
-    return compare_controllers({"lqr": LQR(PAPER), "comsip": ComSip(PAPER)}, PAPER, _x0s(), 2.5)
+    return compare_controllers(PAPER, {"lqr": LQR(PAPER), "comsip": ComSip(PAPER)}, _x0s(), 2.5)
 
 
 def _tune():
@@ -145,7 +146,7 @@ def _robustness():
     from acrobot.analysis.robustness import RobustnessConfig, robustness_benchmark
 
     cfg = RobustnessConfig.quick(n_starts=2, t_final=1.5)
-    return robustness_benchmark({"lqr": LQR(PAPER)}, PAPER, cfg, 0, progress=False)
+    return robustness_benchmark(PAPER, {"lqr": LQR(PAPER)}, cfg, 0, progress=False)
 
 
 def _their_trajectory():

@@ -147,7 +147,7 @@ def test_benchmark_pulses_reach_both_joints(spong_plant):
     peak = 0.2 * gravity_torque_scale(spong_plant)
     assert np.all(np.abs(rows[:, :, 2]) <= peak) and np.all(np.abs(rows[:, :, 2]) >= peak / 2)
     res = robustness_benchmark(
-        {"lqr": make_controller("lqr", spong_plant)}, spong_plant, cfg, seed=3
+        spong_plant, {"lqr": make_controller("lqr", spong_plant)}, cfg, seed=3
     )
     dev = {i: res.runs["max_dev_deg"][(res.runs["category"] == "pulses")
                                       & (res.runs["index"] == i)] for i in (0, 1)}  # fmt: skip
@@ -159,9 +159,9 @@ def test_seed_decides_everything(spong_plant):
     """Same seed: identical runs. Other seed: other starts and noise, other outcomes."""
     ctrls = {n: make_controller(n, spong_plant) for n in ("lqr", "comsip_then_lqr")}
     cfg = RobustnessConfig.quick(n_starts=2)
-    a = robustness_benchmark(ctrls, spong_plant, cfg, seed=1)
-    b = robustness_benchmark(ctrls, spong_plant, cfg, seed=1)
-    c = robustness_benchmark(ctrls, spong_plant, cfg, seed=2)
+    a = robustness_benchmark(spong_plant, ctrls, cfg, seed=1)
+    b = robustness_benchmark(spong_plant, ctrls, cfg, seed=1)
+    c = robustness_benchmark(spong_plant, ctrls, cfg, seed=2)
     for key in a.runs:
         np.testing.assert_array_equal(a.runs[key], b.runs[key])
     assert a.scores() == b.scores()
@@ -180,7 +180,7 @@ def test_held_rule_and_nominal_column(spong_plant):
     wrapped angles below hold_deg at every sample (recomputed from the trajectories)."""
     ctrls = {n: make_controller(n, spong_plant) for n in ("lqr", "ncpfl")}
     cfg = RobustnessConfig(n_starts=4, t_final=2.0, categories=("lag",), lag=(1.0,))
-    res = robustness_benchmark(ctrls, spong_plant, cfg, seed=4)
+    res = robustness_benchmark(spong_plant, ctrls, cfg, seed=4)
     for name, ctrl in ctrls.items():
         ref = simulate_many(spong_plant, ctrl, res.starts, 2.0, record_every=1)
         ang = np.abs(np.pi - np.mod(np.pi - ref.x[:, :, :2], 2 * np.pi))

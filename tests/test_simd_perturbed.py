@@ -105,7 +105,7 @@ def test_fast_rejects_recording_and_unknown_precision():
     with pytest.raises(ValueError, match="precision"):
         run_perturbed(P.plant_array()[None], specs, X0, 10, DT, precision="fastest")
     with pytest.raises(ValueError, match="precision"):
-        robustness_benchmark({"lqr": LQR(P)}, P, RobustnessConfig.quick(), precision="simd")
+        robustness_benchmark(P, {"lqr": LQR(P)}, RobustnessConfig.quick(), precision="simd")
 
 
 CONFIG = RobustnessConfig.quick(n_starts=6, t_final=2.0, pulse=(0.2, 0.4), start_deg=5.0)
@@ -116,9 +116,9 @@ def test_robustness_fast_agrees_with_exact_and_the_default_stays_exact():
     """The outcome (held) agrees on >= 99 % of the runs (those that differ are named: chaotic
     edges); the default is the exact kernel, bit for bit. (Whether a run that was not held
     also ran away past the rate bound within the run is chaotic and not compared.)"""
-    default = robustness_benchmark(CTRLS, P, CONFIG, seed=3)
-    exact = robustness_benchmark(CTRLS, P, CONFIG, seed=3, precision="exact")
-    fast = robustness_benchmark(CTRLS, P, CONFIG, seed=3, precision="fast")
+    default = robustness_benchmark(P, CTRLS, CONFIG, seed=3)
+    exact = robustness_benchmark(P, CTRLS, CONFIG, seed=3, precision="exact")
+    fast = robustness_benchmark(P, CTRLS, CONFIG, seed=3, precision="fast")
     assert default.info["precision"] == "exact" and fast.info["precision"] == "fast"
     for key in ("held", "diverged", "converged", "max_dev_deg", "max_abs_torque", "effort"):
         np.testing.assert_array_equal(default.runs[key], exact.runs[key])  # bit for bit
@@ -135,8 +135,8 @@ def test_compare_fast_agrees_and_says_so():
     x0s = np.column_stack([np.radians(np.linspace(-20, 20, 12)),
                            np.radians(np.linspace(15, -15, 12)), np.zeros((12, 2))])  # fmt: skip
     ctrls = {"comsip": ComSip(P), "comsip_then_lqr": ComSipThenLQR(ComSip(P), LQR(P))}
-    exact = compare_controllers(ctrls, P, x0s, 5.0)
-    fast = compare_controllers(ctrls, P, x0s, 5.0, precision="fast")
+    exact = compare_controllers(P, ctrls, x0s, 5.0)
+    fast = compare_controllers(P, ctrls, x0s, 5.0, precision="fast")
     for name in ctrls:
         e, f = exact.rows[name], fast.rows[name]
         np.testing.assert_array_equal(f["converged"], e["converged"])
@@ -148,17 +148,17 @@ def test_compare_fast_agrees_and_says_so():
 def test_basin_fast_has_its_own_configuration_and_store(tmp_path):
     """A fast sweep's configuration (and so its store) differs from an exact one's: neither
     is resumed as the other; the exact configuration is unchanged by the option."""
-    grid = ((-40.0, 40.0, 4), (-40.0, 40.0, 4))
-    ex = basin_sweep(P, ComSip(P), *grid, t_final=4.0)
-    fa = basin_sweep(P, ComSip(P), *grid, t_final=4.0, precision="fast")
+    grid = {"thp_deg": (-40.0, 20.0, 4), "tha_deg": (-40.0, 20.0, 4)}
+    ex = basin_sweep(P, ComSip(P), **grid, t_final=4.0)
+    fa = basin_sweep(P, ComSip(P), **grid, t_final=4.0, precision="fast")
     assert "precision" not in ex.config and fa.config["precision"] == "fast"
     assert ex.config_hash != fa.config_hash
     assert fa.config["engine_sha256"] == engine_digest("fast") != engine_digest()
     store = tmp_path / "b.zarr"
-    exact = basin_map(P, ComSip(P), *grid, t_final=4.0, store=store)
+    exact = basin_map(P, ComSip(P), **grid, t_final=4.0, store=store)
     with pytest.raises(ValueError, match="precision"):
-        basin_map(P, ComSip(P), *grid, t_final=4.0, store=store, precision="fast")
-    fast = basin_map(P, ComSip(P), *grid, t_final=4.0, precision="fast")
+        basin_map(P, ComSip(P), **grid, t_final=4.0, store=store, precision="fast")
+    fast = basin_map(P, ComSip(P), **grid, t_final=4.0, precision="fast")
     assert fast.attrs["precision"] == "fast" and "precision" not in exact.attrs
     np.testing.assert_array_equal(fast.converged.values, exact.converged.values)
     assert not np.array_equal(fast.x_final.values, exact.x_final.values)

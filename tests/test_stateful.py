@@ -192,13 +192,13 @@ def test_protocols_run_the_counter_as_its_clock_twin():
     the counter and its stateless twin give the same results everywhere."""
     period = 4
     x0s = _x0s(3)
-    cmp = compare_controllers({"counter": _counter(period), "clock": _clock(period)}, PARAMS,
+    cmp = compare_controllers(PARAMS, {"counter": _counter(period), "clock": _clock(period)},
                               x0s, 0.5)  # fmt: skip
     for k, v in cmp.rows["counter"].items():
         assert np.array_equal(v, cmp.rows["clock"][k], equal_nan=True), k
     assert np.all(cmp.rows["counter"]["max_abs_torque"] == SCALE * _updates(500, period))
     cfg = RobustnessConfig.quick(t_final=1.5)
-    rob = robustness_benchmark({"counter": _counter(period), "clock": _clock(period)}, PARAMS,
+    rob = robustness_benchmark(PARAMS, {"counter": _counter(period), "clock": _clock(period)},
                                cfg, seed=2)  # fmt: skip
     sel = rob.runs["controller"] == "counter"
     assert sel.sum() == (~sel).sum() > 0

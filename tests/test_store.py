@@ -35,11 +35,12 @@ from acrobot.analysis.sweep import (
     SweepInterrupted,
     run_sweep,
 )
+from acrobot.grids import torus
 
 P = AcrobotParams.paper()
 COMSIP = ComSip(P)
 SMALL = dict(
-    thp_deg=(-180.0, 180.0, 5), tha_deg=(-90.0, 90.0, 4), velocities=((0.0, 0.0), (1.0, -3.0)),
+    thp_deg=torus(5), tha_deg=(-90.0, 45.0, 4), rates=((0.0, 0.0), (1.0, -3.0)),
     t_final=3.0,
 )  # fmt: skip
 
@@ -53,7 +54,7 @@ CLI = (
 # the library's [-180, 180) in 10 points, as the command line spells it (LO,HI,N ends included)
 LONG = ["basin", "--thp", "-180,144,10", "--tha", "-180,144,10", "--t-final", "20",
         "--chunk-rows", "1", "--workers", "1"]  # fmt: skip
-LONG_GRID = dict(thp_deg=(-180.0, 180.0, 10), tha_deg=(-180.0, 180.0, 10), t_final=20.0)
+LONG_GRID = dict(thp_deg=(-180.0, 144.0, 10), tha_deg=(-180.0, 144.0, 10), t_final=20.0)  # LONG
 
 
 @pytest.fixture(scope="module")

@@ -86,16 +86,16 @@ def test_grid_is_n_by_n_at_rest_in_radians():
 
 
 def test_grid_spans_every_axis_with_a_range():
-    x = design_set("grid", thp_deg=(0, 10), tha_deg=(5, 5), dthp=(-20, 20), n=3)
+    x = design_set("grid", thp_deg=(0, 10), tha_deg=(5, 5), dthp_deg=(-20, 20), n=3)
     assert x.shape == (9, 4)  # θp x θ̇p, θa fixed, θ̇a fixed at 0
     assert np.all(x[:, 1] == math.radians(5))
     assert set(np.round(np.degrees(x[:, 2]), 9)) == {-20.0, 0.0, 20.0}
 
 
 def test_random_set_is_seeded_and_inside_the_box():
-    a = design_set("random", thp_deg=(-30, 30), tha_deg=(0, 45), dtha=(-10, 10), n=50, seed=3)
-    b = design_set("random", thp_deg=(-30, 30), tha_deg=(0, 45), dtha=(-10, 10), n=50, seed=3)
-    c = design_set("random", thp_deg=(-30, 30), tha_deg=(0, 45), dtha=(-10, 10), n=50, seed=4)
+    a = design_set("random", thp_deg=(-30, 30), tha_deg=(0, 45), dtha_deg=(-10, 10), n=50, seed=3)
+    b = design_set("random", thp_deg=(-30, 30), tha_deg=(0, 45), dtha_deg=(-10, 10), n=50, seed=3)
+    c = design_set("random", thp_deg=(-30, 30), tha_deg=(0, 45), dtha_deg=(-10, 10), n=50, seed=4)
     assert a.shape == (50, 4)
     assert np.array_equal(a, b) and not np.array_equal(a, c)
     d = np.degrees(a)
@@ -109,7 +109,7 @@ def test_random_set_is_seeded_and_inside_the_box():
     [
         {"kind": "sobol"},
         {"thp_deg": (10, -10)},
-        {"dtha": (1, float("nan"))},
+        {"dtha_deg": (1, float("nan"))},
         {"n": 1},
         {"kind": "random", "n": 0},
     ],

@@ -138,11 +138,11 @@ def test_compare_and_robustness_match_builtin_lqr():
     """The metrics kernel (compare) and the perturbed-loop kernel (robustness) run the user's
     copy exactly as the built-in LQR."""
     x0s = _x0s(4)
-    cmp = compare_controllers({"user": _user(), "lqr": LQR(PARAMS)}, PARAMS, x0s, 2.0)
+    cmp = compare_controllers(PARAMS, {"user": _user(), "lqr": LQR(PARAMS)}, x0s, 2.0)
     for m, v in cmp.rows["user"].items():
         assert np.array_equal(v, cmp.rows["lqr"][m], equal_nan=True), m
     cfg = RobustnessConfig.quick(t_final=1.5)
-    rob = robustness_benchmark({"user": _user(), "lqr": LQR(PARAMS)}, PARAMS, cfg, seed=1)
+    rob = robustness_benchmark(PARAMS, {"user": _user(), "lqr": LQR(PARAMS)}, cfg, seed=1)
     sel = rob.runs["controller"] == "user"
     assert sel.sum() == (~sel).sum() > 0
     for k in ("held", "diverged", "max_dev_deg", "max_abs_torque", "effort"):
@@ -223,7 +223,7 @@ def test_failure_inside_the_kernel_is_one_error_naming_the_controller(fn, what):
         lambda: simulate(PARAMS, ctrl, X0, 1.0, engine="python"),
         lambda: simulate_many(PARAMS, ctrl, _x0s(8), 1.0),
         lambda: simulate_many(PARAMS, [LQR(PARAMS), Saturated(ctrl, 1.0)], _x0s(2), 1.0),
-        lambda: compare_controllers({"late": ctrl}, PARAMS, _x0s(2), 1.0),
+        lambda: compare_controllers(PARAMS, {"late": ctrl}, _x0s(2), 1.0),
     ]
     for run in runs:
         with pytest.raises(ControllerError, match=msg) as e:

@@ -139,7 +139,8 @@ class SetResult(Record):
     ----------
     name : str
         The set, e.g. ``"torus 73² at rest"``.
-    x0 : ndarray, shape (N, 4)
+    x0s : ndarray, shape (N, 4)
+        The initial states [rad, rad/s].
     converged : ndarray of bool, shape (N,)
     settle_time : ndarray, shape (N,)
         [s], NaN where not converged.
@@ -150,7 +151,7 @@ class SetResult(Record):
     """
 
     name: str
-    x0: np.ndarray
+    x0s: np.ndarray
     converged: np.ndarray
     settle_time: np.ndarray
     max_abs_torque: np.ndarray
@@ -193,7 +194,7 @@ class SetResult(Record):
         """Every failing initial state with its kind (angles in degrees, rates in rad/s)."""
         out = []
         for i in np.flatnonzero(~self.converged):
-            x = self.x0[i]
+            x = self.x0s[i]
             out.append({
                 "thp_deg": float(np.degrees(x[0])),
                 "tha_deg": float(np.degrees(x[1])),
@@ -208,7 +209,7 @@ def evaluate_set(
     name: str,
     params: AcrobotParams,
     controller: Controller | None,
-    x0: np.ndarray,
+    x0s: np.ndarray,
     t_final: float = 30.0,
     dt: float = 1e-3,
     criterion: ConvergenceCriterion | None = None,
@@ -217,7 +218,8 @@ def evaluate_set(
     precision: str = "exact",
     stop: Any = None,
 ) -> SetResult:
-    """Run ``controller`` from every row of ``x0`` and classify the failures.
+    """Run ``controller`` from every row of ``x0s`` (N, 4) [rad, rad/s] and classify the
+    failures.
 
     The recorded tail (every 50 ms over the last ``hold`` s) is kept only for the block
     being run, so memory stays bounded. ``precision`` and ``stop`` are those of
@@ -230,8 +232,8 @@ def evaluate_set(
     rec = max(1, int(round(_RECORD_S / dt)))
     n_tail = max(1, int(round(crit.hold / (rec * dt))))
     parts = []
-    for s in range(0, len(x0), block):
-        r = simulate_many(params, controller, x0[s : s + block], t_final, dt=dt,
+    for s in range(0, len(x0s), block):
+        r = simulate_many(params, controller, x0s[s : s + block], t_final, dt=dt,
                           criterion=crit, torque_limit=torque_limit, record_every=rec,
                           precision=precision, stop=stop)  # fmt: skip
         assert r.x is not None  # recorded (record_every above)
@@ -239,7 +241,7 @@ def evaluate_set(
         parts.append((r.converged, r.settle_time, r.max_abs_torque, kind))
     return SetResult(
         name,
-        np.asarray(x0, dtype=float),
+        np.asarray(x0s, dtype=float),
         np.concatenate([p[0] for p in parts]),
         np.concatenate([p[1] for p in parts]),
         np.concatenate([p[2] for p in parts]),
@@ -273,7 +275,7 @@ def verify_design(
     *,
     torque_limit: float | None = None,
     n_torus: int = 73,
-    slices: Sequence[tuple[float, float]] = SLICE_RATES,
+    rates: Sequence[tuple[float, float]] = SLICE_RATES,
     n_slice: int | None = None,
     n_random: int = 2000,
     rate_max: float = 3.0,
@@ -296,8 +298,9 @@ def verify_design(
     n_torus, n_slice : int
         Points per angle of the torus at rest and of each slice (``n_slice`` defaults to
         ``n_torus``).
-    slices : sequence of (θ̇p, θ̇a)
-        Rates of the velocity slices [rad/s].
+    rates : sequence of (θ̇p, θ̇a)
+        Rates of the velocity slices [rad/s] (the name of the velocity pairs everywhere:
+        ``basin_map(rates=...)``, ``compare_grid(rates=...)``).
     n_random, rate_max, seed : int, float, int
         The random 4-D set.
     t_final, dt : float
@@ -316,7 +319,7 @@ def verify_design(
               precision=precision, stop=stop)  # fmt: skip
     sets = [evaluate_set(f"torus {n_torus}² at rest", params, controller,
                          torus_states(n_torus), **kw)]  # fmt: skip
-    for rp, ra in slices:
+    for rp, ra in rates:
         name = f"slice {n_slice}², (θ̇p, θ̇a) = ({rp:g}, {ra:g}) rad/s"
         x0 = torus_states(n_slice, (rp, ra))
         sets.append(evaluate_set(name, params, controller, x0, **kw))
@@ -353,22 +356,22 @@ class MujocoAgreement(Record):
 def mujoco_agreement(
     params: AcrobotParams,
     controller: Controller | None,
-    x0: np.ndarray,
+    x0s: np.ndarray,
     *,
     t_final: float = 30.0,
     dt: float = 1e-3,
     criterion: ConvergenceCriterion | None = None,
     torque_limit: float | None = None,
 ) -> MujocoAgreement:
-    """Outcome (converged or not) of each row of ``x0`` in this package's RK4 and under
+    """Outcome (converged or not) of each row of ``x0s`` (N, 4) in this package's RK4 and under
     MuJoCo's integrator (:func:`acrobot.mujoco.simulate`, same step and hold)."""
     from ..mujoco import simulate as mj_simulate
 
     crit = ConvergenceCriterion() if criterion is None else criterion
-    ours = simulate_many(params, controller, x0, t_final, dt=dt, criterion=crit,
+    ours = simulate_many(params, controller, x0s, t_final, dt=dt, criterion=crit,
                          torque_limit=torque_limit).converged  # fmt: skip
-    theirs = np.zeros(len(x0), dtype=bool)
-    for i, x in enumerate(x0):
+    theirs = np.zeros(len(x0s), dtype=bool)
+    for i, x in enumerate(x0s):
         tr = mj_simulate(params, controller, x, t_final, dt=dt, torque_limit=torque_limit)
         theirs[i] = crit.evaluate(tr.t, tr.x)[0]
     agree = ours == theirs

@@ -1,10 +1,11 @@
 """Basin of attraction: which initial states a controller brings to upright, on a grid.
 
 :func:`basin_map` runs the closed loop (:func:`acrobot.batch.simulate_many`: RK4, torque held
-over each step) from every point of a grid of initial angles ``θp × θa`` (degrees, ``[start,
-stop)`` with ``n`` points, endpoint excluded), for one or more initial-velocity slices
-``(θ̇p, θ̇a)`` [rad/s], and returns an :class:`xarray.Dataset` with dimensions
-``(velocity, theta_p, theta_a)``: ``converged`` (the
+over each step) from every point of a grid of initial angles ``θp × θa`` [deg] (an axis
+``(lo, hi, n)`` with both ends included, or the whole turn by name,
+:func:`acrobot.grids.torus`; the package's one grid convention, :mod:`acrobot.grids`), for
+one or more initial-velocity slices ``rates`` ``(θ̇p, θ̇a)`` [rad/s], and returns an
+:class:`xarray.Dataset` with dimensions ``(velocity, theta_p, theta_a)``: ``converged`` (the
 :class:`~acrobot.criteria.ConvergenceCriterion`), ``settle_time``, ``max_abs_torque``,
 ``x_final`` (with a ``state`` dimension), ``diverged``, ``t_diverged``, ``helicopter`` (the
 elbow travelled more than 2π) and ``theta_a_range``. Its attributes hold the full
@@ -41,6 +42,7 @@ from ..controllers import LQR, Compiled, ComSip, KernelSpec, Saturated
 from ..controllers.base import KIND_NAMES, Controller
 from ..controllers.compiled import KIND_COMPILED, ControllerError, resolve
 from ..criteria import ConvergenceCriterion
+from ..grids import Torus, axis_record, torus
 from ..integrate import steps
 from ..params import AcrobotParams
 from .basin_dataset import STATE_NAMES, basin_dataset
@@ -68,6 +70,9 @@ OUTPUTS = (
     Output("helicopter", "bool"),
     Output("theta_a_range", "float64"),
 )
+
+#: The default axis of both angles: the whole turn at 37 points (10° apart), 180° excluded.
+DEFAULT_AXIS = torus(37)
 
 #: The extra array of an early-stopped basin (``stop=True``).
 T_STOPPED = Output("t_stopped", "float64")
@@ -250,48 +255,29 @@ def _describe(controller: Any) -> dict[str, Any]:
     return {"name": type(controller).__name__, "description": describe_controller(controller)}
 
 
-def _grid_axis(value: Any, what: str) -> dict[str, Any]:
-    """``(start, stop, n)`` in degrees -> JSON axis with its ``values``."""
-    try:
-        start, stop, n = value
-    except (TypeError, ValueError):
-        raise ValueError(f"{what} must be (start, stop, n), got {value!r}") from None
-    start, stop = float(start), float(stop)
-    if not (math.isfinite(start) and math.isfinite(stop)):
-        raise ValueError(f"{what}: start and stop must be finite, got {start}, {stop}")
-    if isinstance(n, bool) or float(n) != int(n):
-        raise ValueError(f"{what}: n must be an integer, got {n!r}")
-    n = int(n)
-    if n < 1:
-        raise ValueError(f"{what}: the grid needs n >= 1 points, got {n}")
-    if not start < stop:
-        raise ValueError(f"{what}: start must be below stop, got [{start:g}, {stop:g})")
-    values = np.linspace(start, stop, n, endpoint=False)  # [start, stop), endpoint excluded
-    return {"start": start, "stop": stop, "n": n, "values": [float(v) for v in values]}
-
-
-def _velocities(value: Any) -> list[list[float]]:
+def _rates(value: Any) -> list[list[float]]:
     try:
         v = np.array(value, dtype=np.float64)
     except (TypeError, ValueError):
-        raise ValueError(f"velocities must be (dthp, dtha) pairs, got {value!r}") from None
+        raise ValueError(f"rates must be (dthp, dtha) pairs [rad/s], got {value!r}") from None
     if v.ndim == 1 and v.size == 2:
         v = v[None, :]
     if v.ndim != 2 or v.shape[1] != 2 or v.shape[0] < 1:
         raise ValueError(
-            f"velocities must be a non-empty list of (dthp, dtha) pairs [rad/s], got {value!r}"
+            f"rates must be a non-empty list of (dthp, dtha) pairs [rad/s], got {value!r}"
         )
     if not np.all(np.isfinite(v)):
-        raise ValueError("velocities must be finite")
+        raise ValueError("rates must be finite")
     return v.tolist()
 
 
 def basin_sweep(
     params: AcrobotParams,
     controller: Controller | None,
-    thp_deg: Sequence[float] = (-180.0, 180.0, 37),
-    tha_deg: Sequence[float] = (-180.0, 180.0, 37),
-    velocities: Sequence[Sequence[float]] = ((0.0, 0.0),),
+    *,
+    thp_deg: Torus | tuple[float, float, int] = DEFAULT_AXIS,
+    tha_deg: Torus | tuple[float, float, int] = DEFAULT_AXIS,
+    rates: Sequence[Sequence[float]] = ((0.0, 0.0),),
     t_final: float = 30.0,
     dt: float = 1e-3,
     criterion: ConvergenceCriterion | None = None,
@@ -313,7 +299,7 @@ def basin_sweep(
     Raises
     ------
     ValueError
-        Empty or reversed grid, bad velocities, non-positive ``t_final`` or ``dt``, a
+        Empty or reversed grid, bad rates, non-positive ``t_final`` or ``dt``, a
         controller the engine does not compile, an unknown ``precision``.
     """
     if precision not in ("exact", "fast"):
@@ -329,9 +315,9 @@ def basin_sweep(
     n_steps = steps(t_final, dt)
     if n_steps < 1:
         raise ValueError(f"t_final = {t_final} is shorter than one step dt = {dt}")
-    axes = {"theta_p_deg": _grid_axis(thp_deg, "theta_p"),
-            "theta_a_deg": _grid_axis(tha_deg, "theta_a")}  # fmt: skip
-    vel = _velocities(velocities)
+    axes = {"theta_p_deg": axis_record(thp_deg, "thp_deg"),
+            "theta_a_deg": axis_record(tha_deg, "tha_deg")}  # fmt: skip
+    vel = _rates(rates)
     config = {
         "kind": "basin_map",
         "params": params.to_dict(),
@@ -467,9 +453,10 @@ def _certificate(config: Mapping[str, Any]):
 def basin_map(
     params: AcrobotParams,
     controller: Controller | None,
-    thp_deg: Sequence[float] = (-180.0, 180.0, 37),
-    tha_deg: Sequence[float] = (-180.0, 180.0, 37),
-    velocities: Sequence[Sequence[float]] = ((0.0, 0.0),),
+    *,
+    thp_deg: Torus | tuple[float, float, int] = DEFAULT_AXIS,
+    tha_deg: Torus | tuple[float, float, int] = DEFAULT_AXIS,
+    rates: Sequence[Sequence[float]] = ((0.0, 0.0),),
     t_final: float = 30.0,
     dt: float = 1e-3,
     criterion: ConvergenceCriterion | None = None,
@@ -492,11 +479,13 @@ def basin_map(
         Any controller with a ``kernel_spec()`` the batch engine compiles: a registered
         family, a ``Saturated`` of one, ``Compiled(fn, data)``; a plain Python callable is
         refused (run it through ``compare_grid`` or ``simulate_many``).
-    thp_deg, tha_deg : (start, stop, n)
-        Initial θp and θa [deg]: ``n`` points over ``[start, stop)`` (endpoint excluded);
-        default 37 points over ``[-180, 180)``.
-    velocities : sequence of (dthp, dtha)
-        Initial-velocity slices [rad/s]; default one slice at rest.
+    thp_deg, tha_deg : (lo, hi, n) or Torus
+        Initial θp and θa [deg]: ``n`` points over ``[lo, hi]``, both ends included (the
+        package's grid convention, :mod:`acrobot.grids`), or a :class:`~acrobot.grids.Torus`;
+        default :data:`DEFAULT_AXIS` = ``torus(37)``, the whole turn at 37 points
+        ``−180° + 360° k/37`` (the duplicate end 180° excluded).
+    rates : sequence of (dthp, dtha)
+        Initial-velocity slices (θ̇p, θ̇a) [rad/s]; default one slice at rest.
     t_final, dt : float
         Duration and RK4 step [s].
     criterion : ConvergenceCriterion, optional
@@ -536,8 +525,9 @@ def basin_map(
     acrobot.analysis.sweep.SweepInterrupted
         Ctrl-C (finished chunks stay in the store).
     """
-    sweep = basin_sweep(params, controller, thp_deg, tha_deg, velocities, t_final, dt, criterion,
-                        precision, stop)  # fmt: skip
+    sweep = basin_sweep(params, controller, thp_deg=thp_deg, tha_deg=tha_deg, rates=rates,
+                        t_final=t_final, dt=dt, criterion=criterion, precision=precision,
+                        stop=stop)  # fmt: skip
     result = run_basin(sweep, store=store, chunk_rows=chunk_rows, scheduler=scheduler,
                        progress=progress, workers=workers, lock_timeout=lock_timeout)  # fmt: skip
     return basin_dataset(sweep, result.data)

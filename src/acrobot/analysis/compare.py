@@ -45,6 +45,7 @@ from ..batch import simulate_many
 from ..batch.engine import BLOCK_ROWS, BLOCK_STEPS
 from ..batch.metrics import run_metrics
 from ..criteria import ConvergenceCriterion
+from ..grids import Torus, axis_values
 from ..integrate import steps
 from ..kernels import controller_spec
 from ..params import AcrobotParams
@@ -337,8 +338,8 @@ def _summarise(name: str, r: Mapping[str, np.ndarray]) -> dict[str, Any]:
 
 
 def compare_controllers(
-    controllers: Mapping[str, Any],
     params: AcrobotParams,
+    controllers: Mapping[str, Any],
     x0s: np.ndarray,
     t_final: float,
     dt: float = 1e-3,
@@ -354,12 +355,12 @@ def compare_controllers(
 
     Parameters
     ----------
+    params : AcrobotParams
+        The plant (with its friction, if any); first, as in every entry point.
     controllers : mapping name -> controller
         Each a callable ``(t, x) -> τa`` [N m] (``None``: the passive plant). Built-in
         controllers run compiled; others through ``simulate_many`` with recording.
         Build them on the model the comparison is about (usually ``params`` itself).
-    params : AcrobotParams
-        The plant (with its friction, if any).
     x0s : array_like, shape (N, 4)
         Initial states (θp, θa, θ̇p, θ̇a) [rad, rad/s].
     t_final, dt : float
@@ -395,9 +396,12 @@ def compare_controllers(
     if precision not in ("exact", "fast"):
         raise ValueError(f"precision must be 'exact' or 'fast', got {precision!r}")
 
-    ctrls = _check_controllers(controllers)
     if not isinstance(params, AcrobotParams):
-        raise ValueError(f"params must be AcrobotParams, got {type(params).__name__}")
+        raise ValueError(
+            f"params must be AcrobotParams, got {type(params).__name__} (the plant comes "
+            "first: compare_controllers(params, controllers, x0s, t_final))"
+        )
+    ctrls = _check_controllers(controllers)
     crit = ConvergenceCriterion() if criterion is None else criterion
     if not isinstance(crit, ConvergenceCriterion):
         raise ValueError(f"criterion must be a ConvergenceCriterion, got {criterion!r}")
@@ -446,35 +450,19 @@ def compare_controllers(
     )
 
 
-def _axis(value: Sequence[float], what: str) -> np.ndarray:
-    try:
-        lo, hi, k = value
-    except (TypeError, ValueError):
-        raise ValueError(f"{what} must be (lo, hi, n), got {value!r}") from None
-    lo, hi = float(lo), float(hi)
-    if not (math.isfinite(lo) and math.isfinite(hi)):
-        raise ValueError(f"{what}: lo and hi must be finite, got {lo}, {hi}")
-    if isinstance(k, bool) or float(k) != int(k) or int(k) < 1:
-        raise ValueError(f"{what}: n must be a positive integer, got {k!r}")
-    k = int(k)
-    if k == 1:
-        if lo != hi:
-            raise ValueError(f"{what}: one point needs lo == hi, got [{lo:g}, {hi:g}]")
-        return np.array([lo])
-    if not lo < hi:
-        raise ValueError(f"{what}: lo must be below hi, got [{lo:g}, {hi:g}]")
-    return np.linspace(lo, hi, k)  # endpoints included
-
-
 def grid_states(
-    thp_deg: Sequence[float], tha_deg: Sequence[float], rates: Sequence[float] = (0.0, 0.0)
+    thp_deg: Torus | tuple[float, float, int],
+    tha_deg: Torus | tuple[float, float, int],
+    rates: Sequence[float] = (0.0, 0.0),
 ) -> tuple[np.ndarray, dict[str, Any]]:
     """Initial states on a grid of angles, θp-major (θa fastest).
 
     Parameters
     ----------
-    thp_deg, tha_deg : (lo, hi, n)
-        ``n`` points over ``[lo, hi]`` [deg], both ends included (``n = 1``: ``lo == hi``).
+    thp_deg, tha_deg : (lo, hi, n) or Torus
+        ``n`` points over ``[lo, hi]`` [deg], both ends included (``n = 1``: ``lo == hi``;
+        the package's grid convention, :mod:`acrobot.grids`), or the whole turn by name,
+        :func:`acrobot.grids.torus` (the duplicate end excluded).
     rates : (θ̇p, θ̇a)
         Initial rates of every point [rad/s].
 
@@ -484,8 +472,8 @@ def grid_states(
     grid : dict
         ``theta_p_deg``, ``theta_a_deg`` (the axis values), ``rates``.
     """
-    p = _axis(thp_deg, "theta_p")
-    a = _axis(tha_deg, "theta_a")
+    p = axis_values(thp_deg, "thp_deg")
+    a = axis_values(tha_deg, "tha_deg")
     try:
         r = tuple(float(v) for v in rates)
     except (TypeError, ValueError):
@@ -499,15 +487,15 @@ def grid_states(
 
 
 def compare_grid(
-    controllers: Mapping[str, Any],
     params: AcrobotParams,
-    thp_deg: Sequence[float] = (-30.0, 30.0, 7),
-    tha_deg: Sequence[float] = (-30.0, 30.0, 7),
+    controllers: Mapping[str, Any],
+    *,
+    thp_deg: Torus | tuple[float, float, int] = (-30.0, 30.0, 7),
+    tha_deg: Torus | tuple[float, float, int] = (-30.0, 30.0, 7),
+    rates: Sequence[float] = (0.0, 0.0),
     t_final: float = 20.0,
     dt: float = 1e-3,
     criterion: ConvergenceCriterion | None = None,
-    *,
-    rates: Sequence[float] = (0.0, 0.0),
     torque_limit: float | None = None,
     workers: int | None = None,
     labels: Mapping[str, str] | None = None,
@@ -515,8 +503,14 @@ def compare_grid(
 ) -> CompareResult:
     """:func:`compare_controllers` on the grid of :func:`grid_states` (kept in the result,
     for :func:`acrobot.viz.compare.plot_compare_basins`). Defaults: θp, θa in [-30, 30]° at
-    7 × 7 points, at rest, 20 s."""
+    7 × 7 points (both ends included, :mod:`acrobot.grids`), at rest (``rates`` (θ̇p, θ̇a)
+    [rad/s]), 20 s; everything after the controllers is keyword-only."""
+    if not isinstance(params, AcrobotParams):
+        raise ValueError(
+            f"params must be AcrobotParams, got {type(params).__name__} (the plant comes "
+            "first: compare_grid(params, controllers, thp_deg=..., tha_deg=...))"
+        )
     x0s, grid = grid_states(thp_deg, tha_deg, rates)
-    return compare_controllers(controllers, params, x0s, t_final, dt, criterion,
+    return compare_controllers(params, controllers, x0s, t_final, dt, criterion,
                                torque_limit=torque_limit, workers=workers, labels=labels,
                                grid=grid, precision=precision)  # fmt: skip

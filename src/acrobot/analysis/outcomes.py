@@ -33,6 +33,7 @@ from ..com import sip_jit
 from ..controllers.base import Controller
 from ..controllers.com_sip import ComSip
 from ..criteria import ConvergenceCriterion
+from ..grids import Torus, axis_values
 from ..params import AcrobotParams
 from ..records import Record
 from ..simulate import Trajectory
@@ -233,9 +234,9 @@ def judged_basin(
     params: AcrobotParams,
     ctrl: ComSip,
     label: str,
-    thp: tuple[float, float, int],
-    tha: tuple[float, float, int],
-    velocities: Sequence[Sequence[float]],
+    thp_deg: Torus | tuple[float, float, int],
+    tha_deg: Torus | tuple[float, float, int],
+    rates: Sequence[Sequence[float]],
     t_final: float,
     dt: float,
     hold: float,
@@ -253,9 +254,10 @@ def judged_basin(
     ctrl : Controller with ``kernel_spec`` and ``r_des`` (a ComSip)
     label : str
         Name of the run (kept in :class:`BasinRun`).
-    thp, tha : (start, stop, n)
-        Grid axes [deg], end excluded (:func:`~acrobot.analysis.basin.basin_sweep`).
-    velocities : sequence of (θ̇p, θ̇a)
+    thp_deg, tha_deg : Torus or (lo, hi, n)
+        Grid axes [deg] (:func:`~acrobot.analysis.basin.basin_sweep`: ``(lo, hi, n)`` both
+        ends included, a :class:`~acrobot.grids.Torus` half-open).
+    rates : sequence of (θ̇p, θ̇a)
         Velocity slices [rad/s].
     t_final, dt, hold : float
         Horizon T, RK4 step and judging window [s].
@@ -271,7 +273,8 @@ def judged_basin(
     -------
     BasinRun
     """
-    sweep = basin_sweep(params, ctrl, thp, tha, velocities, t_final, dt, precision=precision)
+    sweep = basin_sweep(params, ctrl, thp_deg=thp_deg, tha_deg=tha_deg, rates=rates,
+                        t_final=t_final, dt=dt, precision=precision)  # fmt: skip
     path = None if store is None else store(sweep.config_hash)
     result = run_basin(sweep, store=path, chunk_rows=chunk_rows, progress=False, workers=workers)
     ds = basin_dataset(sweep, result.data)
@@ -441,9 +444,10 @@ def mirror_check(
     return int(same.sum()), int(x0.shape[0])
 
 
-def sub_run(run: BasinRun, step: int, axis: tuple[float, float, int]) -> BasinRun | None:
-    """Every ``step``-th grid point of an at-rest run, if they are exactly ``axis``'s points."""
-    want = np.linspace(axis[0], axis[1], axis[2], endpoint=False)
+def sub_run(run: BasinRun, step: int, axis: Torus | tuple[float, float, int]) -> BasinRun | None:
+    """Every ``step``-th grid point of an at-rest run, if they are exactly ``axis``'s points
+    (:func:`acrobot.grids.axis_values`)."""
+    want = axis_values(axis, "axis")
     have = np.asarray(run.ds["theta_p"].values)[::step]
     if have.shape != want.shape or not np.array_equal(have, want):
         return None

@@ -12,11 +12,11 @@ order:
 3. resetting: their ``PointPIDController`` on **both** joints towards the goal angles
    (errors not wrapped; the error history, hence the integral and the derivative, runs over
    the whole episode; ``D = 0`` for the first two PID calls; its ``dt_pid`` is their default
-   1 ms, not the step) clipped to ``±tau_limit``, plus gravity compensation ``g(q)`` (the
+   1 ms, not the step) clipped to ``±torque_limit``, plus gravity compensation ``g(q)`` (the
    gravity part of ``b``, :func:`acrobot.dynamics._bias` at rest); the reset timer advances
    by ``t − t_last``. Otherwise the swing-up controller's elbow torque (its own limit), no
    shoulder torque;
-4. both torques clipped to ``±tau_limit`` (their plant ``mpar_nolim``: 6 N m on both).
+4. both torques clipped to ``±torque_limit`` (their plant ``mpar_nolim``: 6 N m on both).
 
 The uptime is theirs (``get_uptime``): the sum of ``t_k − t_{k−1}`` over the recorded rows
 ``k = 0 … N−1`` (the state at the start of each step; ``t_{−1} = 0``) whose tip is above
@@ -54,13 +54,13 @@ def _episode(p, kind, data, period, state, state0, goals, reset_times, gains, ru
     (updated in place) is set to ``state0`` at every reset, and the controller runs every
     ``period`` of its steps, counted from the episode's start and from the end of each
     reset (its torque held in between). ``gains = (kp, ki, kd, dt_pid)``;
-    ``run = (lim_a, tau_limit, t_final, dt, reset_length, height_thr, runaway)`` (the swing-up
+    ``run = (lim_a, torque_limit, t_final, dt, reset_length, height_thr, runaway)`` (the swing-up
     controller's limit and the plant's [N m], the episode and the step [s], the reset's length
     [s], the uptime's tip height [m], the runaway rate [rad/s]); ``goals`` (R, 2) target angles
     (θp, θa) [rad]; ``reset_times`` (R + 1,) [s] ending with ``inf``. Records row ``k`` into
     ``xrec[k]`` (4,), ``urec[k]`` (2,), ``trec[k]`` while ``k < len(trec)``. Returns
     ``(uptime [s], rows, resets started, k_fail)``."""
-    lim_a, tau_limit, t_final, dt = run[0], run[1], run[2], run[3]
+    lim_a, torque_limit, t_final, dt = run[0], run[1], run[2], run[3]
     reset_length, height_thr, runaway = run[4], run[5], run[6]
     kp, ki, kd, dt_pid = gains[0], gains[1], gains[2], gains[3]
     lp, la = p[0], p[1]
@@ -111,8 +111,8 @@ def _episode(p, kind, data, period, state, state0, goals, reset_times, gains, ru
                 d2 = kd * (e2 - e2_prev) / dt_pid
             e1_prev = e1
             e2_prev = e2
-            u1 = clip_torque(kp * e1 + ki * s1 * dt_pid + d1, tau_limit)
-            u2 = clip_torque(kp * e2 + ki * s2 * dt_pid + d2, tau_limit)
+            u1 = clip_torque(kp * e1 + ki * s1 * dt_pid + d1, torque_limit)
+            u2 = clip_torque(kp * e2 + ki * s2 * dt_pid + d2, torque_limit)
             gp, ga = bias_jit(p, thp, tha, 0.0, 0.0)  # gravity only: holds q at rest
             u1 += gp
             u2 += ga
@@ -127,8 +127,8 @@ def _episode(p, kind, data, period, state, state0, goals, reset_times, gains, ru
             wait -= 1
             u2 = u_ctrl
         last_t = t
-        u1 = clip_torque(u1, tau_limit)
-        u2 = clip_torque(u2, tau_limit)
+        u1 = clip_torque(u1, torque_limit)
+        u2 = clip_torque(u2, torque_limit)
         if k < n_rec:
             xrec[k, 0] = thp
             xrec[k, 1] = tha
@@ -165,7 +165,7 @@ def _gp_batch(p, kind, data, period, states, state0, goals, reset_times, gains, 
 def gp_episodes(
     p,
     spec,
-    tau_limit,
+    torque_limit,
     goals,
     reset_times,
     t_final,
@@ -198,7 +198,7 @@ def gp_episodes(
     trec = np.full(n_rec, np.nan)
     out_f = np.empty(e)
     out_i = np.empty((e, 3), dtype=np.int64)
-    run = (lim, tau_limit, t_final, dt, reset_length, height_thr, runaway)
+    run = (lim, torque_limit, t_final, dt, reset_length, height_thr, runaway)
     _gp_batch(
         np.ascontiguousarray(p, dtype=np.float64),
         int(kind),

@@ -42,7 +42,7 @@ from .options import (
 )
 from .validate import Outputs, check_request
 
-__all__ = ["register", "run", "parse_velocities", "library_axis"]
+__all__ = ["register", "run", "parse_velocities"]
 
 #: Refuse sweeps of more trajectory-steps than this (about an hour at 3e6 steps/s per core).
 MAX_TOTAL_STEPS = 2e10
@@ -62,15 +62,6 @@ def parse_velocities(text: str) -> list[tuple[float, float]]:
             )
         out.append(parse_numbers(",".join(parts), 2, "DTHP:DTHA"))
     return out  # type: ignore[return-value]  # pairs: parse_numbers(..., 2, ...)
-
-
-def library_axis(axis: tuple[float, float, int]) -> tuple[float, float, int]:
-    """The command line's ``LO,HI,N`` (ends included) as the ``(start, stop, n)`` over
-    ``[start, stop)`` of :func:`~acrobot.analysis.basin.basin_sweep`: the same N points."""
-    lo, hi, n = axis
-    if n == 1:
-        return lo, lo + 1.0, 1
-    return lo, lo + (hi - lo) * n / (n - 1), n
 
 
 def register(subparsers: Any) -> argparse.ArgumentParser:
@@ -180,9 +171,9 @@ def run(args: argparse.Namespace) -> int:
     velocities = [tuple(math.radians(v) for v in vel) for vel in velocities_deg]
     crit = criterion_from_args(args)
     precision = precision_from_args(args)
-    sweep = basin_sweep(params, ctrl, library_axis(args.thp), library_axis(args.tha),
-                        velocities, args.t_final, args.dt, crit, precision,
-                        args.stop)  # fmt: skip
+    sweep = basin_sweep(params, ctrl, thp_deg=args.thp, tha_deg=args.tha, rates=velocities,
+                        t_final=args.t_final, dt=args.dt, criterion=crit, precision=precision,
+                        stop=args.stop)  # fmt: skip
     n_steps = sweep.config["n_steps"]
     t0 = time.perf_counter()
     try:

@@ -129,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         x0s, grid = _random_states(args, rates), None
     labels = {k: controller_label(c) for k, c in ctrls.items()}
-    res = compare_controllers(ctrls, params, x0s, args.t_final, args.dt, crit,
+    res = compare_controllers(params, ctrls, x0s, args.t_final, args.dt, crit,
                               torque_limit=torque_limit_from_args(args), workers=args.workers,
                               labels=labels, grid=grid,
                               precision=precision_from_args(args))  # fmt: skip

@@ -153,7 +153,7 @@ def run(args: argparse.Namespace) -> int:
     _check_size(args, cfg, params, n_ctrl)
     ctrls = controllers_from_args(args, params)
     labels = {k: controller_label(c) for k, c in ctrls.items()}
-    res = robustness_benchmark(ctrls, params, cfg, args.seed, workers=args.workers,
+    res = robustness_benchmark(params, ctrls, cfg, args.seed, workers=args.workers,
                                labels=labels, precision=precision_from_args(args))  # fmt: skip
     total = res.info["steps"]
     clip = "no torque limit" if cfg.torque_limit is None else f"|τa| <= {cfg.torque_limit:g} N m"

@@ -33,6 +33,7 @@ from ..analysis.outcomes import (
 )
 from ..controllers import ComSip
 from ..controllers.com_sip import PAPER_GAINS
+from ..grids import Torus, torus
 from ..params import AcrobotParams
 from . import markdown as md
 from .config import VARIANT_NAMES, ReproConfig
@@ -60,13 +61,20 @@ _FRACTION_HEADERS = (
 Tuned = Mapping[str, Sequence[float]] | None
 
 
-def _angle_axis(n: int) -> tuple[float, float, int]:
-    return (-180.0, 180.0, int(n))
+def _angle_axis(n: int) -> Torus:
+    return torus(int(n))
 
 
-def _subgrid_axis(n: int, step: int) -> tuple[float, float, int]:
+def _subgrid_axis(n: int, step: int) -> Torus:
+    """Every ``step``-th point of the ``n``-point torus: the half-open part of the turn that
+    holds them (the same floats as the at-rest grid's, so its maps can be reused)."""
     m = -(-n // step)
-    return (-180.0, -180.0 + m * step * (360.0 / n), m)
+    return Torus(m, -180.0, -180.0 + m * step * (360.0 / n))
+
+
+#: The single angle 0 of the elbow line (recorded as the one-point half-open [0°, 1°) that
+#: the stores of the line have always held).
+_ZERO_AXIS = Torus(1, 0.0, 1.0)
 
 
 def combos(tuned: Tuned) -> list[tuple[str, str, tuple]]:
@@ -81,8 +89,8 @@ def _run(
     params: AcrobotParams,
     ctrl: ComSip,
     label: str,
-    thp: tuple[float, float, int],
-    tha: tuple[float, float, int],
+    thp: Torus,
+    tha: Torus,
     velocities: Sequence[Sequence[float]],
     t_final: float,
     stores: Path | None,
@@ -364,7 +372,7 @@ def section_horizon(
         for (variant, gname), per_h in data["runs"].items()
     }
     figures = {"horizon.png": plot_horizon_curves(cfg.horizons, curves)}
-    m = axis[2]
+    m = axis.n
     body = [
         f"Grid {m} × {m} (one point in {cfg.horizon_step} of the at-rest grid along each angle, "
         f"{cfg.horizon_step * 360.0 / cfg.rest_n:.3g}° steps), at rest, horizons "
@@ -437,7 +445,7 @@ def section_line(
     for variant, gname, g in combos(tuned):
         ctrl = ComSip(params, gains=tuple(float(v) for v in g), variant=variant)
         run = _run(
-            cfg, params, ctrl, f"line-{variant}-{gname}", _angle_axis(cfg.line_n), (0.0, 1.0, 1),
+            cfg, params, ctrl, f"line-{variant}-{gname}", _angle_axis(cfg.line_n), _ZERO_AXIS,
             [(0.0, 0.0)], cfg.rest_t, stores,
         )  # fmt: skip
         runs[(variant, gname)] = run

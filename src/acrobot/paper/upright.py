@@ -104,10 +104,10 @@ def _verify_all(cfg: ReproConfig, params: AcrobotParams, designs: list[Design], 
             ver = verify_design(params, d.controller, torque_limit=d.torque_limit,
                                 n_torus=cfg.upright_n, n_slice=cfg.upright_slice_n,
                                 n_random=cfg.upright_random, t_final=cfg.upright_t, dt=cfg.dt,
-                                slices=cfg.velocities, precision="fast", stop=stop)  # fmt: skip
+                                rates=cfg.velocities, precision="fast", stop=stop)  # fmt: skip
             kernel = "SIMD" + (", early stop" if stop is not None else "")
         table = ver.rows()
-        rob = robustness_benchmark({"design": d.controller}, params,
+        rob = robustness_benchmark(params, {"design": d.controller},
                                    rob_cfg.replace(torque_limit=d.torque_limit), seed=0,
                                    workers=cfg.workers, progress=False)  # fmt: skip
         rows.append({
@@ -175,7 +175,7 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
     lim = best.torque_limit
     ver = verify_design(params, best.controller, torque_limit=lim, n_torus=cfg.upright_n,
                         n_slice=cfg.upright_slice_n, n_random=cfg.upright_random,
-                        t_final=cfg.upright_t, dt=cfg.dt, slices=cfg.velocities)  # fmt: skip
+                        t_final=cfg.upright_t, dt=cfg.dt, rates=cfg.velocities)  # fmt: skip
     table = ver.rows()
     design_rows = _verify_all(cfg, params, designs, best, ver)
     pareto = _pareto(cfg, params, designs, design_rows)

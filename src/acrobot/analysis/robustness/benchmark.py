@@ -63,8 +63,8 @@ def robustness_size(
 
 
 def robustness_benchmark(
-    controllers: Mapping[str, Any],
     params: AcrobotParams,
+    controllers: Mapping[str, Any],
     config: RobustnessConfig | None = None,
     seed: int = 0,
     *,
@@ -78,11 +78,11 @@ def robustness_benchmark(
 
     Parameters
     ----------
+    params : AcrobotParams
+        The nominal plant; first, as in every entry point.
     controllers : mapping name -> controller
         Built-in controllers (with a compiled twin: ``kernel_spec()``), each built on the
         nominal model ``params`` (they keep it under model mismatch).
-    params : AcrobotParams
-        The nominal plant.
     config : RobustnessConfig, optional
         Default ``RobustnessConfig()``; :meth:`RobustnessConfig.quick` for a smoke test.
     seed : int
@@ -155,7 +155,10 @@ def _check_arguments(controllers, params, config, seed, precision):
     if not isinstance(cfg, RobustnessConfig):
         raise ValueError(f"config must be a RobustnessConfig, got {config!r}")
     if not isinstance(params, AcrobotParams):
-        raise ValueError(f"params must be AcrobotParams, got {type(params).__name__}")
+        raise ValueError(
+            f"params must be AcrobotParams, got {type(params).__name__} (the plant comes "
+            "first: robustness_benchmark(params, controllers, config))"
+        )
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     if not isinstance(controllers, Mapping) or not controllers:

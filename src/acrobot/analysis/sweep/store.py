@@ -38,9 +38,10 @@ def _flatten(value: Any, prefix: str = "") -> dict[str, Any]:
 
 
 def describe_difference(
-    stored: Mapping[str, Any], wanted: Mapping[str, Any], limit: int = 4
+    stored: Mapping[str, Any], wanted: Mapping[str, Any], max_items: int = 4
 ) -> str:
-    """``"key: <stored> in the store, <wanted> now; ..."`` for every leaf that differs."""
+    """``"key: <stored> in the store, <wanted> now; ..."`` for every leaf that differs (the
+    first ``max_items``, then how many more)."""
     a = _flatten(dict(stored))
     b = _flatten(dict(wanted))
     diffs = []
@@ -55,8 +56,8 @@ def describe_difference(
             diffs.append(f"{name}: {sa} in the store, {sb} now")
     if not diffs:
         return "same settings, different hash (store written by another version)"
-    more = f"; and {len(diffs) - limit} more" if len(diffs) > limit else ""
-    return "; ".join(diffs[:limit]) + more
+    more = f"; and {len(diffs) - max_items} more" if len(diffs) > max_items else ""
+    return "; ".join(diffs[:max_items]) + more
 
 
 def _grid_boxes(start: int, stop: int, shape: tuple[int, ...]) -> Iterator[tuple[tuple, int, int]]:

@@ -57,8 +57,8 @@ def design_set(
     kind: str = "grid",
     thp_deg: Sequence[float] = (-30.0, 30.0),
     tha_deg: Sequence[float] = (-30.0, 30.0),
-    dthp: Sequence[float] = (0.0, 0.0),
-    dtha: Sequence[float] = (0.0, 0.0),
+    dthp_deg: Sequence[float] = (0.0, 0.0),
+    dtha_deg: Sequence[float] = (0.0, 0.0),
     n: int = 7,
     seed: int = 0,
 ) -> np.ndarray:
@@ -71,14 +71,16 @@ def design_set(
         ``lo < hi``, all combinations, the other axes at their fixed value (default: an
         ``n x n`` grid of ``(θp, θa)`` at rest); rows ordered with θp slowest.
         ``"torus"``: the whole torus of ``(θp, θa)``, ``n x n`` points ``−180° + 360° k/n``
-        (the end excluded: −180° and 180° are one angle), the rates at ``dthp[0]``,
-        ``dtha[0]``; the angle ranges are ignored.
+        (the end excluded: −180° and 180° are one angle), the rates at ``dthp_deg[0]``,
+        ``dtha_deg[0]``; the angle ranges are ignored.
         ``"random"``: ``n`` states drawn uniformly from the box with
         ``numpy.random.default_rng(seed)``.
     thp_deg, tha_deg : (float, float)
         Ranges of the joint angles θp, θa [deg]; ``lo == hi`` fixes the value.
-    dthp, dtha : (float, float)
-        Ranges of the joint rates θ̇p, θ̇a [deg/s]; default at rest.
+    dthp_deg, dtha_deg : (float, float)
+        Ranges of the joint rates θ̇p, θ̇a [deg/s] (degrees, as the names say: the set is
+        drawn in the command line's units, so that a committed design set keeps its
+        states); default at rest.
     n : int
         Points per varying axis (grid, at least 2) or number of states (random, at least 1).
     seed : int
@@ -97,8 +99,8 @@ def design_set(
     ranges = [
         _range(thp_deg, "thp range"),
         _range(tha_deg, "tha range"),
-        _range(dthp, "dthp range"),
-        _range(dtha, "dtha range"),
+        _range(dthp_deg, "dthp_deg range"),
+        _range(dtha_deg, "dtha_deg range"),
     ]
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
         raise ValueError(f"n must be an integer, got {n!r}")
