@@ -642,12 +642,22 @@ def write_report(results: dict[str, dict]) -> None:
             f"{r['seconds']:.0f} | {r.get('cpu_seconds', math.nan):.0f} |"
         )
         if r.get("rerun"):
-            notes.append(f"`{r['path']}`: the mutants of {', '.join(r['rerun'])} were run "
+            notes.append(f"- `{r['path']}`: the mutants of {', '.join(r['rerun'])} were run "
                          "again after new tests (`--scope`); the table counts the last outcome "
                          "of each mutant, and its times add both runs.")  # fmt: skip
         if r.get("scopes"):
             lines[-1] = lines[-1].replace(f"`{r['path']}`", f"`{r['path']}` (only "
                                           f"{', '.join(r['scopes'])})", 1)  # fmt: skip
+    for key, target in TARGETS.items():
+        r = results.get(key)
+        if r is None:
+            notes.append(f"- `src/acrobot/{target.path}`: not run yet.")
+        elif r.get("scopes"):
+            src = (ROOT / "src" / "acrobot" / target.path).read_bytes()
+            rest = [m for m in mutants(src, target)
+                    if not any(_within(m.scope, s) for s in r["scopes"])]  # fmt: skip
+            notes.append(f"- `{r['path']}`: only the functions named were run; its other "
+                         f"{len(rest)} mutants were not run yet.")  # fmt: skip
     lines += notes and ["", *notes]
     lines += ["", "Wall times are on the shared 2-core machine, under `nice -n 19` beside other "
               "work, so they measure the load more than the tool; CPU is that of the test "
@@ -673,20 +683,26 @@ def write_report(results: dict[str, dict]) -> None:
 
 
 def _merge(old: dict, new: dict) -> dict:
-    """A full run's result with the outcomes of a later run over some scopes replacing
-    theirs (same module source): the counts and times are recounted."""
+    """An earlier run's result with the outcomes of a later run over some scopes replacing
+    theirs (same module source): the counts and times are recounted; the scopes are the
+    union (none: every mutant) of both runs'."""
     redone = {o["name"]: o for o in new["outcomes"]}
+    seen = {o["name"] for o in old["outcomes"]}
     outcomes = [redone.get(o["name"], o) for o in old["outcomes"]]
+    outcomes += [o for o in new["outcomes"] if o["name"] not in seen]
     n = len(outcomes)
     killed = sum(o["status"] in ("killed", "timeout") for o in outcomes)
     eq = sum(o["status"] == "equivalent" for o in outcomes)
+    seen_scopes = {s for s in new["scopes"] if any(_within(o["name"].split(":")[0], s)
+                                                   for o in old["outcomes"])}  # fmt: skip
     return old | {
         "outcomes": outcomes, "mutants": n, "killed": killed, "equivalent": eq,
         "survived": sum(o["status"] == "survived" for o in outcomes),
         "score": killed / (n - eq) if n > eq else 1.0,
         "seconds": old["seconds"] + new["seconds"],
         "cpu_seconds": old["cpu_seconds"] + new["cpu_seconds"],
-        "rerun": sorted(set(old.get("rerun", [])) | set(new["scopes"])),
+        "scopes": sorted(set(old["scopes"]) | set(new["scopes"])) if old.get("scopes") else [],
+        "rerun": sorted(set(old.get("rerun", [])) | (set(new["scopes"]) & seen_scopes)),
     }  # fmt: skip
 
 
@@ -723,7 +739,7 @@ def main(argv: Sequence[str] | None = None) -> None:
               f"{r.equivalent} equivalent: {100 * r.score:.1f} % in {r.seconds:.0f} s")  # fmt: skip
         new = asdict(r)
         old = results.get(key)
-        if r.scopes and old and old["source_sha256"] == r.source_sha256 and not old.get("scopes"):
+        if r.scopes and old and old["source_sha256"] == r.source_sha256:
             new = _merge(old, new)
         results[key] = new
         results = {k: results[k] for k in TARGETS if k in results}

@@ -374,3 +374,15 @@ def test_a_record_becomes_a_run_only_with_a_passive_shoulder() -> None:
     u[-1, 0] = 1e-9  # one sample drives the shoulder
     with pytest.raises(ValueError, match="drives the shoulder"):
         rg.Trajectory(t=rec.t, x=rec.x, u=u).to_run(PLANT)
+
+
+def test_a_swing_up_reached_at_the_second_to_last_sample_is_a_success() -> None:
+    """The final up run may be sample N − 2 alone (their loop skips sample N − 1): the
+    swing-up time is t_{N−2}, before the record's end, so it succeeded."""
+    n = 8
+    t = np.arange(n) * 0.5
+    x = np.zeros((n, 4))
+    x[:, 0] = np.pi
+    x[n - 2, 0] = 0.0
+    c = rg.criteria(PLANT, rg.Trajectory(t=t, x=x, u=np.zeros((n, 2))), t_final=t[-1])
+    assert c.swingup_time == t[n - 2] and c.success == 1
