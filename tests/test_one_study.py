@@ -54,7 +54,10 @@ def test_every_grid_is_the_same_states(x0s):
     np.testing.assert_array_equal(grid["theta_p_deg"], [-1.5, 0.0, 1.5])  # both ends
     lo, hi, n = AXIS
     np.testing.assert_array_equal(design_set("grid", (lo, hi), (lo, hi), n=n), x0s)
-    # the whole turn by name: the torus of verify_design, 180° not repeated
+    # the whole turn by name: the torus of verify_design, 180° not repeated. (At n = 4 the
+    # two computations agree bit for bit; torus_states' -180 + 360 k / n and Torus's
+    # linspace differ in the last bit for most n, 37 and 73 included: left as it is, both
+    # feed committed reports.)
     ring = torus_states(4)
     by_name, _ = grid_states(torus(4), torus(4))
     np.testing.assert_array_equal(by_name, ring)
