@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from acrobot.analysis import realaigym as rg
-from acrobot.analysis.realaigym import scoring
+from acrobot.analysis.realaigym import scoring, trajectory
 from acrobot.params import AcrobotParams
 
 DATA = Path(__file__).parent / "data" / "realaigym"
@@ -311,7 +311,7 @@ def test_reader_needs_increasing_uniform_time() -> None:
     rows = _rows(6)
     rows[4][0] += 1e-5 * 0.002  # printing noise: accepted
     assert len(rg.read_csv_text(_csv(rows)).t) == 6
-    assert scoring.UNIFORM_TOL == 1e-3
+    assert trajectory.UNIFORM_TOL == 1e-3
 
 
 def test_read_csv_reads_plain_and_gzip_and_refuses_what_it_cannot(tmp_path: Path) -> None:

@@ -165,7 +165,7 @@ REAL = {
     "acrobot.analysis.almost_global.SetResult": lambda: _verification().sets[0],
     "acrobot.analysis.compare.CompareResult": _compare,
     "acrobot.analysis.tune.result.TuneResult": _tune,
-    "acrobot.analysis.realaigym.scoring.Trajectory": _their_trajectory,
+    "acrobot.analysis.realaigym.trajectory.Trajectory": _their_trajectory,
     "acrobot.analysis.robustness.result.RobustnessResult": _robustness,
 }
 
