@@ -184,7 +184,8 @@ def save(path: str, only: str | None) -> None:
             cfg = GlobalPolicyConfig(n_disturbances=3, t_final=3.0)
             goals, times = draw_resets(cfg, 0, 3)
             thr = cfg.height * (params.lp + params.la)
-            r = gp_episodes(params.plant_array(), spec, cfg.tau_limit, goals, times,
+            lim = getattr(cfg, "torque_limit", getattr(cfg, "tau_limit", None))  # renamed
+            r = gp_episodes(params.plant_array(), spec, lim, goals, times,
                             cfg.t_final, cfg.dt, (cfg.kp, cfg.ki, cfg.kd, cfg.dt_pid),
                             cfg.reset_length, thr, 1e5, 200)  # fmt: skip
             for j, a in enumerate(r):
