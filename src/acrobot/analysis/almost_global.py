@@ -66,8 +66,12 @@ SLICE_RATES: tuple[tuple[float, float], ...] = ((1.0, 0.0), (3.0, 0.0), (0.0, 1.
 
 def torus_states(n: int, rates: Sequence[float] | np.ndarray = (0.0, 0.0)) -> np.ndarray:
     """The ``n × n`` torus of ``(θp, θa)`` at ``−180° + 360° k/n`` (θp slowest, computed in
-    degrees and converted, so that every design set and map of the project has the same
-    states bit for bit) with the given rates [rad/s]; shape (n², 4)."""
+    degrees and converted, so that every design set and verification of the project has the
+    same states bit for bit) with the given rates [rad/s]; shape (n², 4).
+
+    The basin maps' :func:`acrobot.grids.torus` axis (``linspace(..., endpoint=False)``) is
+    the same angles but not always the same bits: the two roundings differ in the last bit
+    for some ``n`` (10 of the 73 angles at ``n = 73``; none at 24, 36 or 37)."""
     if n < 1:
         raise ValueError(f"n must be >= 1, got {n}")
     ang = np.radians(-180.0 + 360.0 * np.arange(n) / n)
