@@ -68,7 +68,8 @@ OPTIONS = {
               "--rate-tol", "--angle-tol-deg", "--chunk-rows"],
     "compare": ["--thp", "--tha", "--rates", "--n", "--seed", "--controllers", "--t-final",
                 "--hold"],
-    "tune": ["--thp", "--dthp", "--n", "--gain-range", "--budget", "--t-final", "--hold"],
+    "tune": ["--thp", "--dthp", "--n", "--gain-range", "--budget", "--study-budget",
+             "--t-final", "--hold"],
     "robustness": ["--delay-ms", "--velocity-noise", "--lag", "--n-starts", "--t-final"],
     "kapitza": ["--x0", "--t-final", "--dt", "--harmonics", "--transient", "--record-every"],
 }  # fmt: skip

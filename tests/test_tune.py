@@ -242,6 +242,31 @@ def test_a_resumed_study_equals_a_straight_run(tmp_path, straight5):
     assert again.n_trials == 5 and trials_of(again) == trials_of(straight5)
 
 
+def test_trials_are_the_calls_own_and_resume_the_same(tmp_path, straight5):
+    # trials=k: k more complete trials, whatever the study held; the same trials as a
+    # straight run, since a trial's seed is its place in the study
+    url = sqlite_url(tmp_path / "own.db")
+    first = tiny_search(url, None, trials=3)
+    assert first.n_trials == 3 and first.info["ran"] == [0, 1, 2] and first.budget is None
+    more = tiny_search(url, None, trials=2)
+    assert more.resumed_from == 3 and more.n_trials == 5 and more.info["ran"] == [3, 4]
+    assert trials_of(more) == trials_of(straight5)
+    # with the study's budget too: whichever comes first
+    assert tiny_search(url, 6, trials=4).n_trials == 6
+    assert tiny_search(url, 9, trials=1).n_trials == 7
+
+
+@pytest.mark.parametrize(
+    ("budget", "trials", "match"),
+    [(None, None, "give a budget"), (0, None, "budget must be a positive"),
+     (None, 0, "trials must be a positive"), (3, 1.5, "trials must be a positive"),
+     (True, None, "budget must be a positive")],
+)  # fmt: skip
+def test_budgets_are_positive_integers_and_one_is_given(budget, trials, match):
+    with pytest.raises(ValueError, match=match):
+        tiny_search(None, budget, trials=trials)
+
+
 def test_a_study_made_for_another_problem_is_refused(tmp_path):
     url = sqlite_url(tmp_path / "s.db")
     tiny_search(url, 1)
@@ -273,6 +298,9 @@ def test_two_processes_share_a_study_and_stop_at_the_budget(tmp_path):
     r = tiny_search(sqlite_url(tmp_path / "par.db"), 4, processes=2)
     assert r.n_trials == 4 and r.info["processes"] == 2
     assert r.history["reference"][0]
+    # the call's own trials are counted over all its processes: 3 more, not 3 each
+    more = tiny_search(sqlite_url(tmp_path / "par.db"), None, trials=3, processes=2)
+    assert more.n_trials == 7 and len(more.info["ran"]) == 3 and more.info["processes"] == 2
 
 
 # --------------------------------------------------------------------------------- CLI
@@ -297,18 +325,49 @@ def test_cli_runs_are_reproducible(capsys, tmp_path):
     assert any(line.endswith("(paper's gains)") for line in table)
 
 
-def test_cli_resume_continues_to_the_budget(capsys, tmp_path):
+def _complete_in(path: Path) -> int:
+    with sqlite3.connect(path) as db:
+        return db.execute("select count(*) from trials where state = 'COMPLETE'").fetchone()[0]
+
+
+@pytest.mark.parametrize("resume", [["--study-budget", "4"], ["--budget", "2"]])
+def test_cli_resume_continues_to_the_budget(capsys, tmp_path, resume):
+    # an interrupted study (2 of 4) is finished by --study-budget 4, or by --budget 2 (two
+    # more of this worker's own): the same study as a straight run of --budget 4
     s, r = tmp_path / "s.db", tmp_path / "r.db"
     code, out_straight, _ = cli(capsys, "tune", *TINY, "--budget", "4", "--study", str(s))
+    assert "budget:      4 trials of this worker\n" in out_straight
     assert cli(capsys, "tune", *TINY, "--budget", "2", "--study", str(r))[0] == 0
-    code, out, err = cli(capsys, "tune", *TINY, "--budget", "4", "--study", str(r))
+    code, out, err = cli(capsys, "tune", *TINY, *resume, "--study", str(r))
     assert code == 0, err
     assert "(continued from 2 complete trials), 4 complete trials" in out
+    assert "this worker: 2 trials (2, 3)" in out
     # everything from the best trial on is the same as a straight run
     assert out.split("best:", 1)[1] == out_straight.split("best:", 1)[1]
-    with sqlite3.connect(r) as db:
-        n = db.execute("select count(*) from trials where state = 'COMPLETE'").fetchone()[0]
-    assert n == 4
+    assert _complete_in(r) == 4
+
+
+def test_cli_budget_is_the_workers_own_and_study_budget_the_studys(capsys, tmp_path):
+    s = tmp_path / "s.db"
+    assert cli(capsys, "tune", *TINY, "--budget", "2", "--study", str(s))[0] == 0
+    # --budget on a continued study: that many more
+    code, out, err = cli(capsys, "tune", *TINY, "--budget", "2", "--study", str(s))
+    assert code == 0 and "(continued from 2 complete trials), 4 complete trials" in out, err
+    # --study-budget on a study that holds it: nothing runs
+    code, out, err = cli(capsys, "tune", *TINY, "--study-budget", "3", "--study", str(s))
+    assert code == 0, err
+    assert "budget:      until the study holds 3 complete trials\n" in out
+    assert "4 complete trials; it already held more than the --study-budget of 3" in out
+    assert "this worker: 0 trials\n" in out
+    # both: whichever comes first
+    code, out, err = cli(capsys, "tune", *TINY, "--budget", "1", "--study-budget", "9",
+                         "--study", str(s))  # fmt: skip
+    assert code == 0 and "this worker: 1 trials (4)" in out, err
+    assert "1 trials of this worker, or until the study holds 9 complete trials, whichever" in out
+    code, out, err = cli(capsys, "tune", *TINY, "--budget", "5", "--study-budget", "6",
+                         "--study", str(s))  # fmt: skip
+    assert code == 0 and "this worker: 1 trials (5)" in out, err
+    assert _complete_in(s) == 6
 
 
 def test_cli_writes_the_history_plot(capsys, tmp_path):
@@ -341,6 +400,11 @@ def not_a_db(tmp_path) -> Path:
 BAD = [
     ["--budget", "0"],
     ["--budget", "x"],
+    ["--budget", "-3"],
+    ["--budget", "2.5"],
+    ["--study-budget", "0"],
+    ["--study-budget", "x"],
+    ["--study-budget", "-1"],
     ["--gain-range", "5,5"],
     ["--gain-range", "10,-10"],
     ["--kdr-range", "1,0"],
@@ -400,3 +464,16 @@ def test_console_script_prints_no_traceback_and_no_bar_off_a_tty(tmp_path):
     )
     assert bad.returncode == 2 and len(bad.stderr.splitlines()) == 1
     assert "Traceback" not in bad.stderr
+
+
+def test_ctrl_c_on_a_stored_study_says_how_to_continue_it(capsys):
+    from acrobot.cli.tune import _named_errors
+
+    with pytest.raises(KeyboardInterrupt), _named_errors("sqlite:///x.db", "x.db"):
+        raise KeyboardInterrupt
+    err = capsys.readouterr().err
+    assert err.startswith("acrobot tune: study x.db keeps its complete trials")
+    assert "--study-budget N stops when it holds N" in err and len(err.splitlines()) == 1
+    with pytest.raises(KeyboardInterrupt), _named_errors(None, "in memory"):
+        raise KeyboardInterrupt
+    assert capsys.readouterr().err == ""  # nothing to continue

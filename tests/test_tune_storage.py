@@ -94,17 +94,22 @@ def ran(out: str) -> list[int]:
     return nums
 
 
-def test_two_workers_share_one_study_and_its_budget(storage, tmp_path):
+@pytest.mark.parametrize("budget", [["--budget", "3"], ["--study-budget", "6"]],
+                         ids=["budget 3 each", "study-budget 6"])  # fmt: skip
+def test_two_workers_share_one_study_and_its_budget(storage, tmp_path, budget):
+    # --budget 3: each worker runs 3 of its own (3 + 3 = 6); --study-budget 6: both run
+    # until the study holds 6
     designs = [tmp_path / "a.json", tmp_path / "b.json"]
+    name = "two" + budget[0]  # one PostgreSQL database serves the module: a study per case
     procs = [
-        acrobot(*TINY, "--budget", "6", "--storage", storage, "--study-name", "two",
+        acrobot(*TINY, *budget, "--storage", storage, "--study-name", name,
                 "--write-design", str(d))
         for d in designs
     ]  # fmt: skip
     results = [finish(p) for p in procs]
     for code, _, err in results:
         assert code == 0, err
-    trials = states(study_of(storage, "two"))
+    trials = states(study_of(storage, name))
     complete = trials["COMPLETE"]
     assert len(complete) == 6
     # no point tried twice, and every complete trial was run by exactly one of the workers
@@ -112,14 +117,18 @@ def test_two_workers_share_one_study_and_its_budget(storage, tmp_path):
     assert len(points) == 6
     mine = [ran(out) for _, out, _ in results]
     assert sorted(mine[0] + mine[1]) == sorted(t.number for t in complete)
+    if budget[0] == "--budget":
+        assert [len(m) for m in mine] == [3, 3]
     assert sum(bool(t.user_attrs.get("reference")) for t in complete) == 1
     # trials failed on purpose (a surplus ask in a race) were never evaluated
     assert all("values" not in t.user_attrs for t in trials.get("FAIL", []))
-    # each worker's design is the study's best
+    # each worker's design is the study's best when it stopped (the last one's is the
+    # study's; with --study-budget, both stopped on the full study)
     a, b = (json.loads(d.read_text()) for d in designs)
-    assert a["values"] == b["values"]
     best = max(complete, key=lambda t: t.value)
-    assert a["values"] == pytest.approx(best.user_attrs["values"])
+    assert pytest.approx(best.user_attrs["values"]) in (a["values"], b["values"])
+    if budget[0] == "--study-budget":
+        assert a["values"] == b["values"]
 
 
 @pytest.mark.parametrize("backend", [pytest.param("sqlite", marks=pytest.mark.slow), "postgresql"])
@@ -129,7 +138,7 @@ def test_a_killed_worker_is_failed_by_heartbeat_and_the_study_finishes(backend, 
         if backend == "sqlite"
         else request.getfixturevalue("postgres")
     )
-    args = [*LONG, "--budget", "2", "--storage", storage, "--heartbeat", "1",
+    args = [*LONG, "--study-budget", "2", "--storage", storage, "--heartbeat", "1",
             "--study-name", "kill"]  # fmt: skip
     from acrobot.analysis.tune.study import open_storage
 
@@ -182,7 +191,8 @@ def test_study_names_on_one_database_stay_separate(storage, capsys):
                  "--study-name", "g"]) == 0  # fmt: skip
     out = capsys.readouterr().out
     assert "(new), 1 complete trials" in out
-    assert "(continued from 1 complete trials), 2 complete trials" in out
+    # --budget is this worker's own trials: 2 more on a continued study
+    assert "(continued from 1 complete trials), 3 complete trials" in out
 
 
 def test_the_password_appears_in_no_output_and_no_file(postgres, tmp_path):

@@ -25,6 +25,8 @@ __all__ = ["register"]
 #: Environment variable holding the storage URL when neither ``--storage`` nor ``--study`` is
 #: given (so that a password need not appear on a command line).
 ENV_STORAGE = "ACROBOT_STORAGE"
+#: Trials a worker runs when neither ``--budget`` nor ``--study-budget`` is given.
+DEFAULT_BUDGET = 50
 #: Options giving the range of one gain, in the order of the gains.
 _GAIN_OPTIONS = ("kpt_range", "kdt_range", "kpr_range", "kdr_range")
 _GAIN_LABELS = ("Kpθ", "Kdθ", "Kpr", "Kdr")
@@ -49,7 +51,8 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         "rest, 20 s runs, RK4 at dt = 1e-3 s, 50 trials, seed 0.",
         epilog=grid_epilog(
             "acrobot tune --budget 80 --study design.db --plot history.png (run it again to "
-            "continue; a larger --budget extends the study). An axis LO,HI takes N from --n; "
+            "continue: --budget 20 runs 20 more trials, --study-budget 80 finishes an "
+            "interrupted study at 80). An axis LO,HI takes N from --n; "
             "LO = HI fixes it. One process with a seed is reproducible bit for bit, also "
             "across a resume; --processes > 1 is not."
         ),
@@ -91,9 +94,20 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     se.add_argument(
         "--budget",
         type=positive_int,
-        default=50,
+        default=None,
         metavar="N",
-        help="complete trials the study should hold (default: 50)",
+        help="complete trials this worker runs itself, in all its --processes: trials of other "
+        "workers, or already in a continued study, do not count (two workers with --budget 3 "
+        f"add 6); default {DEFAULT_BUDGET} unless --study-budget is given",
+    )
+    se.add_argument(
+        "--study-budget",
+        type=positive_int,
+        default=None,
+        metavar="N",
+        help="stop when the study holds N complete trials in all, every worker's and those "
+        "it held before (failed trials do not count; a search prunes none): the way to "
+        "finish an interrupted study at N; with --budget, whichever comes first",
     )
     se.add_argument(
         "--gain-range",
@@ -135,7 +149,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         default=None,
         help="Optuna RDB URL of the study, e.g. sqlite:///study.db or "
         "postgresql://user:password@host/db (several workers on one URL and --study-name "
-        f"share the study and its --budget); default ${ENV_STORAGE} if set, else --study or "
+        f"share the study, and its --study-budget); default ${ENV_STORAGE} if set, else --study or "
         "in memory. The password is shown masked",
     )
     se.add_argument(

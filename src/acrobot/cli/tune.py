@@ -13,8 +13,10 @@ for (``--set``, ``--thp``, ``--tha``, ``--dthp``, ``--dtha``, ``--n``), then sea
 ``(Kpθ, Kdθ, Kpr, Kdr)`` with Optuna's TPE (:func:`acrobot.analysis.tune.tune_gains`): the
 largest converged fraction first, then the shortest mean settle time, then the lowest peak
 torque. The paper's printed gains (900, 900, 350, -900) are trial 0, for comparison. With
-``--study FILE.db`` the study lives in SQLite: the same command run again continues it up to
-``--budget`` complete trials (and no further). Defaults: the paper's plant, the ``literal``
+``--study FILE.db`` the study lives in SQLite and the same command run again continues it:
+``--budget N`` is the trials this worker runs itself (N more on a continued study),
+``--study-budget N`` stops when the study holds N complete trials in all (the way to finish
+an interrupted study). Defaults: the paper's plant, the ``literal``
 variant, a 7 x 7 grid of θp, θa in [-30°, 30°] at rest, 20 s runs at dt = 1e-3 s.
 """
 
@@ -30,7 +32,7 @@ from typing import Any
 
 from ..controllers.registry import FAMILIES
 from ..extras import require
-from ._tune_parser import _GAIN_LABELS, _GAIN_OPTIONS, ENV_STORAGE, register
+from ._tune_parser import _GAIN_LABELS, _GAIN_OPTIONS, DEFAULT_BUDGET, ENV_STORAGE, register
 from .options import (
     criterion_from_args,
     plant_from_args,
@@ -168,11 +170,18 @@ def _storage(args: argparse.Namespace) -> tuple[str | None, str]:
 @contextlib.contextmanager
 def _named_errors(url: str | None, label: str):
     """Errors of Optuna and SQLAlchemy as one line naming the storage by ``label``, never by
-    its URL (whose password is masked wherever it might appear)."""
+    its URL (whose password is masked wherever it might appear); a Ctrl-C on a stored study
+    says how to continue it."""
     from ..analysis.tune.storage import scrub
 
     try:
         yield
+    except KeyboardInterrupt:
+        if url is not None:
+            print(f"acrobot tune: study {label} keeps its complete trials: the same command "
+                  "runs --budget more; --study-budget N stops when it holds N in all",
+                  file=sys.stderr)  # fmt: skip
+        raise
     except (ValueError, OSError) as e:
         if url is None:
             raise
@@ -182,6 +191,20 @@ def _named_errors(url: str | None, label: str):
             raise
         text = scrub(str(e), url).split("(Background on")[0].strip()
         raise ValueError(f"study {label}: {type(e).__name__}: {text}") from None
+
+
+def _budgets(args: argparse.Namespace) -> tuple[int | None, int | None, str]:
+    """The study's budget, this worker's own (None: no such limit) and a line saying so."""
+    own = args.budget
+    if own is None and args.study_budget is None:
+        own = DEFAULT_BUDGET
+    parts = []
+    if own is not None:
+        parts.append(f"{own} trials of this worker")
+    if args.study_budget is not None:
+        parts.append(f"until the study holds {args.study_budget} complete trials")
+    how = ", or ".join(parts) + (", whichever comes first" if len(parts) == 2 else "")
+    return args.study_budget, own, how
 
 
 def _ran(res: Any) -> str:
@@ -221,6 +244,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"acrobot tune: params {source}, comsip {args.variant}")
     print(f"design set:  {set_desc}")
     print(f"runs:        rk4, dt = {args.dt:g} s, t_final = {args.t_final:g} s; {crit.describe()}")
+    study_budget, own, how = _budgets(args)
     print(
         "search:      TPE, seed "
         f"{args.seed}, {args.startup} startup trials, gains in "
@@ -228,6 +252,7 @@ def run(args: argparse.Namespace) -> int:
             f"{lab} [{lo:g}, {hi:g}]" for lab, (lo, hi) in zip(_GAIN_LABELS, ranges, strict=True)
         )
     )
+    print(f"budget:      {how}")
     existed = args.study is not None and Path(args.study).exists()
     if storage is not None and args.study is None:
         print(f"storage:     {label}, study {args.study_name!r}")
@@ -235,7 +260,7 @@ def run(args: argparse.Namespace) -> int:
         res = tune_gains(
             params,
             x0s,
-            args.budget,
+            study_budget,
             seed=args.seed,
             variant=args.variant,
             ranges=ranges,
@@ -249,6 +274,7 @@ def run(args: argparse.Namespace) -> int:
             reference=None if args.no_reference else PAPER_GAINS,
             n_startup=args.startup,
             heartbeat=args.heartbeat,
+            trials=own,
         )
     if storage is None:
         where = "in memory"
@@ -257,8 +283,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         where = f"{label} (new)"
     note = ""
-    if res.n_trials > res.budget:
-        note = f"; it already held more than the budget of {res.budget}"
+    if res.budget is not None and res.n_trials > res.budget:
+        note = f"; it already held more than the --study-budget of {res.budget}"
     print(f"study:       {where}, {res.n_trials} complete trials{note}")
     if storage is not None:
         print(_ran(res))
@@ -322,9 +348,11 @@ def _run_family(args: argparse.Namespace) -> int:
           f"{precision_label(precision_from_args(args))}; {crit.describe()}")  # fmt: skip
     if storage is not None:
         print(f"storage:     {label}, study {args.study_name!r}")
+    study_budget, own, how = _budgets(args)
+    print(f"budget:      {how}")
     with _named_errors(storage, label):
         res = tune_design(
-            args.family, params, x0s, args.budget, args.seed, sampler=sampler,
+            args.family, params, x0s, study_budget, args.seed, trials=own, sampler=sampler,
             torque_limit=args.torque_limit, options=options, search=args.search, ranges=ranges,
             reference=None if args.no_reference else (warm or True), fixed=warm,
             objective=args.objective or "graded", t_final=args.t_final, dt=args.dt,

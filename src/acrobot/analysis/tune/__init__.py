@@ -83,13 +83,15 @@ budget of 5 and a study run with a budget of 3 and then resumed to 5 contain the
 trials, bit for bit (tested).
 
 Several workers (``processes > 1``, or several ``acrobot tune`` processes on one storage URL
-and study name, on one host or many) share one study: each runs trials until the study holds
-``budget`` complete ones; a trial asked when the budget is already taken is failed
-unevaluated, so no trial is run twice and the study ends with exactly ``budget`` complete
-trials. Every trial gets its own ``k``, so two workers never sample the same point. What is
-reproducible per seed is then each trial given the history it saw; the history itself (which
-trials were complete when another one was sampled) depends on timing, so two runs of the
-same command with several workers hold different trials. A worker killed mid-trial leaves a
+and study name, on one host or many) share one study. With the study's ``budget``, each runs
+trials until the study holds ``budget`` complete ones; a trial asked when the budget is
+already taken is failed unevaluated, so no trial is run twice and the study ends with exactly
+``budget`` complete trials. With a call's own ``trials`` instead, each runs that many of its
+own (two workers with ``trials=3`` add 6). Every trial gets its own ``k``, so two workers
+never sample the same point. What is reproducible per seed is then each trial given the
+history it saw; the history itself (which trials were complete when another one was sampled)
+depends on timing, so two runs of the same command with several workers hold different
+trials. A worker killed mid-trial leaves a
 running trial that its heartbeat (:func:`open_storage`) marks failed; its point is tried
 again once by a live worker. The batch engine itself is deterministic row by row whatever
 its thread count.

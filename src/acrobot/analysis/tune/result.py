@@ -57,8 +57,9 @@ class TuneResult(Record):
         parameter vectors), and for CoM-SIP families ``gains``, shape (T, 4).
     n_trials : int
         Complete trials in the study.
-    budget : int
-        Requested number of complete trials.
+    budget : int or None
+        The study's budget: the complete trials it was to hold (None: none was given, only
+        this call's own, ``info["trials"]``).
     resumed_from : int
         Complete trials the study held before this call.
     study_name : str
@@ -67,7 +68,8 @@ class TuneResult(Record):
         (:func:`~acrobot.analysis.tune.storage.mask_url`), or None for an in-memory study.
     info : dict
         ``problem`` (what the study was made for), ``elapsed`` [s], ``processes``, ``ran``
-        (the numbers of the trials this call completed, in all its processes).
+        (the numbers of the trials this call completed, in all its processes), ``trials``
+        (this call's own budget, or None).
     """
 
     family: str
@@ -84,7 +86,7 @@ class TuneResult(Record):
     top: list[dict[str, Any]]
     history: dict[str, np.ndarray]
     n_trials: int
-    budget: int
+    budget: int | None
     resumed_from: int
     study_name: str
     storage: str | None
@@ -94,8 +96,9 @@ class TuneResult(Record):
         lim = self.info.get("problem", {}).get("torque_limit")
         vals = ", ".join(f"{k} = {v:.4g}" for k, v in list(self.values.items())[:6])
         more = ", …" if len(self.values) > 6 else ""
+        budget = "" if self.budget is None else f" (budget {self.budget})"
         return [
-            f"{self.family}: best trial {self.trial} of {self.n_trials} (budget {self.budget}), "
+            f"{self.family}: best trial {self.trial} of {self.n_trials}{budget}, "
             f"|τa| <= {lim if lim is not None else 'inf'} N m",
             f"converged {self.converged}/{self.n_states} ({self.fraction:.1%}), mean settle "
             f"{self.mean_settle:.3g} s, peak |τa| {self.max_torque:.4g} N m",

@@ -38,9 +38,10 @@ def tune_design(
     family: str,
     params: AcrobotParams,
     x0s: np.ndarray,
-    budget: int,
+    budget: int | None,
     seed: int = 0,
     *,
+    trials: int | None = None,
     sampler: str = "tpe",
     torque_limit: float | None = None,
     options: Mapping[str, str] | None = None,
@@ -72,12 +73,21 @@ def tune_design(
         Plant, and the model inside the controller.
     x0s : ndarray, shape (N, 4)
         Design states [rad, rad/s], e.g. from :func:`design_set`.
-    budget : int
-        Complete trials the study should hold at the end (a resumed study runs only the
-        missing ones; several workers on one stored study share it: each one runs trials
-        until the study holds ``budget``, and none is run twice).
+    budget : int or None
+        The study's budget: stop when the study holds ``budget`` complete trials, counting
+        every worker's and those it held before (a resumed study runs only the missing ones;
+        several workers on one stored study share it: each one runs trials until the study
+        holds ``budget``, none is run twice and the study ends with exactly ``budget``).
+        Complete means Optuna's ``COMPLETE`` state: a search never prunes, and failed trials
+        (interrupted, surplus, a killed worker's) do not count. None: no limit on the study
+        (give ``trials``).
     seed : int
         Seed of the search (see "Reproducibility").
+    trials : int, optional
+        This call's own budget: stop when this call has completed ``trials`` trials itself,
+        in all its ``processes`` (trials of other workers, or complete before the call, do
+        not count): two calls with ``trials=3`` on one stored study leave 6 more complete
+        trials. With ``budget`` too, the search stops at whichever is reached first.
     sampler : {"tpe", "cmaes"}
         Optuna's multivariate TPE, or its CMA-ES (started at the reference).
     torque_limit : float, optional
@@ -144,7 +154,7 @@ def tune_design(
         different problem.
     """
     t_start = time.perf_counter()
-    budget = _positive_int(budget, "budget")
+    budget, trials = _budgets(budget, trials)
     processes = _positive_int(processes, "processes")
     if processes > 1 and not isinstance(storage, str):
         raise ValueError(
@@ -158,7 +168,16 @@ def tune_design(
         sigma0=sigma0, stop=stop,
     )  # fmt: skip
     return _search(problem, params, x0s, crit, budget, storage, study_name, processes, progress,
-                   t_start, heartbeat)  # fmt: skip
+                   t_start, heartbeat, trials)  # fmt: skip
+
+
+def _budgets(budget: Any, trials: Any) -> tuple[int | None, int | None]:
+    """The checked ``budget`` (the study's) and ``trials`` (the call's own): positive integers
+    or None, not both None."""
+    if budget is None and trials is None:
+        raise ValueError("give a budget (the study's complete trials) or trials (this call's)")
+    return (None if budget is None else _positive_int(budget, "budget"),
+            None if trials is None else _positive_int(trials, "trials"))  # fmt: skip
 
 
 def _problem(family, params, x0s, seed, *, sampler, torque_limit, options, search, ranges, fixed,
@@ -298,7 +317,7 @@ def _problem(family, params, x0s, seed, *, sampler, torque_limit, options, searc
 def tune_gains(
     params: AcrobotParams,
     x0s: np.ndarray,
-    budget: int,
+    budget: int | None,
     seed: int = 0,
     variant: str = "literal",
     ranges: Sequence[Sequence[float]] | None = None,
@@ -312,6 +331,7 @@ def tune_gains(
     reference: Sequence[float] | None = PAPER_GAINS,
     n_startup: int = N_STARTUP,
     heartbeat: int = HEARTBEAT_S,
+    trials: int | None = None,
 ) -> TuneResult:
     """The CoM-SIP gains of the plain ``comsip`` family by TPE with the lexicographic
     objective: :func:`tune_design` as it was before families (same trials, same study
@@ -319,7 +339,8 @@ def tune_gains(
 
     Parameters are those of :func:`tune_design`, with ``ranges`` four pairs (one per gain,
     default :data:`DEFAULT_RANGE`), ``variant`` the ComSip variant and ``reference`` four
-    gains (default :data:`PAPER_GAINS`) or None.
+    gains (default :data:`PAPER_GAINS`) or None; ``budget`` (the study's) and ``trials``
+    (this call's own) as there.
     """
     if variant not in VARIANTS:
         raise ValueError(f"unknown variant {variant!r} (choose {' or '.join(sorted(VARIANTS))})")
@@ -336,6 +357,7 @@ def tune_gains(
         x0s,
         budget,
         seed,
+        trials=trials,
         sampler="tpe",
         options={"variant": variant},
         search=GAIN_NAMES,

@@ -191,14 +191,22 @@ class _Surplus(Exception):
     """A trial asked when the study's budget was already taken by other workers' trials."""
 
 
+def _split(trials: int | None, n: int) -> list[int | None]:
+    """``trials`` (None: no limit) shared by ``n`` processes, as equal as integers allow."""
+    if trials is None:
+        return [None] * n
+    return [trials // n + (i < trials % n) for i in range(n)]
+
+
 def _run_trial(study, problem: dict[str, Any], params: AcrobotParams, x0s, crit, workers,
-               budget: int) -> int | None:  # fmt: skip
+               budget: int | None) -> int | None:  # fmt: skip
     """Ask one trial, evaluate it, tell its value; its number, or None if it was surplus.
 
     Runs through ``study.optimize`` (one trial), so that a stored study records the trial's
     heartbeat and fails the stale trials of dead workers first. A trial asked while ``budget``
-    trials before it are complete or running (another worker asked at the same moment), or a
-    second reference trial, is failed at once, unevaluated. A Ctrl-C marks the trial failed.
+    (the study's; None: no limit) trials before it are complete or running (another worker
+    asked at the same moment), or a second reference trial, is failed at once, unevaluated.
+    A Ctrl-C marks the trial failed.
     """
     from optuna.trial import TrialState
 
@@ -214,8 +222,8 @@ def _run_trial(study, problem: dict[str, Any], params: AcrobotParams, x0s, crit,
         ahead = [t for t in study.get_trials(deepcopy=False, states=live)
                  if t.number < trial.number]  # fmt: skip
         reference = bool(trial.user_attrs.get("reference"))
-        if len(ahead) >= budget or (reference and any(t.user_attrs.get("reference")
-                                                       for t in ahead)):  # fmt: skip
+        full = budget is not None and len(ahead) >= budget
+        if full or (reference and any(t.user_attrs.get("reference") for t in ahead)):
             trial.set_user_attr(_REDO, "surplus")
             raise _Surplus
         try:
@@ -266,44 +274,50 @@ def _run_trial(study, problem: dict[str, Any], params: AcrobotParams, x0s, crit,
     return done[0] if done else None
 
 
-def _work(study, problem, params, x0s, crit, workers, budget: int, on_trial=None) -> list[int]:
-    """Run trials of ``study`` until it holds ``budget`` complete trials; the numbers of the
-    trials this process completed.
+def _work(study, problem, params, x0s, crit, workers, budget: int | None, on_trial=None,
+          own: int | None = None) -> list[int]:  # fmt: skip
+    """Run trials of ``study`` until it holds ``budget`` complete trials or this process has
+    completed ``own`` trials, whichever comes first (None: no such limit; one of them is
+    given); the numbers of the trials this process completed.
 
-    With other workers on the same stored study: when the trials still missing are all being
-    run (or wait to be), wait for them, looking every :data:`_POLL_S` s; a trial whose worker
-    died is failed by its heartbeat (:func:`open_storage`) and tried again by whoever is
-    left, so the study always reaches its budget while one worker lives.
+    With other workers on the same stored study and a ``budget``: when the trials still
+    missing are all being run (or wait to be), wait for them, looking every :data:`_POLL_S`
+    s; a trial whose worker died is failed by its heartbeat (:func:`open_storage`) and tried
+    again by whoever is left, so the study always reaches its budget while one worker lives.
     """
     from optuna.storages import fail_stale_trials
     from optuna.trial import TrialState
 
     mine: list[int] = []
-    while True:
+    while own is None or len(mine) < own:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # experimental
             fail_stale_trials(study)
-        trials = study.get_trials(deepcopy=False)
-        complete = sum(t.state == TrialState.COMPLETE for t in trials)
-        if complete >= budget:
-            return mine
-        pending = sum(t.state in (TrialState.RUNNING, TrialState.WAITING) for t in trials)
-        if complete + pending >= budget and not any(t.state == TrialState.WAITING for t in trials):
-            time.sleep(_POLL_S)  # the last trials are other workers': wait for their end
-            continue
+        if budget is not None:
+            trials = study.get_trials(deepcopy=False)
+            complete = sum(t.state == TrialState.COMPLETE for t in trials)
+            if complete >= budget:
+                break
+            pending = sum(t.state in (TrialState.RUNNING, TrialState.WAITING) for t in trials)
+            waiting = any(t.state == TrialState.WAITING for t in trials)
+            if complete + pending >= budget and not waiting:
+                time.sleep(_POLL_S)  # the last trials are other workers': wait for their end
+                continue
         number = _run_trial(study, problem, params, x0s, crit, workers, budget)
         if number is not None:
             mine.append(number)
             if on_trial is not None:
                 on_trial()
+    return mine
 
 
-def _worker(spec: dict[str, Any], budget: int) -> list[int]:
-    """Entry point of an extra process: run trials of the stored study up to ``budget``."""
+def _worker(spec: dict[str, Any], budget: int | None, own: int | None = None) -> list[int]:
+    """Entry point of an extra process: run trials of the stored study up to ``budget`` (the
+    study's) or ``own`` (this process's), as :func:`_work`."""
     study = _open_study(spec["storage"], spec["study_name"], spec["seed"], 0, spec["problem"],
                         spec["heartbeat"])  # fmt: skip
     return _work(study, spec["problem"], spec["params"], spec["x0s"], spec["criterion"], 1,
-                 budget)  # fmt: skip
+                 budget, own=own)  # fmt: skip
 
 
 def _row(t, dt: float, problem: dict[str, Any]) -> dict[str, Any]:
@@ -359,9 +373,13 @@ def _check_problem(study, problem: dict[str, Any], study_name: str) -> None:
         )
 
 
-def _search(problem, params, x0s, crit, budget, storage, study_name, processes, progress,
-            t_start, heartbeat: int = HEARTBEAT_S) -> TuneResult:  # fmt: skip
-    """Run the study of ``problem`` to ``budget`` complete trials; the result tables."""
+def _search(problem, params, x0s, crit, budget: int | None, storage, study_name, processes,
+            progress,
+            t_start, heartbeat: int = HEARTBEAT_S,
+            trials: int | None = None) -> TuneResult:  # fmt: skip
+    """Run the study of ``problem`` until it holds ``budget`` complete trials or this call has
+    completed ``trials`` of its own (whichever comes first; None: no such limit); the result
+    tables."""
     _import_optuna()  # a clear error without it; Optuna's logging silenced
     from optuna.trial import TrialState
     from tqdm import tqdm
@@ -369,7 +387,9 @@ def _search(problem, params, x0s, crit, budget, storage, study_name, processes, 
     study = _open_study(storage, study_name, problem["seed"], 0, problem, heartbeat)
     _check_problem(study, problem, study_name)
     done = len(_complete(study))
-    remaining = max(0, budget - done)
+    # trials still to run: the study's missing ones, this call's own, the fewer of the two
+    missing = None if budget is None else max(0, budget - done)
+    remaining = min([n for n in (missing, trials) if n is not None])
     if problem["reference"] is not None and remaining > 0:
         # a reference trial complete, running (another worker's) or waiting to be retried
         live = (TrialState.COMPLETE, TrialState.RUNNING, TrialState.WAITING)
@@ -381,9 +401,12 @@ def _search(problem, params, x0s, crit, budget, storage, study_name, processes, 
             study.enqueue_trial(zs, user_attrs={"reference": True})
 
     n_proc = max(1, min(processes, remaining))
+    quotas = _split(trials, n_proc)
+    # the bar counts the study's complete trials up to its budget, or this call's up to trials
+    total, base = (budget, 0) if budget is not None else (remaining, done)
     bar = tqdm(
-        total=budget,
-        initial=min(done, budget),
+        total=total,
+        initial=min(done - base, total),
         disable=not progress,
         desc="tune",
         unit="trial",
@@ -392,10 +415,10 @@ def _search(problem, params, x0s, crit, budget, storage, study_name, processes, 
     )
 
     def tick() -> None:
-        bar.n = min(len(_complete(study)), budget)
+        bar.n = min(len(_complete(study)) - base, total)
         bar.refresh()
 
-    futures = []
+    futures: list[Any] = []
     pool = None
     mine: list[int] = []
     try:
@@ -416,18 +439,19 @@ def _search(problem, params, x0s, crit, budget, storage, study_name, processes, 
                     "criterion": crit,
                     "heartbeat": heartbeat,
                 }
-                futures.append(pool.submit(_worker, spec, budget))
+                futures.append(pool.submit(_worker, spec, budget, quotas[len(futures) + 1]))
         workers = None if n_proc == 1 else 1
-        mine = _work(study, problem, params, x0s, crit, workers, budget, tick)
+        mine = _work(study, problem, params, x0s, crit, workers, budget, tick, quotas[0])
         for f in futures:
             mine += f.result()
     finally:
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
-        bar.n = min(len(_complete(study)), budget)
+        bar.n = min(len(_complete(study)) - base, total)
         bar.close()
     res = _result(study, problem, budget, done, storage, study_name, n_proc, t_start)
     res.info["ran"] = sorted(mine)
+    res.info["trials"] = trials
     return res
 
 
