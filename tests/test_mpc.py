@@ -120,3 +120,33 @@ def test_family_builds_the_controller_and_a_design_loads():
         Design("mpc", {"limit": 100.0, "horizon": 80.0}, PAPER, torque_limit=100.0).to_dict()
     )
     assert d.values["horizon"] == 80.0 and d.torque_limit == 100.0
+
+
+def test_elbow_range_window_keeps_the_whole_range_below_the_bound():
+    """With ``elbow_range`` W the allowed window is [max θa − W, min θa + W] of the angles
+    measured so far; without it, the window is θa(0) ± elbow_bound (unchanged)."""
+    w = 1.8 * math.pi
+    c = MPC(PAPER, torque_limit=150.0, elbow_range=w, **SMALL)
+    st = c.state0
+    st[M._S_LO], st[M._S_HI] = -1.0, 2.0
+    centre, half = M._elbow_window(c.data, st)
+    assert centre - half == pytest.approx(2.0 - w) and centre + half == pytest.approx(-1.0 + w)
+    st[M._S_LO], st[M._S_HI] = 0.0, 3.0 * w  # overrun: the window stays a window
+    assert M._elbow_window(c.data, st)[1] == pytest.approx(0.25 * w)
+    b = MPC(PAPER, torque_limit=150.0, elbow_bound=1.5 * math.pi, **SMALL)
+    sb = b.state0
+    sb[M._S_A0] = 0.7
+    assert M._elbow_window(b.data, sb) == (0.7, 1.5 * math.pi)
+
+
+def test_the_row_state_tracks_the_elbow_range_measured():
+    c = MPC(PAPER, torque_limit=150.0, elbow_range=1.8 * math.pi, **SMALL)
+    tr = _run(c, [2.5, -2.0, 0.0, 0.0], 0.4)
+    assert c._state[M._S_LO] == pytest.approx(tr.x[:, 1].min())
+    assert c._state[M._S_HI] == pytest.approx(tr.x[:, 1].max())
+
+
+@pytest.mark.parametrize("kw", [{"elbow_range": -1.0}, {"elbow_range": 5.0, "elbow_bound": 4.0}])
+def test_elbow_range_is_validated(kw):
+    with pytest.raises(ValueError, match="elbow_range"):
+        MPC(PAPER, torque_limit=150.0, **kw)

@@ -24,9 +24,17 @@ next update:
 - **Goal** ``x*``: the upright copy ``(2π i, 2π j, 0, 0)`` nearest, in the winding sense, to
   where the initial guess ends (the planning cost is on unwrapped angles, so a goal one turn
   away costs a turn).
-- **Elbow travel** (optional, ``elbow_bound`` > 0 [rad]): ``φ = max(0, |θa − θa(0)| −
-  0.85 · bound)²`` with the weight ``elbow_weight``, ``θa(0)`` the elbow angle at the row's
-  start, and the goal's elbow winding chosen within ``|j 2π − θa(0)| ≤ bound``.
+- **Elbow travel** (optional, ``elbow_bound`` > 0 [rad]): ``φ = max(0, |θa − c| −
+  0.85 · b)²`` with the weight ``elbow_weight``, centre ``c = θa(0)`` (the elbow angle at the
+  row's start) and half-width ``b`` = the bound, and the goal's elbow winding chosen within
+  ``|j 2π − c| ≤ b``.
+- **Elbow range** (optional, ``elbow_range`` = W > 0 [rad], instead of ``elbow_bound``): the
+  same penalty on the window that keeps the whole run's range ``max θa − min θa`` below W:
+  with ``lo``, ``hi`` the least and largest θa measured since the row's start, every future
+  θa must lie in ``[hi − W, lo + W]``, i.e. ``c = (lo + hi) / 2`` and ``b = W − (hi − lo) / 2``
+  (at least W / 4, so that a window already overrun stays a window). A symmetric bound about
+  θa(0) lets a run sweep up to twice the bound; the range is what a cable or a joint limit
+  sees, and what the project's "helicopter" flag measures (range ≥ 2π).
 - **Cold start** (the row's first update, and again when the warm plan stops reaching the
   catch for ``recold_interval`` [s]): first the discrete LQR about the upright copy nearest
   to the state (what converges near upright), then ``guesses`` smoothed random torque
@@ -79,6 +87,7 @@ _D_R = 16  # torque weight r [1/(N m)²]
 _D_EB = 17  # elbow bound [rad] (0: none)
 _D_EW = 18  # elbow weight w
 _D_RHO = 19  # catch level ρ
+_D_ER = 20  # elbow range W [rad] (0: none)
 _D_KNOT = 21  # knot spacing of the guesses [s]
 _D_AMP = 22  # amplitude of the guesses [fraction of L]
 _D_RECOLD = 23  # recold interval [s]
@@ -93,7 +102,7 @@ _D_LEN = 68
 DATA_LAYOUT = {
     _D_P: "model p (9)", _D_LIM: "L", _D_DT: "dt_plan", _D_H: "H", _D_IT: "iterations",
     _D_ITC: "cold_iterations", _D_NG: "guesses", _D_SEED: "seed", _D_R: "r",
-    _D_EB: "elbow_bound", _D_EW: "elbow_weight", _D_RHO: "rho",
+    _D_EB: "elbow_bound", _D_EW: "elbow_weight", _D_RHO: "rho", _D_ER: "elbow_range",
     _D_KNOT: "knot", _D_AMP: "amplitude", _D_RECOLD: "recold_interval", _D_Q: "Q (4)",
     _D_SD: "S_d (16)", _D_KD: "K_d (4)", _D_SC: "S_c (16)", _D_KC: "K_c (4)",
 }  # fmt: skip
@@ -112,14 +121,16 @@ _S_NCOLD = 12  # cold starts so far
 _S_JN = 13  # terminal cost-to-go of the last plan, e_Hᵀ S_c e_H
 _S_MU = 14  # regularisation carried between updates
 _S_TLAST = 15  # time of the last call [s]: an earlier time starts a new row
-_S_PLAN = 16  # xs (H+1, 4), then us (H,), then K (H, 4)
+_S_LO = 16  # least θa measured since the row's start [rad]
+_S_HI = 17  # largest θa measured since the row's start [rad]
+_S_PLAN = 18  # xs (H+1, 4), then us (H,), then K (H, 4)
 
 #: Names of the per-row state's slots.
 STATE_LAYOUT = {
     _S_FLAG: "flag", _S_T0: "t0", _S_U: "held torque", _S_KH: "held knot", _S_A0: "θa(0)",
     _S_GOAL: "goal (4)", _S_MODE: "mode", _S_TBAD: "t_bad", _S_NUP: "updates",
     _S_NCOLD: "cold starts", _S_JN: "terminal J", _S_MU: "μ", _S_TLAST: "t_last",
-    _S_PLAN: "plan",
+    _S_LO: "min θa", _S_HI: "max θa", _S_PLAN: "plan",
 }  # fmt: skip
 
 _TWO_PI = 2.0 * math.pi
@@ -145,6 +156,18 @@ def _splitmix(s):
     z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
     z = z ^ (z >> np.uint64(31))
     return s, float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@jit
+def _elbow_window(data, state):
+    """``(c, b)``: centre and half-width [rad] of the elbow's allowed window (module
+    docstring, "Elbow travel" and "Elbow range"); ``b`` = 0 for none."""
+    w = data[_D_ER]
+    if w > 0.0:
+        lo = state[_S_LO]
+        hi = state[_S_HI]
+        return 0.5 * (lo + hi), max(w - 0.5 * (hi - lo), 0.25 * w)
+    return state[_S_A0], data[_D_EB]
 
 
 @jit
@@ -206,10 +229,9 @@ def _cold_start(data, state, x):
     sd = data[_D_SD : _D_SD + 16]
     sc = data[_D_SC : _D_SC + 16]
     r = data[_D_R]
-    eb = data[_D_EB]
     ew = data[_D_EW]
     rho = data[_D_RHO]
-    a0 = state[_S_A0]
+    a0, eb = _elbow_window(data, state)
     xs, us, gains = _views(data, state)
     bx = np.zeros((n + 1, 4))
     bu = np.empty(n)
@@ -313,9 +335,10 @@ def _warm_update(data, state, x, shift):
     _tail(p, xs, us, gains, keep, goal, data[_D_KD : _D_KD + 4], lim, h)
     if not np.all(np.isfinite(xs)):
         return False
+    a0, eb = _elbow_window(data, state)
     _, mu = _ilqr(p, x, xs, us, gains, goal, data[_D_Q : _D_Q + 4], data[_D_R],
-                  data[_D_SD : _D_SD + 16], lim, h, state[_S_A0], data[_D_EB],
-                  data[_D_EW], int(data[_D_IT]), state[_S_MU])  # fmt: skip
+                  data[_D_SD : _D_SD + 16], lim, h, a0, eb, data[_D_EW], int(data[_D_IT]),
+                  state[_S_MU])  # fmt: skip
     state[_S_MU] = mu
     state[_S_JN] = _reach(data[_D_SC : _D_SC + 16], xs[n], goal)
     return True
@@ -335,7 +358,11 @@ def _mpc(data, state, t, thp, tha, dthp, dtha):
     state[_S_TLAST] = t
     if state[_S_FLAG] == 0.0:
         state[_S_A0] = tha
+        state[_S_LO] = tha
+        state[_S_HI] = tha
         state[_S_FLAG] = 1.0
+    state[_S_LO] = min(state[_S_LO], tha)
+    state[_S_HI] = max(state[_S_HI], tha)
     # the catch, at every call
     wp = _wrap(thp)
     wa = _wrap(tha)
@@ -412,6 +439,9 @@ class MPC:
         Torque weight on ``(u / L)²`` (so ``r`` of the cost is ``r / L²``).
     elbow_bound : float
         Bound on ``|θa − θa(0)|`` [rad]; 0 for none.
+    elbow_range : float
+        Bound W on the run's elbow range ``max θa − min θa`` [rad] (module docstring); 0 for
+        none. At most one of ``elbow_bound`` and ``elbow_range`` may be set.
     elbow_weight : float
         Weight of its penalty.
     rho : float
@@ -437,6 +467,7 @@ class MPC:
     r: float = 10.0
     elbow_bound: float = 0.0
     elbow_weight: float = 1e3
+    elbow_range: float = 0.0
     rho: float = 0.99
     catch_q: tuple[float, float, float, float] = (10.0, 10.0, 1.0, 1.0)
     catch_r: float = 1.0
@@ -455,6 +486,11 @@ class MPC:
             raise ValueError("guesses must be >= 1")
         if not self.knot > 0.0 or self.elbow_bound < 0.0 or not self.rho > 0.0:
             raise ValueError("knot and rho must be > 0, elbow_bound >= 0")
+        if not self.elbow_range >= 0.0 or (self.elbow_range > 0.0 and self.elbow_bound > 0.0):
+            raise ValueError(
+                f"elbow_range must be >= 0 and not set together with elbow_bound, got "
+                f"elbow_range={self.elbow_range}, elbow_bound={self.elbow_bound}"
+            )
         q = np.asarray(self.q, dtype=float)
         r_eff = float(self.r) / lim**2
         kd, sd = plan_tail_lqr(self.params, q, r_eff, self.dt_plan)
@@ -466,7 +502,7 @@ class MPC:
             _D_IT: int(self.iterations), _D_ITC: int(self.cold_iterations),
             _D_NG: int(self.guesses), _D_SEED: int(self.seed), _D_R: r_eff,
             _D_EB: self.elbow_bound, _D_EW: self.elbow_weight, _D_RHO: self.rho,
-            _D_KNOT: self.knot, _D_AMP: self.amplitude,
+            _D_ER: self.elbow_range, _D_KNOT: self.knot, _D_AMP: self.amplitude,
             _D_RECOLD: self.recold_interval,
         }  # fmt: skip
         for i, v in slots.items():

@@ -304,16 +304,19 @@ register(
 
 def _build_mpc(params, limit, horizon, dt_plan, iterations, cold_iterations, guesses, seed,
                q_p, q_a, q_dp, q_da, r, elbow_bound, elbow_weight, rho, knot, amplitude,
-               recold_interval):  # fmt: skip
+               recold_interval, elbow_range=0.0):  # fmt: skip
     return MPC(params, torque_limit=limit, horizon=int(round(horizon)), dt_plan=dt_plan,
                iterations=int(round(iterations)), cold_iterations=int(round(cold_iterations)),
                guesses=int(round(guesses)), seed=int(round(seed)), q=(q_p, q_a, q_dp, q_da),
                r=r, elbow_bound=elbow_bound, elbow_weight=elbow_weight, rho=rho, knot=knot,
-               amplitude=amplitude, recold_interval=recold_interval)  # fmt: skip
+               amplitude=amplitude, recold_interval=recold_interval,
+               elbow_range=elbow_range)  # fmt: skip
 
 
 def _describe_mpc(c: MPC) -> str:
     bound = f", |θa − θa(0)| bound {c.elbow_bound:.3g} rad" if c.elbow_bound > 0 else ""
+    if c.elbow_range > 0:
+        bound = f", elbow range max θa − min θa < {c.elbow_range:.3g} rad"
     return (
         f"mpc (iLQR, H = {c.horizon} × {c.dt_plan * 1e3:g} ms, {c.iterations} it/update, "
         f"|τa| ≤ {c.torque_limit:g} N m{bound}; LQR when x̃ᵀ S x̃ < {c.rho:g})"
@@ -409,6 +412,16 @@ register(
                 "log",
                 "s",
                 "a plan missing the catch this long is replaced",
+                searched=False,
+            ),
+            Parameter(
+                "elbow_range",
+                0.0,
+                0.0,
+                20.0,
+                "linear",
+                "rad",
+                "bound on the run's elbow range max θa − min θa (0: none; not with elbow_bound)",
                 searched=False,
             ),
         ),  # fmt: skip
