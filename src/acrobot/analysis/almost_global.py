@@ -29,6 +29,7 @@ and reports per set the converged fraction, settle times (median, p90), the peak
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -49,6 +50,7 @@ __all__ = [
     "failure_kind",
     "evaluate_set",
     "verify_design",
+    "spot_check",
     "mujoco_agreement",
     "MujocoAgreement",
 ]
@@ -289,6 +291,7 @@ def verify_design(
     criterion: ConvergenceCriterion | None = None,
     precision: str = "exact",
     stop: Any = None,
+    torus_precision: str | None = None,
 ) -> Verification:
     """A design on the torus at rest, the velocity slices and random 4-D states.
 
@@ -313,6 +316,10 @@ def verify_design(
     precision : {"exact", "fast"}
     stop : StopCertificate, optional
         The kernel and early stopping (:func:`evaluate_set`).
+    torus_precision : {"exact", "fast"}, optional
+        The kernel of the torus at rest alone (default: ``precision``; early stopping only
+        on the fast one), e.g. the exact kernel for the headline set and the SIMD kernel with
+        early stopping for the others.
 
     Returns
     -------
@@ -321,8 +328,10 @@ def verify_design(
     n_slice = n_torus if n_slice is None else n_slice
     kw = dict(t_final=t_final, dt=dt, criterion=criterion, torque_limit=torque_limit,
               precision=precision, stop=stop)  # fmt: skip
+    tp = precision if torus_precision is None else torus_precision
+    kw_torus = dict(kw, precision=tp, stop=stop if tp == "fast" else None)
     sets = [evaluate_set(f"torus {n_torus}² at rest", params, controller,
-                         torus_states(n_torus), **kw)]  # fmt: skip
+                         torus_states(n_torus), **kw_torus)]  # fmt: skip
     for rp, ra in rates:
         name = f"slice {n_slice}², (θ̇p, θ̇a) = ({rp:g}, {ra:g}) rad/s"
         x0 = torus_states(n_slice, (rp, ra))
@@ -334,7 +343,41 @@ def verify_design(
     return Verification(sets, {"n_torus": n_torus, "n_slice": n_slice, "n_random": n_random,
                                "rate_max": rate_max, "seed": seed, "t_final": t_final,
                                "dt": dt, "torque_limit": torque_limit,
-                               "precision": precision, "stopped": stop is not None})  # fmt: skip
+                               "precision": precision, "torus_precision": tp,
+                               "stopped": stop is not None})  # fmt: skip
+
+
+def spot_check(
+    params: AcrobotParams,
+    controller: Controller | None,
+    sets: Sequence[SetResult],
+    n: int,
+    *,
+    seed: int = 0,
+    t_final: float = 30.0,
+    dt: float = 1e-3,
+    criterion: ConvergenceCriterion | None = None,
+    torque_limit: float | None = None,
+) -> tuple[int, int]:
+    """Rerun ``n`` rows drawn (seeded, without replacement) from the states of ``sets`` on
+    the exact kernel, without early stopping, and compare each row's outcome (converged, and
+    the failure's kind).
+
+    Returns
+    -------
+    (int, int)
+        Rows whose outcome is identical, rows checked.
+    """
+    x0 = np.concatenate([s.x0s for s in sets])
+    conv = np.concatenate([s.converged for s in sets])
+    kind = np.concatenate([s.kind for s in sets])
+    if len(x0) == 0 or n <= 0:
+        return 0, 0
+    pick = np.sort(np.random.default_rng(seed).choice(len(x0), min(n, len(x0)), replace=False))
+    exact = evaluate_set("spot check", params, controller, x0[pick], t_final, dt,
+                         criterion=criterion, torque_limit=torque_limit)  # fmt: skip
+    same = (exact.converged == conv[pick]) & (exact.kind == kind[pick])
+    return int(same.sum()), int(pick.size)
 
 
 @dataclass(frozen=True, repr=False)
@@ -357,6 +400,23 @@ class MujocoAgreement(Record):
     disagree: np.ndarray
 
 
+#: Rows below which :func:`mujoco_agreement` runs MuJoCo in its own process only.
+_MUJOCO_ROWS_PER_PROCESS = 32
+
+
+def _mujoco_converged(x0s: np.ndarray, args: tuple) -> np.ndarray:
+    """Whether each row of ``x0s`` converges under MuJoCo (``args``: params, controller,
+    t_final, dt, torque_limit, criterion); module level, so a process pool can run it."""
+    from ..mujoco import simulate as mj_simulate
+
+    params, controller, t_final, dt, torque_limit, crit = args
+    out = np.zeros(len(x0s), dtype=bool)
+    for i, x in enumerate(x0s):
+        tr = mj_simulate(params, controller, x, t_final, dt=dt, torque_limit=torque_limit)
+        out[i] = crit.evaluate(tr.t, tr.x)[0]
+    return out
+
+
 def mujoco_agreement(
     params: AcrobotParams,
     controller: Controller | None,
@@ -368,16 +428,24 @@ def mujoco_agreement(
     torque_limit: float | None = None,
 ) -> MujocoAgreement:
     """Outcome (converged or not) of each row of ``x0s`` (N, 4) in this package's RK4 and under
-    MuJoCo's integrator (:func:`acrobot.mujoco.simulate`, same step and hold)."""
-    from ..mujoco import simulate as mj_simulate
-
+    MuJoCo's integrator (:func:`acrobot.mujoco.simulate`, same step and hold); the MuJoCo rows
+    in one process per core when there are many (each row alone: the same outcome)."""
     crit = ConvergenceCriterion() if criterion is None else criterion
     ours = simulate_many(params, controller, x0s, t_final, dt=dt, criterion=crit,
                          torque_limit=torque_limit).converged  # fmt: skip
-    theirs = np.zeros(len(x0s), dtype=bool)
-    for i, x in enumerate(x0s):
-        tr = mj_simulate(params, controller, x, t_final, dt=dt, torque_limit=torque_limit)
-        theirs[i] = crit.evaluate(tr.t, tr.x)[0]
+    x0s = np.asarray(x0s, dtype=float)
+    args = (params, controller, t_final, dt, torque_limit, crit)
+    workers = min(os.cpu_count() or 1, len(x0s) // _MUJOCO_ROWS_PER_PROCESS)
+    if workers > 1:  # MuJoCo steps one row at a time in Python: a process per core
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        parts = np.array_split(x0s, workers)
+        ctx = multiprocessing.get_context("spawn")  # no fork of numba's worker threads
+        with ProcessPoolExecutor(workers, mp_context=ctx) as pool:
+            theirs = np.concatenate(list(pool.map(_mujoco_converged, parts, [args] * workers)))
+    else:
+        theirs = _mujoco_converged(x0s, args)
     agree = ours == theirs
     return MujocoAgreement(ours=ours, mujoco=theirs, agree=float(agree.mean()),
                            disagree=np.flatnonzero(~agree))  # fmt: skip

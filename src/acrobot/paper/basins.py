@@ -106,8 +106,10 @@ def _run(
 def _spot_check(
     cfg: ReproConfig, params: AcrobotParams, ctrl: ComSip, run: BasinRun, t_final: float
 ) -> tuple[int, int]:
-    """(rows whose outcome is identical, rows checked): ``cfg.spot_checks`` rows of the map
-    (seeded draw) rerun on the exact kernel; converged, helicopter and diverged compared."""
+    """(rows whose outcome is identical, rows checked): rows of the map (seeded draw) rerun on
+    the exact kernel; converged, helicopter and diverged compared. ``cfg.spot_checks`` rows of
+    a map at the at-rest horizon, and the same exact run time on a longer one (half the rows
+    at twice the horizon: ``round(spot_checks · rest_t / t_final)``)."""
     from ..batch import simulate_many
 
     ds = run.ds
@@ -116,7 +118,8 @@ def _spot_check(
     rates = np.c_[np.asarray(ds["dthp"].values), np.asarray(ds["dtha"].values)]
     v, p, a = np.meshgrid(np.arange(len(rates)), thp, tha, indexing="ij")
     x0 = np.c_[p.ravel(), a.ravel(), rates[v.ravel()]]
-    pick = np.random.default_rng(0).choice(len(x0), min(cfg.spot_checks, len(x0)), replace=False)
+    k = max(1, round(cfg.spot_checks * min(1.0, cfg.rest_t / t_final)))
+    pick = np.random.default_rng(0).choice(len(x0), min(k, len(x0)), replace=False)
     exact = simulate_many(params, ctrl, x0[pick], t_final, cfg.dt, workers=cfg.workers)
     same = np.ones(len(pick), dtype=bool)
     for flag in ("converged", "helicopter", "diverged"):
@@ -133,8 +136,9 @@ def _kernel_text(cfg: ReproConfig, checks: Sequence[tuple[int, int]]) -> str:
         'Kernel: the SIMD one (`precision="fast"`: the same scheme, rounding differs; a '
         "chaotic row's outcome may differ); the window judgement on the exact kernel from the "
         f"map's final states. Exact spot check: {cfg.spot_checks} rows of each map rerun on the "
-        f"exact kernel: {same} of {n} with identical outcomes (converged, helicopter, "
-        "diverged)."
+        f"exact kernel (of a map with a longer horizon than {cfg.rest_t:g} s, proportionally "
+        f"fewer: the same exact run time): {same} of {n} with identical outcomes (converged, "
+        "helicopter, diverged)."
     )
 
 

@@ -21,6 +21,7 @@ equilibria and separatrices that the failure list names.
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 from typing import Any
@@ -31,6 +32,7 @@ from ..analysis.almost_global import (
     evaluate_set,
     mujoco_agreement,
     random_states,
+    spot_check,
     torus_states,
     verify_design,
 )
@@ -39,7 +41,6 @@ from ..analysis.robustness import RobustnessConfig, robustness_benchmark
 from ..batch import simulate_many
 from ..controllers import make_controller
 from ..design import Design, load
-from ..kernels import controller_spec
 from ..params import AcrobotParams
 from . import markdown as md
 from .config import ReproConfig
@@ -67,10 +68,24 @@ def keeps_state(design: Design) -> bool:
 
     Such designs cost about a core-second of planning per 30 s run (against microseconds for a
     static law), so this section does not verify them on its full sets; their measurements
-    are ``docs/reproduction/planning/README.md``.
+    are ``docs/reproduction/planning/README.md``. Read from the controller's ``state0``
+    (through torque-limit wrappers), without compiling it.
     """
-    row = controller_spec(design.controller)
-    return row is not None and row.state0.size > 0
+    c = design.controller
+    while getattr(c, "inner", None) is not None and getattr(c, "state0", None) is None:
+        c = c.inner
+    return np.size(getattr(c, "state0", ())) > 0
+
+
+def _run_key(design: Design) -> str:
+    """What decides a design's runs: the family, its values and the effective torque limit
+    (the smaller of the run's and the controller's own ``limit``). Designs with equal keys give
+    identical rows (e.g. a Spong design whose own limit of 500 N m binds under a run limit of
+    1000 N m), so each key is verified once."""
+    own = design.values.get("limit", math.inf)  # spong's and mpc's torque ends in this clip
+    lim = min(design.torque_limit or math.inf, own)
+    return json.dumps([design.family, sorted(design.values.items()), lim, design.options],
+                      sort_keys=True, default=str)  # fmt: skip
 
 
 def _best(designs: list[Design]) -> Design | None:
@@ -83,34 +98,58 @@ def _best(designs: list[Design]) -> Design | None:
                                       -(d.torque_limit or math.inf)))  # fmt: skip
 
 
+def _effective_limit(design: Design) -> float | None:
+    """The torque limit that binds in a design's runs [N m] (:func:`_run_key`)."""
+    lim = min(design.torque_limit or math.inf, design.values.get("limit", math.inf))
+    return None if math.isinf(lim) else lim
+
+
+def _verify(cfg: ReproConfig, params: AcrobotParams, design: Design, exact_torus: bool):
+    """A design on the full sets: the SIMD kernel with early stopping inside its catch LQR's
+    verified region (a row stops at min(ρ, box level): the box level's cheap check suffices),
+    the torus at rest on the exact kernel when ``exact_torus``. Returns the verification and
+    the kernel's description."""
+    lim = _effective_limit(design)
+    stop = box_stop_certificate(params, design.controller, lim, cfg.dt)
+    ver = verify_design(params, design.controller, torque_limit=design.torque_limit,
+                        n_torus=cfg.upright_n, n_slice=cfg.upright_slice_n,
+                        n_random=cfg.upright_random, t_final=cfg.upright_t, dt=cfg.dt,
+                        rates=cfg.velocities, precision="fast", stop=stop,
+                        torus_precision="exact" if exact_torus else None)  # fmt: skip
+    kernel = "SIMD" + (", early stop" if stop is not None else "")
+    return ver, ("exact (torus), " + kernel + " (others)") if exact_torus else kernel
+
+
 def _verify_all(cfg: ReproConfig, params: AcrobotParams, designs: list[Design], best: Design,
                 best_ver) -> list[dict[str, Any]]:  # fmt: skip
     """Every design (at a limit of ``cfg.upright_limits``) on the full sets at its own torque
     limit, and its robustness score.
 
-    The best design's verification is ``best_ver`` (exact kernel); the others run on the
-    SIMD kernel with early stopping inside their catch LQR's verified region (outcomes agree
-    with the exact kernel except on chaotic rows; stopped rows keep the full run's outcome).
+    The best design's verification is ``best_ver`` (:func:`_verify` with the torus at rest on
+    the exact kernel); the others run on the SIMD kernel with early stopping inside their catch
+    LQR's verified region (outcomes agree with the exact kernel except on chaotic rows; stopped
+    rows keep the full run's outcome). Designs whose runs are identical (:func:`_run_key`) are
+    run once and share the row.
     """
     rows = []
+    done: dict[str, dict[str, Any]] = {}
     rob_cfg = RobustnessConfig.quick() if cfg.quick else RobustnessConfig()
     # the designs at the run's limits (all of them in the full run; 500 and 150 N m quick)
     for d in [d for d in designs if d is best or d.torque_limit in cfg.upright_limits]:
+        key = _run_key(d)
+        if key in done and d is not best:
+            rows.append(dict(done[key], torque_limit=d.torque_limit,
+                             kernel=done[key]["kernel"] + ", same runs as above"))  # fmt: skip
+            continue
         if d is best:
-            ver, kernel = best_ver, "exact"
+            ver, kernel = best_ver
         else:
-            # a row stops at min(ρ, box level) anyway: the box level's cheap check suffices
-            stop = box_stop_certificate(params, d.controller, d.torque_limit, cfg.dt)
-            ver = verify_design(params, d.controller, torque_limit=d.torque_limit,
-                                n_torus=cfg.upright_n, n_slice=cfg.upright_slice_n,
-                                n_random=cfg.upright_random, t_final=cfg.upright_t, dt=cfg.dt,
-                                rates=cfg.velocities, precision="fast", stop=stop)  # fmt: skip
-            kernel = "SIMD" + (", early stop" if stop is not None else "")
+            ver, kernel = _verify(cfg, params, d, exact_torus=False)
         table = ver.rows()
         rob = robustness_benchmark(params, {"design": d.controller},
-                                   rob_cfg.replace(torque_limit=d.torque_limit), seed=0,
+                                   rob_cfg.replace(torque_limit=_effective_limit(d)), seed=0,
                                    workers=cfg.workers, progress=False)  # fmt: skip
-        rows.append({
+        done[key] = {
             "family": d.family,
             "torque_limit": d.torque_limit,
             "fractions": [t["fraction"] for t in table],
@@ -120,7 +159,8 @@ def _verify_all(cfg: ReproConfig, params: AcrobotParams, designs: list[Design], 
             "peak_torque": max(t["peak_torque"] for t in table),
             "robustness": rob.scores()["design"]["mean"],
             "kernel": kernel,
-        })  # fmt: skip
+        }  # fmt: skip
+        rows.append(done[key])
     return rows
 
 
@@ -173,11 +213,11 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
         return Section("upright", title, body, {}, {"designs": 0})
     best = _best(designs) or designs[0]
     lim = best.torque_limit
-    ver = verify_design(params, best.controller, torque_limit=lim, n_torus=cfg.upright_n,
-                        n_slice=cfg.upright_slice_n, n_random=cfg.upright_random,
-                        t_final=cfg.upright_t, dt=cfg.dt, rates=cfg.velocities)  # fmt: skip
+    ver, best_kernel = _verify(cfg, params, best, exact_torus=True)
+    spot = spot_check(params, best.controller, ver.sets[1:], cfg.spot_checks, seed=0,
+                      t_final=cfg.upright_t, dt=cfg.dt, torque_limit=lim)  # fmt: skip
     table = ver.rows()
-    design_rows = _verify_all(cfg, params, designs, best, ver)
+    design_rows = _verify_all(cfg, params, designs, best, (ver, best_kernel))
     pareto = _pareto(cfg, params, designs, design_rows)
     ctrl = best.controller
     inner = getattr(ctrl, "inner", ctrl)
@@ -218,6 +258,8 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
     data = {
         "designs": len(designs),
         "best": best.to_dict(),
+        "best_kernel": best_kernel,
+        "spot_check": {"same": spot[0], "n": spot[1]},
         "table": table,
         "failures": {r.name: r.failures() for r in ver.sets},
         "pareto": pareto,
@@ -314,6 +356,7 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
     sw = data["switches"]
     mj = data["mujoco"]
     ms = data["moonshot"]
+    sc = data["spot_check"]
     body = [
         "No continuous feedback makes upright globally asymptotically stable on the torus "
         "(Bhat and Bernstein 2000), so the target is *almost*-global balance: every initial "
@@ -326,7 +369,12 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
         ),  # fmt: skip
         "",
         f"**The best design** ({best.family}, |τa| ≤ {md.g(best.torque_limit or math.inf)} "
-        f"N m), {cfg.upright_t:g} s runs, the project's criterion:",
+        f"N m), {cfg.upright_t:g} s runs, the project's criterion. Kernel: the exact one on "
+        "the torus at rest (the map below); the SIMD one on the other sets, rows stopped "
+        "early inside the verified region of the catch LQR with the full run's outcome. "
+        f"Exact spot check: {sc['n']} rows of those sets rerun on the exact kernel without "
+        f"stopping: {sc['same']} of {sc['n']} with the identical outcome (converged, failure "
+        "kind).",
         "",
         md.table(
             [
@@ -361,11 +409,12 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
         "",
         md.figure("upright_pareto.png", "Converged fraction against the torque limit."),
         "",
-        "Every design on the full sets at its own torque limit (the best design on the exact "
-        "kernel, the others on the SIMD kernel, with early stopping inside the verified "
-        "region of their catch LQR); settle times on the torus at rest; robustness: the "
-        "mean score of `acrobot robustness` (fraction of perturbed runs held) at the same "
-        "limit:",
+        "Every design on the full sets at its own torque limit (the best design as above, "
+        "the others on the SIMD kernel, with early stopping inside the verified region of "
+        "their catch LQR; a design whose runs are those of a design above, the same family "
+        "and values under the same binding limit, shares its row); settle times on the "
+        "torus at rest; robustness: the mean score of `acrobot robustness` (fraction of "
+        "perturbed runs held) at the same limit:",
         "",
         md.table(
             [
