@@ -150,3 +150,21 @@ def test_the_row_state_tracks_the_elbow_range_measured():
 def test_elbow_range_is_validated(kw):
     with pytest.raises(ValueError, match="elbow_range"):
         MPC(PAPER, torque_limit=150.0, **kw)
+
+
+def test_a_warm_update_moves_a_goal_the_range_window_has_left():
+    w = 1.9 * math.pi
+    c = MPC(PAPER, torque_limit=150.0, elbow_range=w, **dict(SMALL, cold_iterations=5))
+    x0 = np.array([2.5, -2.0, 0.0, 0.0])
+    st = c.state0
+    st[M._S_A0] = st[M._S_LO] = st[M._S_HI] = x0[1]
+    st[M._S_FLAG] = 1.0
+    M._cold_start(c.data, st, x0)
+    g0 = st[M._S_GOAL + 1]
+    centre, half = M._elbow_window(c.data, st)
+    assert abs(g0 - centre) <= half  # chosen inside the window
+    st[M._S_LO] = st[M._S_HI] = g0 + w + 1.0  # the window is now [g0 + 1, g0 + 2w + 1]
+    M._warm_update(c.data, st, x0, 1)
+    g1 = st[M._S_GOAL + 1]
+    centre, half = M._elbow_window(c.data, st)
+    assert g1 != g0 and abs(g1 - centre) <= half and g1 % (2 * math.pi) == pytest.approx(0.0)

@@ -34,7 +34,9 @@ next update:
   θa must lie in ``[hi − W, lo + W]``, i.e. ``c = (lo + hi) / 2`` and ``b = W − (hi − lo) / 2``
   (at least W / 4, so that a window already overrun stays a window). A symmetric bound about
   θa(0) lets a run sweep up to twice the bound; the range is what a cable or a joint limit
-  sees, and what the project's "helicopter" flag measures (range ≥ 2π).
+  sees, and what the project's "helicopter" flag measures (range ≥ 2π). The window shrinks
+  as the range grows: a warm update whose goal's elbow copy has left it takes the copy
+  within it nearest to where the plan ends.
 - **Cold start** (the row's first update, and again when the warm plan stops reaching the
   catch for ``recold_interval`` [s]): first the discrete LQR about the upright copy nearest
   to the state (what converges near upright), then ``guesses`` smoothed random torque
@@ -313,6 +315,10 @@ def _warm_update(data, state, x, shift):
     h = data[_D_DT]
     n = int(data[_D_H])
     xs, us, gains = _views(data, state)
+    a0, eb = _elbow_window(data, state)
+    if data[_D_ER] > 0.0 and abs(state[_S_GOAL + 1] - a0) > eb:
+        # the range's window has shrunk past the goal's elbow copy: the copy within it
+        _goal_from(xs[n], a0, eb, state[_S_GOAL : _S_GOAL + 4])
     goal = state[_S_GOAL : _S_GOAL + 4].copy()
     keep = n - shift if shift < n else 0
     # shift (rows move towards the front; copy in increasing order is safe)
@@ -335,7 +341,6 @@ def _warm_update(data, state, x, shift):
     _tail(p, xs, us, gains, keep, goal, data[_D_KD : _D_KD + 4], lim, h)
     if not np.all(np.isfinite(xs)):
         return False
-    a0, eb = _elbow_window(data, state)
     _, mu = _ilqr(p, x, xs, us, gains, goal, data[_D_Q : _D_Q + 4], data[_D_R],
                   data[_D_SD : _D_SD + 16], lim, h, a0, eb, data[_D_EW], int(data[_D_IT]),
                   state[_S_MU])  # fmt: skip

@@ -127,8 +127,9 @@ def _spot_check(
     return int(same.sum()), int(len(pick))
 
 
-def _kernel_text(cfg: ReproConfig, checks: Sequence[tuple[int, int]]) -> str:
-    """What the maps ran on, and the exact spot checks' agreement."""
+def _kernel_text(cfg: ReproConfig, checks: Sequence[tuple[int, int]], longer: bool = False) -> str:
+    """What the maps ran on, and the exact spot checks' agreement (``longer``: some maps have
+    a longer horizon than the at-rest maps, with proportionally fewer rows checked)."""
     if cfg.basin_precision != "fast":
         return "Kernel: the exact one."
     same, n = sum(c[0] for c in checks), sum(c[1] for c in checks)
@@ -136,9 +137,14 @@ def _kernel_text(cfg: ReproConfig, checks: Sequence[tuple[int, int]]) -> str:
         'Kernel: the SIMD one (`precision="fast"`: the same scheme, rounding differs; a '
         "chaotic row's outcome may differ); the window judgement on the exact kernel from the "
         f"map's final states. Exact spot check: {cfg.spot_checks} rows of each map rerun on the "
-        f"exact kernel (of a map with a longer horizon than {cfg.rest_t:g} s, proportionally "
-        f"fewer: the same exact run time): {same} of {n} with identical outcomes (converged, "
-        "helicopter, diverged)."
+        "exact kernel"
+        + (
+            f" (of a map with a longer horizon than {cfg.rest_t:g} s, proportionally fewer: the "
+            "same exact run time)"
+            if longer
+            else ""
+        )
+        + f": {same} of {n} with identical outcomes (converged, helicopter, diverged)."
     )
 
 
@@ -384,7 +390,8 @@ def section_horizon(
         + " s; each horizon judged over the window that follows it. Tolerances: joint 2°/0.05 "
         "rad/s against 5°/0.2 rad/s, CoM angle 2° against 5°.",
         "",
-        _kernel_text(cfg, checks) + " (The first horizon's maps are the at-rest maps'.)",
+        _kernel_text(cfg, checks, longer=max(cfg.horizons) > cfg.rest_t)
+        + " (The first horizon's maps are the at-rest maps'.)",
         "",
         md.table(["variant", "gains", "horizon T [s]", *_FRACTION_HEADERS], rows),
         "",
