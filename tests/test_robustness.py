@@ -232,23 +232,41 @@ def _score_lines(out: str) -> list[str]:
     return [line for line in out.splitlines() if line.split(" ")[0] in CONTROLLER_NAMES]
 
 
+#: The static controllers: the planning one (``mpc``, about 25 s of planning for one
+#: ``--quick`` run) is benchmarked on its own in ``test_cli_runs_every_controller_by_default``.
+_STATIC = [n for n in CONTROLLER_NAMES if n != "mpc"]
+
+
 def test_cli_quick_is_reproducible(capsys, tmp_path):
     """``acrobot robustness --quick --seed 1`` twice: identical scores and per-severity
     tables; ``--seed 2``: different draws, so a different per-severity table."""
     runs = {}
     for tag, seed in (("a", "1"), ("b", "1"), ("c", "2")):
         code, out, err = cli(capsys, "robustness", "--quick", "--seed", seed, "--out",
-                             str(tmp_path / tag))  # fmt: skip
+                             str(tmp_path / tag), "--controllers", ",".join(_STATIC))  # fmt: skip
         assert code == 0, err
         runs[tag] = (_score_lines(out), (tmp_path / tag / "scores.csv").read_text(),
                      (tmp_path / tag / "levels.csv").read_text())  # fmt: skip
-    assert len(runs["a"][0]) == len(CONTROLLER_NAMES)
+    assert len(runs["a"][0]) == len(_STATIC)
     assert runs["a"] == runs["b"]
     assert runs["a"][2] != runs["c"][2]
     header = runs["a"][1].splitlines()[0].split(",")
     assert header == ["controller", "nominal", *CATEGORIES, "mean"]
     for cat in CATEGORIES:
         assert (tmp_path / "a" / f"robustness_{cat}.png").stat().st_size > 0
+
+
+def test_cli_runs_every_controller_by_default(capsys, tmp_path):
+    """Without ``--controllers`` every registered controller is benchmarked, the planning
+    ``mpc`` too (one quick run: its scores are in range)."""
+    code, out, err = cli(capsys, "robustness", "--quick", "--n-starts", "2", "--categories",
+                         "model", "--out", str(tmp_path))  # fmt: skip
+    assert code == 0, err
+    lines = _score_lines(out)
+    assert [ln.split(" ")[0] for ln in lines] == list(CONTROLLER_NAMES)
+    scores = (tmp_path / "scores.csv").read_text().splitlines()[1:]
+    assert len(scores) == len(CONTROLLER_NAMES)
+    assert all(0.0 <= float(v) <= 1.0 for row in scores for v in row.split(",")[1:])
 
 
 @pytest.mark.parametrize(
