@@ -326,10 +326,11 @@ def verify_design(
     Verification
     """
     n_slice = n_torus if n_slice is None else n_slice
-    kw = dict(t_final=t_final, dt=dt, criterion=criterion, torque_limit=torque_limit,
-              precision=precision, stop=stop)  # fmt: skip
+    kw: dict[str, Any] = dict(t_final=t_final, dt=dt, criterion=criterion,
+                              torque_limit=torque_limit, precision=precision,
+                              stop=stop)  # fmt: skip
     tp = precision if torus_precision is None else torus_precision
-    kw_torus = dict(kw, precision=tp, stop=stop if tp == "fast" else None)
+    kw_torus: dict[str, Any] = dict(kw, precision=tp, stop=stop if tp == "fast" else None)
     sets = [evaluate_set(f"torus {n_torus}² at rest", params, controller,
                          torus_states(n_torus), **kw_torus)]  # fmt: skip
     for rp, ra in rates:

@@ -106,7 +106,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
 def _fmt_angle(a: float) -> str:
     """An angle [rad] wrapped to (-180, 180] [deg], with the whole turns it wound if any."""
     w = wrap_angle(a)
-    turns = round((a - w) / (2.0 * np.pi))  # type: ignore[arg-type]
+    turns = round((a - w) / (2.0 * np.pi))  # type: ignore[arg-type, unused-ignore]
     return f"{np.degrees(w):.4f}°" + (f" ({turns:+d} turns)" if turns else "")
 
 

@@ -71,9 +71,9 @@ def keeps_state(design: Design) -> bool:
     are ``docs/reproduction/planning/README.md``. Read from the controller's ``state0``
     (through torque-limit wrappers), without compiling it.
     """
-    c = design.controller
+    c: object = design.controller
     while getattr(c, "inner", None) is not None and getattr(c, "state0", None) is None:
-        c = c.inner
+        c = getattr(c, "inner")  # noqa: B009  (mypy: a Controller has no declared inner)
     return np.size(getattr(c, "state0", ())) > 0
 
 

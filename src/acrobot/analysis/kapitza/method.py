@@ -294,7 +294,7 @@ def dominant_frequencies(
         y = y - tc * (np.dot(tc, y) / np.dot(tc, tc))
     w = np.hanning(n_t)
     n_fft = 8 * (1 << int(math.ceil(math.log2(n_t))))
-    mag = np.abs(np.fft.rfft(y * w, n=n_fft))  # type: ignore[operator]  # y: an array by now
+    mag = np.abs(np.fft.rfft(y * w, n=n_fft))  # type: ignore[operator, unused-ignore]  # y: an array by now
     pad = n_fft / n_t  # padded bins per natural bin
     half_width = int(math.ceil(3.0 * pad))
     tiny = np.finfo(float).tiny
