@@ -105,6 +105,9 @@ TARGETS: dict[str, Target] = {
         skip=("PUBLISHED", "replay", "Replay", "read_leaderboard"),
     ),
     "com_sip": Target("controllers/com_sip.py", ("tests/test_com_sip_law.py",)),
+    "dynamics": Target("dynamics.py", ("tests/test_dynamics.py", "tests/test_derivatives.py")),
+    "com": Target("com.py", ("tests/test_com.py",)),
+    "integrate": Target("integrate.py", ("tests/test_simulate.py", "tests/test_derivatives.py")),
 }
 
 #: Surviving mutants that cannot change any result, per target: name -> why.
