@@ -35,7 +35,9 @@ How a module is tested
     3. The target's test files run on the copy (``python -m pytest -x``, ``PYTHONPATH`` the
        copy, ``NUMBA_DISABLE_JIT=1`` so that the kernels run as plain Python: no
        recompilation per mutant, and the same semantics; ``--jit`` compiles instead). A
-       mutant is *killed* when they fail (or exceed the time limit, ``timeout``),
+       mutant is *killed* when they fail (or exceed the time limit, ``timeout``: five
+       times the unmutated run's plus a minute, then, since a loaded machine slows a run
+       down too, once more with twenty times plus ten minutes),
        *survived* when they pass. The copy's file is restored after each mutant
        (``try/finally``), and at the end the tool checks that the work tree's copy of every
        mutated module is unchanged (``git diff --quiet``).
@@ -527,6 +529,8 @@ def _run_all(
         try:
             module_file.write_bytes(apply(original, m))
             status, dt = runner.run(timeout=5 * base + 60)
+            if status == "timeout":  # the machine's load, or the mutant? once more, longer
+                status, dt = runner.run(timeout=20 * base + 600)
         finally:
             module_file.write_bytes(original)
         if status.startswith("error"):

@@ -43,7 +43,7 @@ def lagrangian_model():
     }  # fmt: skip
     eqs = [e.subs(subs).subs({th1: x1, th2: x2}) for e in eqs]
     mm = sp.Matrix([[sp.expand(e).coeff(a) for a in (a1, a2)] for e in eqs])
-    bb = sp.Matrix([sp.simplify(e.subs({a1: 0, a2: 0})) for e in eqs])
+    bb = sp.Matrix([e.subs({a1: 0, a2: 0}) for e in eqs])
     pars = (lp, la, lcp, lca, mp, ma, ip, ia, g)
     ms = mp + ma
     com = (mp * r1 + ma * r2) / ms

@@ -98,3 +98,14 @@ def test_printed_c_coefficients_equal_jt_over_diag_m_for_point_masses(paper):
         np.testing.assert_allclose(printed, ours, rtol=1e-12, atol=1e-14)
         mismatch_printed = max(mismatch_printed, abs(-num_x / d_printed - ours[2]))
     assert mismatch_printed > 1e-3  # the printed D is really wrong (defect 3)
+
+
+@pytest.mark.parametrize("params", CASES)
+def test_a_configuration_alone_is_a_state_at_rest(params):
+    """``q = (θp, θa)`` is accepted where a state is: the rates are zero, so J̇ q̇ = 0 and
+    (A, P, O) are those of ``(θp, θa, 0, 0)``."""
+    for x in random_states(10, seed=15):
+        rest = np.concatenate([x[:2], np.zeros(2)])
+        assert np.array_equal(com.com_jdot_qdot(params, x[:2]), np.zeros(2))
+        assert com.sip_apo(params, x[:2]) == com.sip_apo(params, rest)
+        assert com.sip_apo(params, x)[2] != com.sip_apo(params, rest)[2]  # O sees the rates

@@ -114,9 +114,10 @@ def test_tip_jacobian_is_derivative_of_tip_position_and_matches_sympy():
             np.testing.assert_allclose(j[:, k], fd, atol=1e-8)
 
 
-@pytest.mark.parametrize("name", ["paper", "spong", "rigid"])
+@pytest.mark.parametrize("name", ["paper", "spong", "rigid", "damped"])
 def test_linearisation_equals_finite_differences(name):
-    params = PARAMS[name]
+    # "damped": viscous friction enters A's rate block (the Coulomb term is not smooth at 0)
+    params = RIGID.replace(damping_p=0.3, damping_a=0.2) if name == "damped" else PARAMS[name]
     a, b = dyn.linearize_upright(params)
     eps = 1e-6
     a_fd = np.empty((4, 4))
@@ -190,7 +191,10 @@ def test_joint_friction_enters_as_generalized_force_and_dissipates():
     fr = RIGID.replace(damping_p=0.3, damping_a=0.2, coulomb_p=0.05, coulomb_a=0.1)
     assert fr.has_friction and not RIGID.has_friction
     assert fr.as_array().shape == (9,) and fr.plant_array().shape == (13,)
-    for x in random_states(30, seed=7):
+    xs = random_states(30, seed=7)
+    xs[:3, 2] = 0.0  # a joint at rest: sign(0) = 0, no Coulomb torque on it
+    xs[2:5, 3] = 0.0
+    for x in xs:
         d = dyn.forward_dynamics(fr, x)[2:] - dyn.forward_dynamics(RIGID, x)[2:]
         expect = -np.array([0.3 * x[2] + 0.05 * np.sign(x[2]), 0.2 * x[3] + 0.1 * np.sign(x[3])])
         np.testing.assert_allclose(dyn.mass_matrix(fr, x[:2]) @ d, expect, atol=1e-10)
@@ -200,3 +204,62 @@ def test_joint_friction_enters_as_generalized_force_and_dissipates():
     assert np.all(np.diff(tr.energy) < 1e-9)  # viscous damping only removes energy
     with pytest.raises(ValueError, match="damping_a"):
         RIGID.replace(damping_a=-1.0)
+
+
+def test_a_nine_entry_parameter_array_is_the_plant_without_friction():
+    """``p = as_array()`` (9,) has no friction entries; ``plant_array()`` (13,) has them."""
+    fr = RIGID.replace(damping_p=0.3, damping_a=0.2, coulomb_p=0.05, coulomb_a=0.1)
+    for x in random_states(10, seed=8):
+        np.testing.assert_array_equal(
+            dyn.forward_dynamics(fr.as_array(), x, 1.5), dyn.forward_dynamics(RIGID, x, 1.5)
+        )
+        np.testing.assert_array_equal(
+            dyn.forward_dynamics(fr.plant_array(), x, 1.5), dyn.forward_dynamics(fr, x, 1.5)
+        )
+
+
+@pytest.mark.parametrize("name", ["paper", "rigid"])
+def test_energies_equal_the_lagrangian_and_keep_their_shapes(name):
+    """T = ½ q̇ᵀ M q̇ and V = g ms yc with the independent SymPy M and CoM; one state gives
+    floats, N states give (N,) arrays."""
+    m_fn, _, com_fn, _ = lagrangian_model()
+    params = PARAMS[name]
+    p = params.as_array()
+    xs = random_states(30, seed=9)
+    for x in xs:
+        t_ref = 0.5 * x[2:] @ m_fn(p, x[:2]) @ x[2:]
+        v_ref = params.g * (params.mp + params.ma) * com_fn(p, x[:2])[1]
+        t = dyn.kinetic_energy(params, x)
+        v = dyn.potential_energy(params, x)
+        e = dyn.total_energy(params, x)
+        assert all(type(y) is float for y in (t, v, e))
+        assert t == pytest.approx(t_ref, rel=1e-12, abs=1e-12)
+        assert v == pytest.approx(v_ref, rel=1e-12, abs=1e-12)
+        assert e == pytest.approx(t_ref + v_ref, rel=1e-12, abs=1e-12)
+    for f in (dyn.kinetic_energy, dyn.potential_energy, dyn.total_energy):
+        batch = f(params, xs)
+        assert batch.shape == (30,)
+        np.testing.assert_array_equal(batch, [f(params, x) for x in xs])
+
+
+def test_power_balance_along_the_flow():
+    """dE/dt along ẋ = f(x) is the power of the inputs less the friction's,
+    τp θ̇p + τa θ̇a + F · v_tip − Σ (d θ̇² + c |θ̇|), with v_tip from finite differences of the
+    tip position: the energy and the equations of motion agree term by term."""
+    fr = RIGID.replace(damping_p=0.3, damping_a=0.2, coulomb_p=0.05, coulomb_a=0.1)
+    p = fr.plant_array()
+    rng = np.random.default_rng(10)
+    eps = 1e-6
+    for x in random_states(30, seed=10):
+        tau_p, tau_a = rng.normal(scale=3.0, size=2)
+        f = rng.normal(scale=3.0, size=2)
+        ddp, dda = dyn.accel_tq_jit(p, x[0], x[1], x[2], x[3], tau_p, tau_a, f[0], f[1])
+        xd = np.array([x[2], x[3], ddp, dda])
+        de = (dyn.total_energy(fr, x + eps * xd) - dyn.total_energy(fr, x - eps * xd)) / (2 * eps)
+        tip = [dyn.tip_position(fr, x[:2] + s * eps * x[2:])[1] for s in (1.0, -1.0)]
+        v_tip = (tip[0] - tip[1]) / (2 * eps)
+        friction = 0.3 * x[2] ** 2 + 0.05 * abs(x[2]) + 0.2 * x[3] ** 2 + 0.1 * abs(x[3])
+        power = tau_p * x[2] + tau_a * x[3] + f @ v_tip - friction
+        # central differences: truncation ~ eps² × (third derivative), far below 1e-6 W here
+        # (E ~ 10..100 J, rates up to ~100/s); rounding ~ 1e-16 E / eps ~ 1e-8 W
+        assert de == pytest.approx(power, abs=1e-5 * max(1.0, abs(power)))

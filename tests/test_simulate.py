@@ -145,3 +145,33 @@ def test_trajectory_load_errors(tmp_path):
         Trajectory.load(bad)
     with pytest.raises(ValueError, match="format"):
         Trajectory.load(bad.rename(tmp_path / "bad.txt"))
+
+
+def test_rk4_without_hold_follows_a_time_varying_torque():
+    """``zoh=False`` evaluates the torque at each stage's own time (t, t + h/2, t + h): with
+    τa(t) = 4 sin(5 t) it agrees with DOP853 to RK4's accuracy (a stage at the wrong time
+    would be a first-order error, ~1e-4 here)."""
+
+    def wave(t, x):
+        return 4.0 * math.sin(5.0 * t)
+
+    x0 = np.array([np.pi - 0.3, 0.4, 0.0, 0.0])  # swinging near hanging, not chaotic
+    ref = simulate(PAPER, wave, x0, 1.0, dt=1e-2, method="adaptive", rtol=1e-12, atol=1e-12)
+    tr = simulate(PAPER, wave, x0, 1.0, dt=2e-3, zoh=False)
+    # measured 7.0e-9, 4.3e-10, 2.8e-11 at dt = 2, 1, 0.5 ms: fourth order
+    assert np.abs(tr.x[::5] - ref.x).max() < 5e-8
+
+
+def test_state_ok_bounds_rates_inclusively_and_refuses_any_non_finite_entry():
+    from acrobot.integrate import state_ok, steps
+
+    r = 50.0
+    assert state_ok(0.1, -0.2, r, -r, r)  # "at most runaway": the bound itself is fine
+    assert not state_ok(0.1, -0.2, math.nextafter(r, math.inf), 0.0, r)
+    assert not state_ok(0.1, -0.2, 0.0, -math.nextafter(r, math.inf), r)
+    for k in range(4):
+        for bad in (math.nan, math.inf, -math.inf):
+            x = [0.1, -0.2, 1.0, -1.0]
+            x[k] = bad
+            assert not state_ok(*x, math.inf), (k, bad)
+    assert steps(2.0, 1e-3) == 2000 and steps(1.0, 0.3) == 3 and steps(1.0, 0.4) == 2
