@@ -110,6 +110,7 @@ TARGETS: dict[str, Target] = {
     "dynamics": Target("dynamics.py", ("tests/test_dynamics.py", "tests/test_derivatives.py")),
     "com": Target("com.py", ("tests/test_com.py",)),
     "integrate": Target("integrate.py", ("tests/test_simulate.py", "tests/test_derivatives.py")),
+    "cli_common": Target("cli/_common.py", ("tests/test_cli_common.py",)),
 }
 
 #: Surviving mutants that cannot change any result, per target: name -> why.
@@ -448,6 +449,17 @@ for line in sys.stdin:
 """
 
 
+_PROBE = r"""
+import contextlib, io, json, sys
+import acrobot, numpy, pytest
+with contextlib.redirect_stdout(io.StringIO()):
+    pytest.main(["--collect-only", "-q", "-p", "no:cacheprovider", "-p", "no:xdist",
+                 *json.loads(sys.argv[1])])
+own = ("acrobot", "_", "tests", "conftest", "test_")
+print(",".join(sorted({m.split(".")[0] for m in sys.modules if not m.startswith(own)})))
+"""
+
+
 class _Runner:
     """Runs pytest in a fresh process per mutant, forked from a process that has already
     imported the third-party modules the tests need (numpy, scipy, numba, pytest, ...) but
@@ -462,9 +474,10 @@ class _Runner:
     """
 
     def __init__(self, env: dict[str, str], tests: Sequence[str]) -> None:
+        # the third-party modules of the package and of the test files (sympy, hypothesis):
+        # what a collection of the tests imports, less the package and the tests themselves
         probe = subprocess.run(
-            [sys.executable, "-c", "import sys, acrobot, pytest, numpy; print(','.join(sorted("
-             "{m.split('.')[0] for m in sys.modules if not m.startswith(('acrobot', '_'))})))"],
+            [sys.executable, "-c", _PROBE, json.dumps(list(tests))],
             env=env, cwd=ROOT, capture_output=True, text=True, check=True,
         )  # fmt: skip
         self.args = ["-x", "-q", "-p", "no:cacheprovider", "-p", "no:xdist", "-W", "ignore",
