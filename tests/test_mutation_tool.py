@@ -45,7 +45,9 @@ def test_the_two_survivors_of_issue_19_are_planted(tool) -> None:
     assert len(v3) == 1
 
 
-@pytest.mark.parametrize("key", ["criteria", "design", "realaigym_scoring", "com_sip"])
+@pytest.mark.parametrize(
+    "key", ["criteria", "design", "realaigym_scoring", "com_sip", "cli_common"]
+)
 def test_each_mutant_is_one_valid_change_and_names_are_unique(tool, key: str) -> None:
     src, ms = _mutants(tool, key)
     assert len(ms) > 20
