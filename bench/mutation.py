@@ -90,12 +90,17 @@ class Target:
         target) whose bodies are not mutated.
     only : tuple of str
         If given, only these qualified names are mutated.
+    warm : tuple of str
+        ``module:function`` of test helpers that import nothing of the package (checked),
+        called once in the forking process so that each run inherits their cached result
+        (the SymPy derivation of ``tests/_lagrangian.py``, ~1 s a run).
     """
 
     path: str
     tests: tuple[str, ...]
     skip: tuple[str, ...] = ()
     only: tuple[str, ...] = ()
+    warm: tuple[str, ...] = ()
 
 
 TARGETS: dict[str, Target] = {
@@ -107,8 +112,12 @@ TARGETS: dict[str, Target] = {
         skip=("PUBLISHED", "replay", "Replay", "read_leaderboard"),
     ),
     "com_sip": Target("controllers/com_sip.py", ("tests/test_com_sip_law.py",)),
-    "dynamics": Target("dynamics.py", ("tests/test_dynamics.py", "tests/test_derivatives.py")),
-    "com": Target("com.py", ("tests/test_com.py",)),
+    "dynamics": Target(
+        "dynamics.py",
+        ("tests/test_dynamics.py", "tests/test_derivatives.py"),
+        warm=("tests._lagrangian:lagrangian_model",),
+    ),
+    "com": Target("com.py", ("tests/test_com.py",), warm=("tests._lagrangian:lagrangian_model",)),
     "integrate": Target("integrate.py", ("tests/test_simulate.py", "tests/test_derivatives.py")),
     "cli_common": Target("cli/_common.py", ("tests/test_cli_common.py",)),
 }
@@ -434,6 +443,11 @@ for name in sys.argv[1].split(","):
     except Exception:
         pass
 import pytest
+for spec in filter(None, sys.argv[2].split(",")):
+    mod, fn = spec.split(":")
+    getattr(importlib.import_module(mod), fn)()
+if any(m == "acrobot" or m.startswith("acrobot.") for m in sys.modules):
+    raise SystemExit("a warmed helper imported the package: each run must import it afresh")
 print("ready", flush=True)
 for line in sys.stdin:
     args = json.loads(line)
@@ -473,7 +487,7 @@ class _Runner:
         pytest arguments.
     """
 
-    def __init__(self, env: dict[str, str], tests: Sequence[str]) -> None:
+    def __init__(self, env: dict[str, str], tests: Sequence[str], warm: Sequence[str] = ()) -> None:
         # the third-party modules of the package and of the test files (sympy, hypothesis):
         # what a collection of the tests imports, less the package and the tests themselves
         probe = subprocess.run(
@@ -483,8 +497,8 @@ class _Runner:
         self.args = ["-x", "-q", "-p", "no:cacheprovider", "-p", "no:xdist", "-W", "ignore",
                      *tests]  # fmt: skip
         self.proc = subprocess.Popen(
-            [sys.executable, "-c", _ZYGOTE, probe.stdout.strip()], env=env, cwd=ROOT,
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+            [sys.executable, "-c", _ZYGOTE, probe.stdout.strip(), ",".join(warm)], env=env,
+            cwd=ROOT, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
         )  # fmt: skip
         assert self.proc.stdout is not None and self.proc.stdin is not None
         if self.proc.stdout.readline().strip() != "ready":
@@ -593,7 +607,7 @@ def run_target(
                                env=env, capture_output=True, text=True, check=True)  # fmt: skip
         if not probe.stdout.strip().startswith(str(copy_src)):
             raise RuntimeError(f"the tests would not import the copy: {probe.stdout}")
-        runner = _Runner(env, target.tests)
+        runner = _Runner(env, target.tests, target.warm)
         try:
             outcomes, base = _run_all(key, target, runner, copy_src, original, log, scopes)
         finally:
@@ -637,6 +651,15 @@ NAMED = (
 )  # fmt: skip
 
 
+def _unrun(r: dict) -> list[Mutant]:
+    """The mutants of a result's module outside the scopes it was run on (``--scope ""``
+    names the module level); none when its runs together covered every function."""
+    target = TARGETS[r["module"]]
+    src = (ROOT / "src" / "acrobot" / target.path).read_bytes()
+    return [m for m in mutants(src, target)
+            if not any(_within(m.scope, s) for s in r["scopes"])]  # fmt: skip
+
+
 def write_report(results: dict[str, dict]) -> None:
     """``docs/mutation/results.json`` and its table ``docs/mutation/README.md``."""
     OUT_DIR.mkdir(parents=True, exist_ok=True)
@@ -665,17 +688,15 @@ def write_report(results: dict[str, dict]) -> None:
             notes.append(f"- `{r['path']}`: the mutants of {', '.join(r['rerun'])} were run "
                          "again after new tests (`--scope`); the table counts the last outcome "
                          "of each mutant, and its times add both runs.")  # fmt: skip
-        if r.get("scopes"):
+        if r.get("scopes") and _unrun(r):
             lines[-1] = lines[-1].replace(f"`{r['path']}`", f"`{r['path']}` (only "
                                           f"{', '.join(r['scopes'])})", 1)  # fmt: skip
     for key, target in TARGETS.items():
         r = results.get(key)
         if r is None:
             notes.append(f"- `src/acrobot/{target.path}`: not run yet.")
-        elif r.get("scopes"):
-            src = (ROOT / "src" / "acrobot" / target.path).read_bytes()
-            rest = [m for m in mutants(src, target)
-                    if not any(_within(m.scope, s) for s in r["scopes"])]  # fmt: skip
+        elif r.get("scopes") and _unrun(r):
+            rest = _unrun(r)
             notes.append(f"- `{r['path']}`: only the functions named were run; its other "
                          f"{len(rest)} mutants were not run yet.")  # fmt: skip
     lines += notes and ["", *notes]
@@ -742,7 +763,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     ap.add_argument("--jit", action="store_true", help="compile the kernels (slow)")
     ap.add_argument("--no-write", action="store_true", help="do not update docs/mutation/")
     ap.add_argument("--scope", action="append", default=[], metavar="NAME",
-                    help="only the mutants of this function or class (repeatable)")  # fmt: skip
+                    help="only the mutants of this function or class (repeatable; \"\" is the "
+                         "module level)")  # fmt: skip
     args = ap.parse_args(argv)
     targets = list(_iter_targets(args.modules))
     if args.list:
