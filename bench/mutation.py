@@ -119,7 +119,15 @@ TARGETS: dict[str, Target] = {
     ),
     "com": Target("com.py", ("tests/test_com.py",), warm=("tests._lagrangian:lagrangian_model",)),
     "integrate": Target("integrate.py", ("tests/test_simulate.py", "tests/test_derivatives.py")),
-    "cli_common": Target("cli/_common.py", ("tests/test_cli_common.py",)),
+    "cli_common": Target(
+        "cli/_common.py",
+        (
+            "tests/test_cli_types.py",
+            "tests/test_fuzz_cli.py",
+            "-k",
+            "test_cli_types or number_parser or grid_axis or byte_size",
+        ),
+    ),  # fmt: skip
 }
 
 #: Surviving mutants that cannot change any result, per target: name -> why.
