@@ -155,6 +155,22 @@ EQUIVALENT: dict[str, dict[str, str]] = {
             "removes it), so `missing_ok` is never consulted"
         ),
     },
+    "dynamics": {
+        "_accel_tq: 9 -> 10 #0": (
+            "`p` is `as_array()` (9 entries) or `plant_array()` (13): `p.shape[0] > 10` "
+            "holds for exactly the arrays for which `> 9` does"
+        ),
+        "mass_matrix: 0 -> 1 #0": (
+            "the mass matrix of eq. (1) depends on θa alone (`_mass` never reads its θp "
+            "argument), so passing θa in θp's place changes nothing"
+        ),
+    },
+    "com": {
+        "com_jdot_qdot: 8 -> 9 #0": (
+            "`_com` returns 8 values, so the slice `[6:9]` of its tuple is `[6:8]`, the same "
+            "(hx, hy)"
+        ),
+    },
 }
 
 

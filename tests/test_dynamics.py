@@ -263,3 +263,15 @@ def test_power_balance_along_the_flow():
         # central differences: truncation ~ eps² × (third derivative), far below 1e-6 W here
         # (E ~ 10..100 J, rates up to ~100/s); rounding ~ 1e-16 E / eps ~ 1e-8 W
         assert de == pytest.approx(power, abs=1e-5 * max(1.0, abs(power)))
+
+
+def test_without_a_torque_the_plant_is_passive_and_conserves_energy():
+    """``forward_dynamics(params, x)``: no elbow torque, no force; without friction the
+    energy is constant along the flow (dE/dt by central differences)."""
+    eps = 1e-6
+    for x in random_states(10, seed=11):
+        xd = dyn.forward_dynamics(RIGID, x)
+        de = (dyn.total_energy(RIGID, x + eps * xd) - dyn.total_energy(RIGID, x - eps * xd)) / (
+            2 * eps
+        )
+        assert abs(de) < 1e-5 * max(1.0, np.abs(xd).max() ** 2)
