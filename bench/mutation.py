@@ -66,7 +66,7 @@ import sys
 import tempfile
 import time
 import tokenize
-from collections.abc import Iterator, Sequence
+from collections.abc import Collection, Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -163,6 +163,15 @@ EQUIVALENT: dict[str, dict[str, str]] = {
         "mass_matrix: 0 -> 1 #0": (
             "the mass matrix of eq. (1) depends on θa alone (`_mass` never reads its θp "
             "argument), so passing θa in θp's place changes nothing"
+        ),
+        "linearize_upright: 2 -> 3 #0": (
+            "`mass_matrix(params, np.zeros(3))` reads only `q[0]` and `q[1]`, zero in either array"
+        ),
+    },
+    "cli_common": {
+        "Parser.parse_known_args: 1 -> 2 #1": (
+            '`token.split("=", 2)[0]` and `token.split("=", 1)[0]` are both the text '
+            "before the first `=`: the option's name"
         ),
     },
     "com": {
@@ -561,6 +570,7 @@ def _run_all(
     original: bytes,
     log,
     scopes: Sequence[str] = (),
+    names: Collection[str] = (),
 ) -> tuple[list[Outcome], float]:
     """The baseline run, then every mutant planted in the copy and reverted (``finally``)."""
     status, base = runner.run(timeout=1800)
@@ -574,6 +584,8 @@ def _run_all(
         log(f"{key}: EQUIVALENT names no mutant any more: {stale}")
     if scopes:
         ms = [m for m in ms if any(_within(m.scope, s) for s in scopes)]
+    if names:
+        ms = [m for m in ms if m.name in names]
     log(f"{key}: {len(ms)} mutants, baseline {base:.1f} s")
     outcomes = []
     for i, m in enumerate(ms):
@@ -597,7 +609,12 @@ def _run_all(
 
 
 def run_target(
-    key: str, target: Target, jit: bool = False, log=print, scopes: Sequence[str] = ()
+    key: str,
+    target: Target,
+    jit: bool = False,
+    log=print,
+    scopes: Sequence[str] = (),
+    names: Collection[str] = (),
 ) -> ModuleResult:
     """Mutate one target, one mutant at a time, on a copy of the package.
 
@@ -613,6 +630,9 @@ def run_target(
         Progress lines.
     scopes : sequence of str
         If given, only the mutants of these functions or classes (and what they contain).
+    names : collection of str
+        If given, only the mutants of these names (``--survivors``); the result's scopes are
+        then theirs, so that it merges into the earlier run.
 
     Returns
     -------
@@ -633,9 +653,12 @@ def run_target(
             raise RuntimeError(f"the tests would not import the copy: {probe.stdout}")
         runner = _Runner(env, target.tests, target.warm)
         try:
-            outcomes, base = _run_all(key, target, runner, copy_src, original, log, scopes)
+            outcomes, base = _run_all(key, target, runner, copy_src, original, log, scopes,
+                                      names)  # fmt: skip
         finally:
             runner.close()
+    if names:
+        scopes = sorted({n.split(":")[0] for n in names})
     _check_untouched([target.path])
     killed = sum(o.status in ("killed", "timeout") for o in outcomes)
     eq = sum(o.status == "equivalent" for o in outcomes)
@@ -709,9 +732,10 @@ def write_report(results: dict[str, dict]) -> None:
             f"{r['seconds']:.0f} | {r.get('cpu_seconds', math.nan):.0f} |"
         )
         if r.get("rerun"):
-            notes.append(f"- `{r['path']}`: the mutants of {', '.join(r['rerun'])} were run "
-                         "again after new tests (`--scope`); the table counts the last outcome "
-                         "of each mutant, and its times add both runs.")  # fmt: skip
+            notes.append(f"- `{r['path']}`: mutants of {', '.join(r['rerun'])} were run "
+                         "again after new tests (`--scope`, or `--survivors`: those that had "
+                         "survived); the table counts the last outcome of each mutant, and its "
+                         "times add all runs.")  # fmt: skip
         if r.get("scopes") and _unrun(r):
             lines[-1] = lines[-1].replace(f"`{r['path']}`", f"`{r['path']}` (only "
                                           f"{', '.join(r['scopes'])})", 1)  # fmt: skip
@@ -771,6 +795,17 @@ def _merge(old: dict, new: dict) -> dict:
     }  # fmt: skip
 
 
+def survivors(result: dict | None, target: Target) -> set[str]:
+    """Names of the mutants that survived a module's last run (none if its source changed
+    since: then every mutant must run again)."""
+    if result is None:
+        return set()
+    src = (ROOT / "src" / "acrobot" / target.path).read_bytes()
+    if hashlib.sha256(src).hexdigest()[:16] != result["source_sha256"]:
+        return set()
+    return {o["name"] for o in result["outcomes"] if o["status"] == "survived"}
+
+
 def _iter_targets(names: Sequence[str]) -> Iterator[tuple[str, Target]]:
     for name in names or TARGETS:
         if name not in TARGETS:
@@ -789,6 +824,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     ap.add_argument("--scope", action="append", default=[], metavar="NAME",
                     help="only the mutants of this function or class (repeatable; \"\" is the "
                          "module level)")  # fmt: skip
+    ap.add_argument("--survivors", action="store_true",
+                    help="only the last run's survivors (after new tests)")  # fmt: skip
     args = ap.parse_args(argv)
     targets = list(_iter_targets(args.modules))
     if args.list:
@@ -800,7 +837,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     path = OUT_DIR / "results.json"
     results = json.loads(path.read_text()) if path.exists() else {}
     for key, target in targets:
-        r = run_target(key, target, jit=args.jit, scopes=args.scope)
+        names = survivors(results.get(key), target) if args.survivors else ()
+        if args.survivors and not names:
+            continue
+        r = run_target(key, target, jit=args.jit, scopes=args.scope, names=names)
         print(f"{key}: {r.mutants} mutants, {r.killed} killed, {r.survived} survived, "
               f"{r.equivalent} equivalent: {100 * r.score:.1f} % in {r.seconds:.0f} s")  # fmt: skip
         new = asdict(r)
