@@ -174,6 +174,17 @@ EQUIVALENT: dict[str, dict[str, str]] = {
             "before the first `=`: the option's name"
         ),
     },
+    "com_sip": {
+        "_comsip: + -> - #4": (
+            "the P term of CAP is zero: `cpxs - cpyc = -(xc Jx[p] + yc Jy[p]) / (rs Mpp)` is "
+            "`-(∂rs/∂θp) / Mpp`, and turning the whole body about the base does not move the "
+            "CoM's distance from it (∂rs/∂θp ≡ 0), so ± that term differ by rounding only"
+        ),
+        "_comsip: * -> / #36": (
+            "`P = ∂θs/∂θp ≡ 1` (turning the whole body about the base turns the CoM by the "
+            "same angle), so `Mp * P` and `Mp / P` differ by rounding only"
+        ),
+    },
     "com": {
         "com_jdot_qdot: 8 -> 9 #0": (
             "`_com` returns 8 values, so the slice `[6:9]` of its tuple is `[6:8]`, the same "
