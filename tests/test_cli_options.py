@@ -88,11 +88,11 @@ def test_conflicting_controller_options_are_refused(capsys, extra, match):
     _refused(capsys, ["simulate", "--t-final", "0.01", *extra], match)
 
 
-def test_the_rule_is_stated_in_help_and_readme(capsys):
+def test_the_rule_is_stated_in_help_and_the_docs(capsys):
     assert main(["simulate", "--help"]) == 0
     assert " ".join(capsys.readouterr().out.split()).count(CONTROLLER_RULE) == 1
-    readme = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
-    assert CONTROLLER_RULE in readme
+    usage = " ".join((ROOT / "docs" / "usage.md").read_text(encoding="utf-8").split())
+    assert CONTROLLER_RULE in usage
 
 
 def test_design_torque_limit_override_applies_and_is_printed(capsys):

@@ -121,6 +121,14 @@ def check_pages(site: Path) -> None:
     gallery = (site / "gallery.html").read_text()
     assert len(re.findall(r"<img ", gallery)) == len(list((ROOT / "docs" / "reproduction")
                                                          .rglob("*.png")))  # fmt: skip
+    # what moved from the README (issue 21): its headline, included, with its figure; the
+    # other results, the usage and the architecture pages
+    headline = (site / "headline.html").read_text()
+    assert "What brings the paper" in headline and "Simulation leaderboard v1" in headline
+    assert all((site / src).exists() for src in re.findall(r'<img [^>]*src="([^"]+)"', headline))
+    assert "Side by side" in (site / "results.html").read_text()
+    assert "open_zarr" in (site / "usage.html").read_text()
+    assert "Layers" in (site / "architecture.html").read_text()
 
 
 def basin_options() -> list[str]:

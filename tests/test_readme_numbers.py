@@ -1,5 +1,8 @@
 """The README's result numbers are those of the committed reports (issue 19, item 5).
 
+The README keeps the headline results; the other measured results moved to the site's page
+``docs/results.md`` (issue 21), and are checked the same way: "the README" below is both
+files, and every claim's pattern must occur exactly once in them (no second, unchecked copy).
 Each test reads a claim of README.md (a sentence or table, by a pattern) and the report it
 comes from (``docs/reproduction/**``: the full reproduction, the upright section, the
 planning measurements), and checks that the numbers agree, so a regenerated report that
@@ -27,11 +30,13 @@ REPORTS = ROOT / "docs" / "reproduction"
 FULL = REPORTS / "reproduction.md"
 UPRIGHT = FULL  # the upright section is a section of the full report
 PLANNING = REPORTS / "planning" / "README.md"
+#: The site's page of the measured results besides the headline (moved from the README).
+RESULTS = ROOT / "docs" / "results.md"
 
 NUM = r"-?\d+(?:\.\d+)?(?:e[+-]?\d+)?"
 
 pytestmark = pytest.mark.skipif(
-    not all(p.is_file() for p in (ROOT / "README.md", FULL, UPRIGHT, PLANNING)),
+    not all(p.is_file() for p in (ROOT / "README.md", RESULTS, FULL, UPRIGHT, PLANNING)),
     reason="needs the repository's README and committed reports",
 )
 
@@ -41,13 +46,17 @@ def _norm(text: str) -> str:
 
 
 def _readme() -> str:
-    """README.md normalised (:func:`_norm`), without its bold marks."""
-    return _norm((ROOT / "README.md").read_text(encoding="utf-8").replace("**", ""))
+    """README.md and docs/results.md normalised (:func:`_norm`), without their bold marks."""
+    texts = (p.read_text(encoding="utf-8") for p in (ROOT / "README.md", RESULTS))
+    return _norm("\n".join(texts).replace("**", ""))
 
 
 def _find(text: str, pattern: str, what: str) -> re.Match:
     m = re.search(pattern, text)
     assert m is not None, f"{what} no longer says {pattern!r}: update this test with it"
+    if what == "README":  # one copy of each claim: a second one would go unchecked
+        n = len(re.findall(pattern, text))
+        assert n == 1, f"README and docs/results.md say {pattern!r} {n} times"
     return m
 
 
@@ -337,7 +346,7 @@ def test_the_side_by_side_table_is_what_compare_prints(capsys):
             capsys, ["compare", *[a if a != "paper" else "spong" for a in only_spong]]
         )["spong"],
     }
-    rows = _table(ROOT / "README.md", "| controller | paper plant: converged |")
+    rows = _table(RESULTS, "| controller | paper plant: converged |")
     names = []
     for r in rows:
         label = r["controller"]

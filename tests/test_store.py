@@ -114,11 +114,12 @@ def test_fresh_store_opens_with_plain_xarray_as_the_basin_dataset(tmp_path, smal
     assert bool(point.converged) == bool(small_ref.converged.values[1, 3, 1])
 
 
-def test_readme_example_reads_a_store_without_the_package(tmp_path):
-    """The README's three lines, in a fresh interpreter that never imports acrobot."""
+def test_docs_example_reads_a_store_without_the_package(tmp_path):
+    """The three lines of the site's usage page (docs/usage.md, formerly the README's), in a
+    fresh interpreter that never imports acrobot."""
     store = tmp_path / "run.zarr"
     basin_map(P, COMSIP, **SMALL, store=store)
-    readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
+    readme = (Path(__file__).parents[1] / "docs" / "usage.md").read_text(encoding="utf-8")
     start = readme.index("<!-- store-example -->")
     block = readme[start:].split("```python\n", 1)[1].split("```", 1)[0]
     assert len(block.strip().splitlines()) == 3 and "acrobot" not in block

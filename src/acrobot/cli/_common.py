@@ -58,7 +58,7 @@ EXIT_INTERRUPTED = 130
 #: Exit code when stdout is closed by its reader (128 + SIGPIPE, as a shell reports it).
 EXIT_BROKEN_PIPE = 141
 
-#: The one grid grammar of every command, as stated in ``--help`` and the README.
+#: The one grid grammar of every command, as stated in ``--help`` and docs/usage.md.
 GRID_RULE = (
     "Grids are LO,HI,N: N evenly spaced points from LO to HI, both ends included "
     "(N = 1: the single point LO = HI). Angles in degrees, rates in deg/s."

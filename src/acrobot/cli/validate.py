@@ -35,7 +35,7 @@ __all__ = [
     "Outputs",
 ]
 
-#: The one rule of the controller options of every command, as ``--help`` and the README
+#: The one rule of the controller options of every command, as ``--help`` and docs/usage.md
 #: state it; enforced by :func:`check_controller_options`.
 CONTROLLER_RULE = (
     "A controller comes from one source: a family (--controller NAME with its parameters "
