@@ -35,6 +35,7 @@ from typing import Any
 import numba
 import numpy as np
 
+from ..controllers.base import Kind
 from ..criteria import ConvergenceCriterion
 from ..kernels import controller_spec, empty_outputs, initial_states, run_rows
 from ..params import AcrobotParams
@@ -55,7 +56,9 @@ BLOCK_STEPS = 1 << 19
 #: depend on ``t``: runs of them may be split in time (``tests/test_batch.py`` checks that
 #: every kind listed here gives the same torque at any ``t``). A new kind that reads ``t``
 #: stays out of this set and is run in whole trajectories.
-TIME_INVARIANT_KINDS = frozenset({0, 1, 2, 3, 4, 5, 6})
+TIME_INVARIANT_KINDS = frozenset(int(k) for k in (Kind.PASSIVE, Kind.COMSIP, Kind.LQR, Kind.SPONG,
+                                                  Kind.NCPFL, Kind.COMSIP_THEN_LQR,
+                                                  Kind.ENERGY_LQR))  # fmt: skip
 
 
 @dataclass(repr=False)

@@ -11,13 +11,17 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from enum import IntEnum
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 __all__ = [
     "Controller",
+    "Field",
     "KernelSpec",
+    "Kind",
+    "Layout",
     "Saturated",
     "KIND_NAMES",
     "control_period",
@@ -32,16 +36,127 @@ class Controller(Protocol):
     def __call__(self, t: float, x: np.ndarray, /) -> float: ...
 
 
-#: Kinds of built-in controller understood by the compiled engine.
-KIND_NAMES: dict[int, str] = {
-    1: "comsip",
-    2: "lqr",
-    3: "spong",
-    4: "ncpfl",
-    5: "comsip_then_lqr",
-    6: "energy_lqr",
-    7: "compiled",
-}
+class Kind(IntEnum):
+    """The controller kinds of the compiled engine, each with its packed data layout (the
+    ``LAYOUT`` of its module) and its compiled torque; the registry is
+    :data:`acrobot.kernels.CONTROL_KINDS`. The values are what the kernels branch on: compiled
+    code sees them as plain integers (``int(Kind.X)``, module-level constants)."""
+
+    PASSIVE = 0  # no controller, τa = 0
+    COMSIP = 1  # ComSip (controllers.com_sip)
+    LQR = 2  # LQR (controllers.lqr)
+    SPONG = 3  # SpongSwingUp (controllers.spong)
+    NCPFL = 4  # NonCollocatedPFL (controllers.pfl)
+    COMSIP_THEN_LQR = 5  # ComSipThenLQR (controllers.switching)
+    ENERGY_LQR = 6  # EnergyLQR (controllers.energy)
+    COMPILED = 7  # a user's function, Compiled (controllers.compiled)
+
+
+#: Kinds of built-in controller understood by the compiled engine, by name (the lower-case
+#: names of :class:`Kind`, the passive plant aside).
+KIND_NAMES: dict[int, str] = {int(k): k.name.lower() for k in Kind if k is not Kind.PASSIVE}
+
+
+@dataclass(frozen=True)
+class Field:
+    """One field of a :class:`Layout`: ``data[offset : offset + size]`` (``size`` float64)."""
+
+    name: str
+    offset: int
+    size: int = 1
+
+    @property
+    def stop(self) -> int:
+        """One past the field's last index."""
+        return self.offset + self.size
+
+
+@dataclass(frozen=True, init=False)
+class Layout:
+    """The packed ``data`` vector of a controller kind, declared once: named fields in order,
+    each of a size (1 by default), offsets computed from the sizes.
+
+    ``Layout(("p", 9), "kp", "kd")`` is ``[p (9), kp, kd]``; a field may be another layout
+    (``("comsip", COMSIP_LAYOUT)``), whose fields are then also reachable as
+    ``"comsip.<name>"``. The controller packs its data with :meth:`pack`; the compiled twins
+    read it through module-level integer constants taken from :meth:`offset` and
+    :meth:`span` (numba folds them into the code as it does literals).
+    """
+
+    fields: tuple[Field, ...]
+    size: int
+
+    def __init__(self, *spec: str | tuple[str, int] | tuple[str, Layout]) -> None:
+        fields: list[Field] = []
+        off = 0
+        for item in spec:
+            name, size = (item, 1) if isinstance(item, str) else item
+            if isinstance(size, Layout):
+                fields.append(Field(name, off, size.size))
+                fields += [Field(f"{name}.{f.name}", off + f.offset, f.size) for f in size.fields]
+                off += size.size
+            else:
+                if int(size) < 1:
+                    raise ValueError(f"field {name!r} must have a positive size, got {size}")
+                fields.append(Field(name, off, int(size)))
+                off += int(size)
+        names = [f.name for f in fields]
+        if len(set(names)) != len(names):
+            raise ValueError(f"duplicate field names in {names}")
+        object.__setattr__(self, "fields", tuple(fields))
+        object.__setattr__(self, "size", off)
+
+    def __contains__(self, name: object) -> bool:
+        return any(f.name == name for f in self.fields)
+
+    def __getitem__(self, name: str) -> Field:
+        for f in self.fields:
+            if f.name == name:
+                return f
+        raise KeyError(f"no field {name!r} in the layout {self.names}")
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The top-level field names, in order."""
+        return tuple(f.name for f in self.fields if "." not in f.name)
+
+    def offset(self, name: str) -> int:
+        """Index of the field's first entry in ``data``."""
+        return self[name].offset
+
+    def span(self, name: str) -> tuple[int, int]:
+        """``(start, stop)`` of the field in ``data``."""
+        f = self[name]
+        return f.offset, f.stop
+
+    def pack(self, **values: Any) -> np.ndarray:
+        """The float64 ``data`` vector with every top-level field set (each value raveled to
+        the field's size; a nested layout's field takes that layout's packed vector)."""
+        missing = set(self.names) - set(values)
+        extra = set(values) - set(self.names)
+        if missing or extra:
+            raise ValueError(f"layout fields {self.names}: missing {missing or '{}'}, "
+                             f"unknown {extra or '{}'}")  # fmt: skip
+        data = np.zeros(self.size)
+        for name in self.names:
+            f = self[name]
+            v = np.asarray(values[name], dtype=np.float64).ravel()
+            if v.size != f.size:
+                raise ValueError(f"field {name!r} has size {f.size}, got {v.size} values")
+            data[f.offset : f.stop] = v
+        return data
+
+    def unpack(self, data: np.ndarray) -> dict[str, Any]:
+        """The top-level fields of ``data`` by name: a float for a field of size 1, else a
+        view of its entries."""
+        data = np.asarray(data)
+        if data.shape[-1] < self.size:
+            raise ValueError(f"data of {data.shape[-1]} entries, the layout needs {self.size}")
+        out: dict[str, Any] = {}
+        for name in self.names:
+            f = self[name]
+            out[name] = float(data[f.offset]) if f.size == 1 else data[f.offset : f.stop]
+        return out
 
 
 @dataclass(frozen=True)
@@ -50,15 +165,15 @@ class KernelSpec:
 
     Attributes
     ----------
-    kind : int
-        Key of :data:`KIND_NAMES`.
+    kind : Kind or int
+        A :class:`Kind` (the key of :data:`KIND_NAMES`).
     data : ndarray, shape (n,)
         The controller's parameters as float64, laid out by its kind.
     limit : float
         Symmetric torque limit [N m] applied to its output (``inf`` for none).
     function : numba dispatcher, optional
         The user's compiled torque law of the kind
-        :data:`~acrobot.controllers.compiled.KIND_COMPILED` (``None`` for the built-in kinds).
+        :attr:`Kind.COMPILED` (``None`` for the built-in kinds).
     state0 : ndarray, shape (s,)
         The controller's initial state (float64; empty: a stateless controller). Every row
         of a compiled run gets its own copy, set to ``state0`` at the start of the row and at

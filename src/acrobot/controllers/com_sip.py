@@ -28,7 +28,7 @@ from .._jit import jit
 from ..com import sip_jit
 from ..dynamics import bias_jit, mass_jit
 from ..params import AcrobotParams
-from .base import KernelSpec
+from .base import KernelSpec, Kind, Layout
 
 __all__ = ["ComSip", "VARIANTS", "PAPER_GAINS"]
 
@@ -38,6 +38,21 @@ VARIANTS: dict[str, int] = {"literal": 0, "consistent": 1}
 PAPER_GAINS: tuple[float, float, float, float] = (900.0, 900.0, 350.0, -900.0)
 
 _LP, _LA, _LCP, _LCA, _MP, _MA, _IP, _IA, _G = range(9)
+
+#: The compiled engine's kind of this controller.
+KIND = Kind.COMSIP
+#: Kind 1's packed ``kernel_spec().data``: the model ``p`` (``AcrobotParams.as_array()``),
+#: the gains (Kpθ, Kdθ, Kpr, Kdr), the variant's code (:data:`VARIANTS`), θdes, rdes.
+LAYOUT = Layout(("p", 9), "kp_theta", "kd_theta", "kp_r", "kd_r", "variant", "theta_des",
+                "r_des")  # fmt: skip
+_D_P, _D_P_END = LAYOUT.span("p")
+_D_KPT = LAYOUT.offset("kp_theta")
+_D_KDT = LAYOUT.offset("kd_theta")
+_D_KPR = LAYOUT.offset("kp_r")
+_D_KDR = LAYOUT.offset("kd_r")
+_D_VARIANT = LAYOUT.offset("variant")
+_D_TH_DES = LAYOUT.offset("theta_des")
+_D_R_DES = LAYOUT.offset("r_des")
 
 
 @jit
@@ -80,6 +95,14 @@ def _comsip(p, kpt, kdt, kpr, kdr, variant, th_des, r_des, thp, tha, dthp, dtha)
     dda = ((e + ts) / i_s + (rs_f + gg) * cap - bap - o_c) / den  # (18), (25)
     tau = maa * dda + mpa * (-(mpa / mpp) * dda - bp / mpp) + ba  # (26)
     return tau, dda, den, ts, rs_f, e, gg
+
+
+@jit
+def kernel(data, t, thp, tha, dthp, dtha):
+    """Compiled twin, kind 1: the torque (26) with ``data`` laid out as :data:`LAYOUT`."""
+    return _comsip(data[_D_P:_D_P_END], data[_D_KPT], data[_D_KDT], data[_D_KPR], data[_D_KDR],
+                   int(data[_D_VARIANT]), data[_D_TH_DES], data[_D_R_DES],
+                   thp, tha, dthp, dtha)[0]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -145,8 +168,9 @@ class ComSip:
                 "E": e, "G": gg}  # fmt: skip
 
     def kernel_spec(self) -> KernelSpec:
-        """Layout: ``[p (9), Kpθ, Kdθ, Kpr, Kdr, variant, θdes, rdes]``."""
-        data = np.concatenate(
-            [self._p, np.array([*self.gains, self._code, self.theta_des, self.r_des])]
-        )
-        return KernelSpec(kind=1, data=data)
+        """Kind 1, data laid out as :data:`LAYOUT`."""
+        kpt, kdt, kpr, kdr = self.gains
+        data = LAYOUT.pack(p=self._p, kp_theta=kpt, kd_theta=kdt, kp_r=kpr, kd_r=kdr,
+                           variant=self._code, theta_des=self.theta_des,
+                           r_des=self.r_des)  # fmt: skip
+        return KernelSpec(kind=KIND, data=data)

@@ -90,7 +90,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .base import KernelSpec
+from .base import KernelSpec, Kind
 
 __all__ = [
     "Compiled",
@@ -101,8 +101,9 @@ __all__ = [
     "compiled_family",
 ]
 
-#: Kind of the compiled engine that calls a user's function (:mod:`acrobot.kernels`).
-KIND_COMPILED = 7
+#: Kind of the compiled engine that calls a user's function (:mod:`acrobot.kernels`):
+#: :attr:`Kind.COMPILED` as a plain integer.
+KIND_COMPILED = int(Kind.COMPILED)
 
 #: The signature every user function must compile for, in words.
 SIGNATURE_TEXT = "(data: float64[::1], t, thp, tha, dthp, dtha: float64) -> float64"
@@ -269,7 +270,7 @@ class Compiled:
         """Kind :data:`KIND_COMPILED`, ``data`` = your data, ``function`` = the dispatcher,
         with the state and the period."""
         return KernelSpec(
-            kind=KIND_COMPILED,
+            kind=Kind.COMPILED,
             data=self.data,
             function=self.function,
             state0=self.state0,

@@ -52,12 +52,27 @@ from .._jit import jit
 from ..dynamics import bias_jit, energy_jit, mass_jit
 from ..params import AcrobotParams
 from ._quad import _cost, _wrap
-from .base import KernelSpec
-from .lqr import LQRCatch, _lqr
+from .base import KernelSpec, Kind
+from .lqr import LQRCatch, _lqr, catch_layout
 
 __all__ = ["EnergyLQR", "gain_bounds"]
 
 _LP, _LA, _LCP, _LCA, _MP, _MA, _IP, _IA, _G = range(9)
+
+#: The compiled engine's kind of this controller.
+KIND = Kind.ENERGY_LQR
+#: Kind 6's packed ``kernel_spec().data``: ``[p (9), K (4), S (16)]`` (:class:`LQRCatch`),
+#: then the gains of ``W``, the LQR threshold and the kick.
+LAYOUT = catch_layout("k_p", "k_d", "k_v", "threshold", "kick", "kick_energy")
+_D_P, _D_P_END = LAYOUT.span("p")
+_D_K, _D_K_END = LAYOUT.span("K")
+_D_S, _D_S_END = LAYOUT.span("S")
+_D_KP = LAYOUT.offset("k_p")
+_D_KD = LAYOUT.offset("k_d")
+_D_KV = LAYOUT.offset("k_v")
+_D_THRESHOLD = LAYOUT.offset("threshold")
+_D_KICK = LAYOUT.offset("kick")
+_D_KICK_ENERGY = LAYOUT.offset("kick_energy")
 
 
 @jit
@@ -77,13 +92,12 @@ def _xk(p, kp, kd, kv, kick, kick_energy, thp, tha, dthp, dtha):
 
 
 @jit
-def _kernel(data, t, thp, tha, dthp, dtha):
-    """Compiled twin: ``data = [p (9), K (4), S (16), k_P, k_D, k_V, threshold, kick,
-    kick_energy]``."""
-    if _cost(data[13:29], thp, tha, dthp, dtha) < data[32]:
-        return _lqr(data[9:13], thp, tha, dthp, dtha)
-    return _xk(data[0:9], data[29], data[30], data[31], data[33], data[34],
-               thp, tha, dthp, dtha)  # fmt: skip
+def kernel(data, t, thp, tha, dthp, dtha):
+    """Compiled twin, kind 6, ``data`` laid out as :data:`LAYOUT`."""
+    if _cost(data[_D_S:_D_S_END], thp, tha, dthp, dtha) < data[_D_THRESHOLD]:
+        return _lqr(data[_D_K:_D_K_END], thp, tha, dthp, dtha)
+    return _xk(data[_D_P:_D_P_END], data[_D_KP], data[_D_KD], data[_D_KV], data[_D_KICK],
+               data[_D_KICK_ENERGY], thp, tha, dthp, dtha)  # fmt: skip
 
 
 def _upright_energy(params: AcrobotParams) -> float:
@@ -184,15 +198,14 @@ class EnergyLQR(LQRCatch):
             raise ValueError(f"k_v must be positive, got {self.k_v:g}")
         if self.kick_energy < 0:
             raise ValueError(f"kick_energy must be >= 0, got {self.kick_energy:g}")
-        self._pack_with_lqr(
-            [self.k_p, self.k_d, self.k_v, self.threshold, self.kick, self.kick_energy]
-        )
+        self._pack_with_lqr(LAYOUT, k_p=kp, k_d=kd, k_v=self.k_v, threshold=self.threshold,
+                            kick=self.kick, kick_energy=self.kick_energy)  # fmt: skip
         object.__setattr__(self, "bounds", b)
 
     def __call__(self, t: float, x: np.ndarray) -> float:
         """Elbow torque [N m] at state ``x`` (shape (4,))."""
         x = np.asarray(x, dtype=float)
-        return float(_kernel(self._data, t, x[0], x[1], x[2], x[3]))
+        return float(kernel(self._data, t, x[0], x[1], x[2], x[3]))
 
     def lyapunov(self, x: np.ndarray) -> float:
         """``W(x)`` of the module docstring [J²]."""
@@ -204,5 +217,5 @@ class EnergyLQR(LQRCatch):
         return 0.5 * de * de + 0.5 * k_d * x[3] ** 2 + 0.5 * k_p * wa * wa
 
     def kernel_spec(self) -> KernelSpec:
-        """Kind 6; layout of :func:`_kernel`."""
-        return KernelSpec(kind=6, data=self._data.copy())
+        """Kind 6, data laid out as :data:`LAYOUT`."""
+        return KernelSpec(kind=KIND, data=self._data.copy())

@@ -16,9 +16,15 @@ import numpy as np
 from .._jit import jit
 from ..dynamics import linearize_upright
 from ..params import AcrobotParams
-from .base import KernelSpec
+from .base import KernelSpec, Kind, Layout
 
 __all__ = ["LQR", "LQRCatch", "lqr_gain"]
+
+#: The compiled engine's kind of this controller.
+KIND = Kind.LQR
+#: Kind 2's packed ``kernel_spec().data``: the gain ``K``.
+LAYOUT = Layout(("K", 4))
+_D_K, _D_K_END = LAYOUT.span("K")
 
 
 def lqr_gain(
@@ -43,6 +49,18 @@ def _lqr(k, thp, tha, dthp, dtha):
     wp = math.pi - (math.pi - thp) % (2.0 * math.pi)
     wa = math.pi - (math.pi - tha) % (2.0 * math.pi)
     return -(k[0] * wp + k[1] * wa + k[2] * dthp + k[3] * dtha)
+
+
+@jit
+def kernel(data, t, thp, tha, dthp, dtha):
+    """Compiled twin, kind 2: ``τa = -K x̃`` with ``data`` laid out as :data:`LAYOUT`."""
+    return _lqr(data[_D_K:_D_K_END], thp, tha, dthp, dtha)
+
+
+def catch_layout(*tail: str) -> Layout:
+    """The layout of a controller that hands over to LQR (:class:`LQRCatch`):
+    ``[p (9), K (4), S (16, row-major), *tail]``, ``tail`` its further fields (one each)."""
+    return Layout(("p", 9), ("K", 4), ("S", 16), *tail)
 
 
 @dataclass(frozen=True)
@@ -84,25 +102,26 @@ class LQR:
         return float(x @ self.S @ x)
 
     def kernel_spec(self) -> KernelSpec:
-        """Layout: ``K (4)``."""
-        return KernelSpec(kind=2, data=np.asarray(self.K, dtype=float).copy())
+        """Kind 2, data laid out as :data:`LAYOUT`."""
+        return KernelSpec(kind=KIND, data=LAYOUT.pack(K=self.K))
 
 
 class LQRCatch:
     """What the swing-up controllers that hand over to LQR inside ``x̃ᵀ S x̃ < threshold``
     share (:class:`~acrobot.controllers.SpongSwingUp`, :class:`~acrobot.controllers.EnergyLQR`):
-    the LQR gain and Riccati solution on their model, their packed kernel data
-    ``[p (9), K (4), S (16), *tail]``, and the region test. A mixin of frozen dataclasses with
-    fields ``params``, ``Q``, ``R``, ``threshold``."""
+    the LQR gain and Riccati solution on their model, their packed kernel data (a
+    :func:`catch_layout`, ``[p (9), K (4), S (16), *tail]``), and the region test. A mixin of
+    frozen dataclasses with fields ``params``, ``Q``, ``R``, ``threshold``."""
 
     K: np.ndarray  # set by _pack_with_lqr (the subclasses are frozen dataclasses)
     S: np.ndarray
     _data: np.ndarray
 
-    def _pack_with_lqr(self, tail) -> None:
-        """Set ``K``, ``S`` and ``_data`` = ``[p, K, S, *tail]`` (float64)."""
+    def _pack_with_lqr(self, layout: Layout, **tail: float) -> None:
+        """Set ``K``, ``S`` and ``_data``, laid out as ``layout`` (a :func:`catch_layout`
+        whose further fields are ``tail``)."""
         k, s = lqr_gain(self.params, self.Q, self.R)  # type: ignore[attr-defined]
-        data = np.concatenate([self.params.as_array(), k, s.ravel(), np.asarray(tail, float)])  # type: ignore[attr-defined]
+        data = layout.pack(p=self.params.as_array(), K=k, S=s, **tail)  # type: ignore[attr-defined]
         object.__setattr__(self, "K", k)
         object.__setattr__(self, "S", s)
         object.__setattr__(self, "_data", data)

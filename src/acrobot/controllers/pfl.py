@@ -21,9 +21,17 @@ from .._jit import jit
 from ..dynamics import bias_jit, mass_jit
 from ..params import AcrobotParams
 from ._quad import _wrap
-from .base import KernelSpec
+from .base import KernelSpec, Kind, Layout
 
 __all__ = ["NonCollocatedPFL"]
+
+#: The compiled engine's kind of this controller.
+KIND = Kind.NCPFL
+#: Kind 4's packed ``kernel_spec().data``: the model ``p`` and the PD gains.
+LAYOUT = Layout(("p", 9), "k_p", "k_d")
+_D_P, _D_P_END = LAYOUT.span("p")
+_D_KP = LAYOUT.offset("k_p")
+_D_KD = LAYOUT.offset("k_d")
 
 
 @jit
@@ -37,9 +45,9 @@ def _ncpfl(p, kp, kd, thp, tha, dthp, dtha):
 
 
 @jit
-def _kernel(data, t, thp, tha, dthp, dtha):
-    """Compiled twin: ``data = [p (9), k_p, k_d]``."""
-    return _ncpfl(data[0:9], data[9], data[10], thp, tha, dthp, dtha)
+def kernel(data, t, thp, tha, dthp, dtha):
+    """Compiled twin, kind 4, ``data`` laid out as :data:`LAYOUT`."""
+    return _ncpfl(data[_D_P:_D_P_END], data[_D_KP], data[_D_KD], thp, tha, dthp, dtha)
 
 
 @dataclass(frozen=True)
@@ -65,14 +73,14 @@ class NonCollocatedPFL:
             if not math.isfinite(v):
                 raise ValueError(f"{name} must be finite, got {v}")
             object.__setattr__(self, name, v)
-        data = np.concatenate([self.params.as_array(), [self.k_p, self.k_d]])
+        data = LAYOUT.pack(p=self.params.as_array(), k_p=self.k_p, k_d=self.k_d)
         object.__setattr__(self, "_data", data)
 
     def __call__(self, t: float, x: np.ndarray) -> float:
         """Elbow torque [N m] at state ``x`` (shape (4,))."""
         x = np.asarray(x, dtype=float)
-        return float(_kernel(self._data, t, x[0], x[1], x[2], x[3]))
+        return float(kernel(self._data, t, x[0], x[1], x[2], x[3]))
 
     def kernel_spec(self) -> KernelSpec:
-        """Kind 4; layout of :func:`_kernel`."""
-        return KernelSpec(kind=4, data=self._data.copy())
+        """Kind 4, data laid out as :data:`LAYOUT`."""
+        return KernelSpec(kind=KIND, data=self._data.copy())

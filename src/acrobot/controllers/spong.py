@@ -28,12 +28,26 @@ from .._jit import jit
 from ..dynamics import bias_jit, energy_jit, mass_jit
 from ..params import AcrobotParams
 from ._quad import _cost, _wrap
-from .base import KernelSpec
-from .lqr import LQRCatch, _lqr
+from .base import KernelSpec, Kind
+from .lqr import LQRCatch, _lqr, catch_layout
 
 __all__ = ["SpongSwingUp"]
 
 _LP, _LA, _LCP, _LCA, _MP, _MA, _IP, _IA, _G = range(9)
+
+#: The compiled engine's kind of this controller.
+KIND = Kind.SPONG
+#: Kind 3's packed ``kernel_spec().data``: ``[p (9), K (4), S (16)]`` (:class:`LQRCatch`),
+#: then the gains, the LQR threshold and the controller's own torque limit.
+LAYOUT = catch_layout("k_e", "k_p", "k_d", "threshold", "limit")
+_D_P, _D_P_END = LAYOUT.span("p")
+_D_K, _D_K_END = LAYOUT.span("K")
+_D_S, _D_S_END = LAYOUT.span("S")
+_D_KE = LAYOUT.offset("k_e")
+_D_KP = LAYOUT.offset("k_p")
+_D_KD = LAYOUT.offset("k_d")
+_D_THRESHOLD = LAYOUT.offset("threshold")
+_D_LIMIT = LAYOUT.offset("limit")
 
 
 @jit
@@ -60,10 +74,11 @@ def _spong(p, k, s, ke, kp, kd, threshold, limit, thp, tha, dthp, dtha):
 
 
 @jit
-def _kernel(data, t, thp, tha, dthp, dtha):
-    """Compiled twin: ``data = [p (9), K (4), S (16), k_e, k_p, k_d, threshold, limit]``."""
-    return _spong(data[0:9], data[9:13], data[13:29], data[29], data[30], data[31],
-                  data[32], data[33], thp, tha, dthp, dtha)  # fmt: skip
+def kernel(data, t, thp, tha, dthp, dtha):
+    """Compiled twin, kind 3, ``data`` laid out as :data:`LAYOUT`."""
+    return _spong(data[_D_P:_D_P_END], data[_D_K:_D_K_END], data[_D_S:_D_S_END], data[_D_KE],
+                  data[_D_KP], data[_D_KD], data[_D_THRESHOLD], data[_D_LIMIT],
+                  thp, tha, dthp, dtha)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -103,13 +118,14 @@ class SpongSwingUp(LQRCatch):
             object.__setattr__(self, name, v)
         if self.limit <= 0:
             raise ValueError(f"limit must be positive, got {self.limit}")
-        self._pack_with_lqr([self.k_e, self.k_p, self.k_d, self.threshold, self.limit])
+        self._pack_with_lqr(LAYOUT, k_e=self.k_e, k_p=self.k_p, k_d=self.k_d,
+                            threshold=self.threshold, limit=self.limit)  # fmt: skip
 
     def __call__(self, t: float, x: np.ndarray) -> float:
         """Elbow torque [N m] at state ``x`` (shape (4,))."""
         x = np.asarray(x, dtype=float)
-        return float(_kernel(self._data, t, x[0], x[1], x[2], x[3]))
+        return float(kernel(self._data, t, x[0], x[1], x[2], x[3]))
 
     def kernel_spec(self) -> KernelSpec:
-        """Kind 3; layout of :func:`_kernel`."""
-        return KernelSpec(kind=3, data=self._data.copy())
+        """Kind 3, data laid out as :data:`LAYOUT`."""
+        return KernelSpec(kind=KIND, data=self._data.copy())

@@ -16,21 +16,40 @@ import numpy as np
 
 from .._jit import jit
 from ._quad import _cost
-from .base import KernelSpec
+from .base import KernelSpec, Kind, Layout
+from .com_sip import LAYOUT as COMSIP_LAYOUT
 from .com_sip import ComSip, _comsip
 from .lqr import LQR, _lqr
 
 __all__ = ["ComSipThenLQR"]
 
+#: The compiled engine's kind of this controller.
+KIND = Kind.COMSIP_THEN_LQR
+#: Kind 5's packed ``kernel_spec().data``: the ComSip's own data (its layout), then LQR's
+#: ``K`` and ``S`` (row-major) and the threshold.
+LAYOUT = Layout(("comsip", COMSIP_LAYOUT), ("K", 4), ("S", 16), "threshold")
+_D_P, _D_P_END = LAYOUT.span("comsip.p")
+_D_KPT = LAYOUT.offset("comsip.kp_theta")
+_D_KDT = LAYOUT.offset("comsip.kd_theta")
+_D_KPR = LAYOUT.offset("comsip.kp_r")
+_D_KDR = LAYOUT.offset("comsip.kd_r")
+_D_VARIANT = LAYOUT.offset("comsip.variant")
+_D_TH_DES = LAYOUT.offset("comsip.theta_des")
+_D_R_DES = LAYOUT.offset("comsip.r_des")
+_D_K, _D_K_END = LAYOUT.span("K")
+_D_S, _D_S_END = LAYOUT.span("S")
+_D_THRESHOLD = LAYOUT.offset("threshold")
+
 
 @jit
-def _kernel(data, t, thp, tha, dthp, dtha):
-    """Compiled twin: ``data = [ComSip data (16), K (4), S (16), threshold]``; the torque
-    (26) is element 0 of :func:`~acrobot.controllers.com_sip._comsip`'s tuple."""
-    if _cost(data[20:36], thp, tha, dthp, dtha) < data[36]:
-        return _lqr(data[16:20], thp, tha, dthp, dtha)
-    return _comsip(data[0:9], data[9], data[10], data[11], data[12], int(data[13]),
-                   data[14], data[15], thp, tha, dthp, dtha)[0]  # fmt: skip
+def kernel(data, t, thp, tha, dthp, dtha):
+    """Compiled twin, kind 5, ``data`` laid out as :data:`LAYOUT`; the torque (26) is
+    element 0 of :func:`~acrobot.controllers.com_sip._comsip`'s tuple."""
+    if _cost(data[_D_S:_D_S_END], thp, tha, dthp, dtha) < data[_D_THRESHOLD]:
+        return _lqr(data[_D_K:_D_K_END], thp, tha, dthp, dtha)
+    return _comsip(data[_D_P:_D_P_END], data[_D_KPT], data[_D_KDT], data[_D_KPR], data[_D_KDR],
+                   int(data[_D_VARIANT]), data[_D_TH_DES], data[_D_R_DES],
+                   thp, tha, dthp, dtha)[0]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -60,9 +79,8 @@ class ComSipThenLQR:
         if not (math.isfinite(thr) and thr > 0):
             raise ValueError(f"threshold must be positive and finite, got {self.threshold}")
         object.__setattr__(self, "threshold", thr)
-        data = np.concatenate(
-            [self.comsip.kernel_spec().data, self.lqr.K, self.lqr.S.ravel(), [thr]]
-        )
+        data = LAYOUT.pack(comsip=self.comsip.kernel_spec().data, K=self.lqr.K, S=self.lqr.S,
+                           threshold=thr)  # fmt: skip
         object.__setattr__(self, "_data", data)
 
     @classmethod
@@ -74,12 +92,12 @@ class ComSipThenLQR:
     def __call__(self, t: float, x: np.ndarray) -> float:
         """Elbow torque [N m] at state ``x`` (shape (4,))."""
         x = np.asarray(x, dtype=float)
-        return float(_kernel(self._data, t, x[0], x[1], x[2], x[3]))
+        return float(kernel(self._data, t, x[0], x[1], x[2], x[3]))
 
     def in_lqr_region(self, x: np.ndarray) -> bool:
         """Whether LQR is in charge at ``x``."""
         return self.lqr.cost_to_go(x) < self.threshold
 
     def kernel_spec(self) -> KernelSpec:
-        """Kind 5; layout of :func:`_kernel`."""
-        return KernelSpec(kind=5, data=self._data.copy())
+        """Kind 5, data laid out as :data:`LAYOUT`."""
+        return KernelSpec(kind=KIND, data=self._data.copy())

@@ -45,21 +45,32 @@ the largest applied ``|τa|`` and the range of the unwrapped elbow angle ``θa``
 
 Adding a controller kind
 ------------------------
-numba cannot call through a Python dict of functions in nopython mode, so dispatch is an
-``if``/``elif`` chain in :func:`_control`, **the one place that lists the kinds**. (A user's
-own controller needs no kind: :class:`~acrobot.controllers.Compiled`, below.) To add a
-built-in kind (say 3, a new baseline):
+A kind is declared in the controller's own module and registered in
+:mod:`~acrobot.kernels.kinds`. (A user's own controller needs no kind:
+:class:`~acrobot.controllers.Compiled`, below.) To add a built-in kind (say ``XXX``, a new
+baseline):
 
-1. write its torque as a scalar ``@jit`` function ``_ctrl_xxx(data, t, thp, tha, dthp, dtha)
-   -> τa`` [N m] that unpacks its parameters from the float64 vector ``data`` (below, next to
-   the others; it should call the controller's own compiled core so there is one source of
-   its equations); a stateful kind takes the row's ``state`` after ``data`` and is listed
-   in :data:`STATEFUL_KINDS`;
-2. add the branch ``elif kind == 3: return _ctrl_xxx(data, t, thp, tha, dthp, dtha)`` (or
-   ``_ctrl_xxx(data, state, t, ...)``) to :func:`_control`;
-3. add ``3: ("xxx", _ctrl_xxx)`` to :data:`CONTROL_KINDS` (and the name to
-   :data:`acrobot.controllers.base.KIND_NAMES`);
-4. give the controller a ``kernel_spec()`` returning ``KernelSpec(kind=3, data=...)``.
+1. in its module ``controllers/xxx.py``: ``KIND = Kind.XXX``, its packed data as a
+   :class:`~acrobot.controllers.base.Layout` ``LAYOUT`` (field names and sizes; the offsets
+   follow), the frozen class whose ``kernel_spec()`` returns
+   ``KernelSpec(kind=KIND, data=LAYOUT.pack(...))``, and its compiled torque
+   ``kernel(data, t, thp, tha, dthp, dtha) -> τa`` [N m] reading ``data`` through
+   module-level constants from ``LAYOUT.offset``/``LAYOUT.span`` (it should call the
+   controller's own compiled core so there is one source of its equations); a stateful kind
+   takes the row's ``state`` after ``data`` and is listed in :data:`STATEFUL_KINDS`;
+2. its member ``XXX = 8`` of :class:`~acrobot.controllers.base.Kind` (its lower-case name
+   is its name in :data:`~acrobot.controllers.base.KIND_NAMES`);
+3. in :mod:`~acrobot.kernels.kinds`: its module in the registry ``KIND_MODULES`` (from which
+   :data:`CONTROL_KINDS` and ``LAYOUTS`` follow) and its branch ``elif kind == _XXX: return
+   xxx.kernel(data, t, thp, tha, dthp, dtha)`` in :func:`_control`: numba cannot call
+   through a Python dict of functions in nopython mode, so dispatch is an ``if``/``elif``
+   chain, **the one place that lists the kinds**.
+
+It then runs on every exact engine; under ``precision="fast"`` it runs on the exact kernel
+too until it has a lane form (:mod:`acrobot.batch.simd.lanes`, a branch of
+``batch/simd/block.py``'s ``_lanes_control`` and ``controller_lanes``, reading its data
+through the same ``LAYOUT``, and its kind in ``SIMD_KINDS``). A kind whose torque does not
+depend on ``t`` may be added to ``acrobot.batch.engine.TIME_INVARIANT_KINDS``.
 
 ``tests/test_batch.py`` checks that every registered kind dispatches through :func:`_control`
 to its own function, and that every kind named in ``KIND_NAMES`` is registered. A controller
@@ -117,6 +128,7 @@ from ..controllers.compiled import KIND_COMPILED
 from .kinds import (
     CONTROL_KINDS,
     KIND_PASSIVE,
+    LAYOUTS,
     STATEFUL_KINDS,
     Packed,
     controller_spec,
@@ -152,6 +164,7 @@ from .user import raise_failures
 __all__ = [
     "CONTROL_KINDS",
     "KIND_PASSIVE",
+    "LAYOUTS",
     "STATEFUL_KINDS",
     "ControllerRow",
     "Packed",

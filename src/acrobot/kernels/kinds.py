@@ -1,7 +1,7 @@
-"""The controller kinds of the kernels: one compiled scalar torque per kind, the registry
-:data:`CONTROL_KINDS`, the dispatch :func:`_control` (the one place that lists the kinds) and
-the packing of controllers into the kernels' arrays (:mod:`acrobot.kernels`, "Adding a
-controller kind")."""
+"""The controller kinds of the kernels: the registry :data:`KIND_MODULES` (one entry per
+built-in kind: its module, with its kind, data layout and compiled scalar torque), the
+table :data:`CONTROL_KINDS`, the dispatch :func:`_control` and the packing of controllers
+into the kernels' arrays (:mod:`acrobot.kernels`, "Adding a controller kind")."""
 
 from __future__ import annotations
 
@@ -11,73 +11,59 @@ from typing import NamedTuple
 import numpy as np
 
 from .._jit import jit
-from ..controllers.base import Sampled, Saturated
-from ..controllers.com_sip import _comsip
-from ..controllers.compiled import KIND_COMPILED
-from ..controllers.energy import _kernel as _ctrl_energy_lqr
-from ..controllers.lqr import _lqr
-from ..controllers.pfl import _kernel as _ctrl_ncpfl
-from ..controllers.spong import _kernel as _ctrl_spong
-from ..controllers.switching import _kernel as _ctrl_comsip_then_lqr
+from ..controllers import com_sip, energy, lqr, pfl, spong, switching
+from ..controllers.base import Kind, Sampled, Saturated
 from .spec import ControllerRow
 from .user import _compiled_spec, _ctrl_compiled
 
-#: Kind of the passive plant (no controller, τa = 0).
-KIND_PASSIVE = 0
+#: Kind of the passive plant (no controller, τa = 0): :attr:`Kind.PASSIVE` as an integer.
+KIND_PASSIVE = int(Kind.PASSIVE)
+# the kinds as plain integers, for the compiled dispatch (numba folds module-level ints)
+_COMSIP = int(Kind.COMSIP)
+_LQR = int(Kind.LQR)
+_SPONG = int(Kind.SPONG)
+_NCPFL = int(Kind.NCPFL)
+_COMSIP_THEN_LQR = int(Kind.COMSIP_THEN_LQR)
+_ENERGY_LQR = int(Kind.ENERGY_LQR)
+_COMPILED = int(Kind.COMPILED)
 
 
-# ------------------------------------------------------------------ controller kinds
 @jit
 def _ctrl_passive(data, t, thp, tha, dthp, dtha):
     """Kind 0: no controller, ``τa = 0``."""
     return 0.0
 
 
-@jit
-def _ctrl_comsip(data, t, thp, tha, dthp, dtha):
-    """Kind 1, :class:`~acrobot.controllers.ComSip`, eq. (6)–(28). ``data`` =
-    ``[p (9), Kpθ, Kdθ, Kpr, Kdr, variant code, θdes, rdes]``."""
-    return _comsip(
-        data[0:9],
-        data[9],
-        data[10],
-        data[11],
-        data[12],
-        int(data[13]),
-        data[14],
-        data[15],
-        thp,
-        tha,
-        dthp,
-        dtha,
-    )[0]
+#: The registry of the built-in kinds: their modules, each with its ``KIND``
+#: (:class:`~acrobot.controllers.base.Kind`), its data ``LAYOUT`` and its compiled torque
+#: ``kernel(data, t, θp, θa, θ̇p, θ̇a) -> τa``. A kind's module here also needs its branch in
+#: :func:`_control` (module docstring).
+KIND_MODULES = (com_sip, lqr, spong, pfl, switching, energy)
 
+_ctrl_comsip = com_sip.kernel
+_ctrl_lqr = lqr.kernel
+_ctrl_spong = spong.kernel
+_ctrl_ncpfl = pfl.kernel
+_ctrl_comsip_then_lqr = switching.kernel
+_ctrl_energy_lqr = energy.kernel
 
-@jit
-def _ctrl_lqr(data, t, thp, tha, dthp, dtha):
-    """Kind 2, :class:`~acrobot.controllers.LQR`: ``τa = -K x̃``. ``data`` = ``K (4)``."""
-    return _lqr(data[0:4], thp, tha, dthp, dtha)
-
-
-#: The registry: kind -> (name, compiled scalar torque ``(data, t, θp, θa, θ̇p, θ̇a) -> τa``,
-#: or ``(data, state, t, θp, θa, θ̇p, θ̇a) -> τa`` for a stateful kind, see
-#: :data:`STATEFUL_KINDS`). Every entry must also have its branch in :func:`_control`
-#: (module docstring).
+#: kind -> (name, compiled scalar torque ``(data, t, θp, θa, θ̇p, θ̇a) -> τa``, or
+#: ``(data, state, t, θp, θa, θ̇p, θ̇a) -> τa`` for a stateful kind, see
+#: :data:`STATEFUL_KINDS`): the passive plant, the kinds of :data:`KIND_MODULES` and a user's
+#: function.
 CONTROL_KINDS = {
     KIND_PASSIVE: ("passive", _ctrl_passive),
-    1: ("comsip", _ctrl_comsip),
-    2: ("lqr", _ctrl_lqr),
-    3: ("spong", _ctrl_spong),
-    4: ("ncpfl", _ctrl_ncpfl),
-    5: ("comsip_then_lqr", _ctrl_comsip_then_lqr),
-    6: ("energy_lqr", _ctrl_energy_lqr),
-    KIND_COMPILED: ("compiled", _ctrl_compiled),
+    **{int(m.KIND): (m.KIND.name.lower(), m.kernel) for m in KIND_MODULES},
+    _COMPILED: ("compiled", _ctrl_compiled),
 }
+
+#: kind -> the packed data layout of its ``kernel_spec().data`` (the built-in kinds').
+LAYOUTS = {int(m.KIND): m.LAYOUT for m in KIND_MODULES}
 
 
 #: Kinds whose compiled torque takes the row's state (after ``data``): a user's function
 #: (stateful or not: it decides, :mod:`acrobot.controllers.compiled`).
-STATEFUL_KINDS = frozenset({KIND_COMPILED})
+STATEFUL_KINDS = frozenset({_COMPILED})
 
 
 @jit
@@ -88,19 +74,19 @@ def _control(kind, data, state, t, thp, tha, dthp, dtha):
     The one place that lists the kinds of :data:`CONTROL_KINDS`. An unknown kind gives NaN,
     which flags the row as diverged (the Python side rejects unknown kinds before that).
     """
-    if kind == 1:
+    if kind == _COMSIP:
         return _ctrl_comsip(data, t, thp, tha, dthp, dtha)
-    elif kind == 2:
+    elif kind == _LQR:
         return _ctrl_lqr(data, t, thp, tha, dthp, dtha)
-    elif kind == 3:
+    elif kind == _SPONG:
         return _ctrl_spong(data, t, thp, tha, dthp, dtha)
-    elif kind == 4:
+    elif kind == _NCPFL:
         return _ctrl_ncpfl(data, t, thp, tha, dthp, dtha)
-    elif kind == 5:
+    elif kind == _COMSIP_THEN_LQR:
         return _ctrl_comsip_then_lqr(data, t, thp, tha, dthp, dtha)
-    elif kind == 6:
+    elif kind == _ENERGY_LQR:
         return _ctrl_energy_lqr(data, t, thp, tha, dthp, dtha)
-    elif kind == KIND_COMPILED:
+    elif kind == _COMPILED:
         return _ctrl_compiled(data, state, t, thp, tha, dthp, dtha)
     elif kind == KIND_PASSIVE:
         return _ctrl_passive(data, t, thp, tha, dthp, dtha)
@@ -129,7 +115,7 @@ def controller_spec(controller) -> ControllerRow | None:
     if kind not in CONTROL_KINDS:
         return None
     data = np.ascontiguousarray(spec.data, dtype=np.float64).ravel()
-    if kind == KIND_COMPILED:
+    if kind == _COMPILED:
         return _compiled_spec(controller, spec, data)
     s0 = np.ascontiguousarray(getattr(spec, "state0", np.zeros(0)), dtype=np.float64).ravel()
     return ControllerRow(kind, data, float(spec.limit), s0, int(getattr(spec, "period", 1)))

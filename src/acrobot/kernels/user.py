@@ -11,18 +11,24 @@ from numba import types
 from numba.extending import intrinsic
 
 from .._jit import jit
-from ..controllers.base import Sampled, Saturated
+from ..controllers.base import Layout, Sampled, Saturated
 from ..controllers.compiled import KIND_COMPILED, Compiled, ControllerError, user_signature
 from .spec import ControllerRow
 
-# Kind 7, a user's function (:class:`~acrobot.controllers.Compiled`). Its packed ``data`` row:
-_C_ADDR = 0  # native entry address of the user's compiled function (exact in a float64)
-_C_LEN = 1  # length of the user's data
-_C_CODE = 2  # failure record, written by the kernel: 0 none, 1 non-finite torque, 2 raised
-_C_T = 3  # ... the time [s] and
-_C_X = 4  # ... the state (4) at the first failure
-_C_STATEFUL = 8  # 1: the function takes the row's state after its data, 0: it does not
-_C_DATA = 9  # the user's data from here on
+#: Kind 7, a user's function (:class:`~acrobot.controllers.Compiled`): the head of its
+#: packed ``data`` row, the user's data following it. ``address``: the native entry address
+#: of the user's compiled function (exact in a float64); ``length``: of the user's data;
+#: ``failure``: the failure record, written by the kernel (0 none, 1 non-finite torque,
+#: 2 raised), with the time ``t`` [s] and the state ``x`` at the first failure;
+#: ``stateful``: 1 if the function takes the row's state after its data, else 0.
+HEAD_LAYOUT = Layout("address", "length", "failure", "t", ("x", 4), "stateful")
+_C_ADDR = HEAD_LAYOUT.offset("address")
+_C_LEN = HEAD_LAYOUT.offset("length")
+_C_CODE = HEAD_LAYOUT.offset("failure")
+_C_T = HEAD_LAYOUT.offset("t")
+_C_X = HEAD_LAYOUT.offset("x")
+_C_STATEFUL = HEAD_LAYOUT.offset("stateful")
+_C_DATA = HEAD_LAYOUT.size  # the user's data from here on
 
 _USER_ARGS = user_signature().args
 _STATEFUL_ARGS = user_signature(stateful=True).args

@@ -10,6 +10,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ...controllers import com_sip, energy, lqr, pfl, spong, switching
+from ...controllers.base import Kind
 from ...integrate import rk4_point, rk4_update
 from .._fastmath import FASTMATH, sincos, vjit, wrap
 from .lanes import _accel, _comsip, _cost, _lqr, _ncpfl, _spong, _stage, _xk
@@ -27,6 +29,38 @@ _NSLOT = 20
 BLOCK_OUTPUTS = ("x_final", "k_fail", "last_out", "max_abs_torque", "tha_min", "tha_max", "k_stop")
 #: Length of a block's stop vector: ``[ρ_stop, t_free, S (16, row-major)]``.
 STOP_LEN = 18
+
+# the kinds as plain integers (numba folds module-level ints)
+_COMSIP = int(Kind.COMSIP)
+_LQR = int(Kind.LQR)
+_SPONG = int(Kind.SPONG)
+_NCPFL = int(Kind.NCPFL)
+_COMSIP_THEN_LQR = int(Kind.COMSIP_THEN_LQR)
+_ENERGY_LQR = int(Kind.ENERGY_LQR)
+# offsets in each kind's kernel_spec() data, from its module's LAYOUT
+_CS = com_sip.LAYOUT
+_CS_P, _CS_G, _CS_VARIANT = _CS.offset("p"), _CS.offset("kp_theta"), _CS.offset("variant")
+_CS_TH_DES, _CS_R_DES = _CS.offset("theta_des"), _CS.offset("r_des")
+_LQR_K = lqr.LAYOUT.offset("K")
+_SW = switching.LAYOUT
+_SW_CS, _SW_K, _SW_S, _SW_THR = (_SW.offset("comsip"), _SW.offset("K"), _SW.offset("S"),
+                                 _SW.offset("threshold"))  # fmt: skip
+_SP = spong.LAYOUT
+_SP_P, _SP_K, _SP_S = _SP.offset("p"), _SP.offset("K"), _SP.offset("S")
+_SP_THR = _SP.offset("threshold")
+_SP_KE, _SP_KP, _SP_KD, _SP_LIM = (_SP.offset("k_e"), _SP.offset("k_p"), _SP.offset("k_d"),
+                                   _SP.offset("limit"))  # fmt: skip
+_PF = pfl.LAYOUT
+_PF_P, _PF_KP, _PF_KD = _PF.offset("p"), _PF.offset("k_p"), _PF.offset("k_d")
+_EN = energy.LAYOUT
+_EN_P, _EN_K, _EN_S = _EN.offset("p"), _EN.offset("K"), _EN.offset("S")
+_EN_THR = _EN.offset("threshold")
+_EN_KP, _EN_KD, _EN_KV = _EN.offset("k_p"), _EN.offset("k_d"), _EN.offset("k_v")
+_EN_KICK, _EN_KICK_E = _EN.offset("kick"), _EN.offset("kick_energy")
+#: The longest data of a kind with a lane form (what :func:`controller_lanes` reads).
+_CMAX = max(m.LAYOUT.size for m in (com_sip, lqr, spong, pfl, switching, energy))
+# the gains of ComSip are consecutive in its layout (g4 of _lanes_control)
+assert [_CS.offset(f) - _CS_G for f in ("kp_theta", "kd_theta", "kp_r", "kd_r")] == [0, 1, 2, 3]
 
 
 # ------------------------------------------------------------------------ lane loops
@@ -68,16 +102,16 @@ def _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, q, lim)
     The kind is tested outside the lane loops, so each loop is straight-line code; a
     switching controller computes both of its laws in every lane and selects one.
     ``q``: the further gains of kinds 3, 4 and 6 (:func:`block_kernel`)."""
-    if kind == 1:
+    if kind == _COMSIP:
         for j in range(LANES):
             u = _comsip(cp, g4[0], g4[1], g4[2], g4[3], literal, th_des, r_des, s[_S1 + j],
                         s[_C1 + j], s[_SA + j], s[_CA + j], s[_DTHP + j], s[_DTHA + j])  # fmt: skip
             _clip_peak(s, j, u, lim)
-    elif kind == 2:
+    elif kind == _LQR:
         for j in range(LANES):
             u = _lqr(k4, s[_THP + j], s[_THA + j], s[_DTHP + j], s[_DTHA + j])
             _clip_peak(s, j, u, lim)
-    elif kind == 5:  # controllers.switching._kernel: LQR inside x̃ᵀ S x̃ < threshold
+    elif kind == _COMSIP_THEN_LQR:  # controllers.switching.kernel: LQR inside x̃ᵀ S x̃ < threshold
         for j in range(LANES):
             thp = s[_THP + j]
             tha = s[_THA + j]
@@ -88,7 +122,7 @@ def _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, q, lim)
             ul = _lqr(k4, thp, tha, dthp, dtha)
             u = ul if _cost(sm, thp, tha, dthp, dtha) < thr else uc
             _clip_peak(s, j, u, lim)
-    elif kind == 3:  # controllers.spong._spong: LQR inside x̃ᵀ S x̃ < threshold, own clip
+    elif kind == _SPONG:  # controllers.spong._spong: LQR inside x̃ᵀ S x̃ < threshold, own clip
         ke, kp, kd, own = q[0], q[1], q[2], q[3]
         for j in range(LANES):
             thp = s[_THP + j]
@@ -101,12 +135,12 @@ def _lanes_control(s, kind, cp, g4, literal, th_des, r_des, k4, sm, thr, q, lim)
             u = ul if _cost(sm, thp, tha, dthp, dtha) < thr else us
             u = own if u > own else (-own if u < -own else u)
             _clip_peak(s, j, u, lim)
-    elif kind == 4:  # controllers.pfl._ncpfl
+    elif kind == _NCPFL:  # controllers.pfl._ncpfl
         for j in range(LANES):
             u = _ncpfl(cp, q[0], q[1], s[_S1 + j], s[_C1 + j], s[_SA + j], s[_CA + j],
                        s[_THP + j], s[_DTHP + j], s[_DTHA + j])  # fmt: skip
             _clip_peak(s, j, u, lim)
-    elif kind == 6:  # controllers.energy._kernel: LQR inside x̃ᵀ S x̃ < threshold
+    elif kind == _ENERGY_LQR:  # controllers.energy.kernel: LQR inside x̃ᵀ S x̃ < threshold
         for j in range(LANES):
             thp = s[_THP + j]
             tha = s[_THA + j]
@@ -231,38 +265,74 @@ def _load(s, j, x0s, r):
 
 
 @vjit
+def _four(c, o):
+    """``c[o : o + 4]`` as a tuple."""
+    return (c[o], c[o + 1], c[o + 2], c[o + 3])
+
+
+@vjit
+def _nine(c, o):
+    """``c[o : o + 9]`` as a tuple."""
+    return (c[o], c[o + 1], c[o + 2], c[o + 3], c[o + 4], c[o + 5], c[o + 6], c[o + 7],
+            c[o + 8])  # fmt: skip
+
+
+@vjit
+def _sixteen(c, o):
+    """``c[o : o + 16]`` (a matrix, row-major) as a tuple."""
+    return (c[o], c[o + 1], c[o + 2], c[o + 3], c[o + 4], c[o + 5], c[o + 6], c[o + 7],
+            c[o + 8], c[o + 9], c[o + 10], c[o + 11], c[o + 12], c[o + 13], c[o + 14],
+            c[o + 15])  # fmt: skip
+
+
+@vjit
 def controller_lanes(kind, cdata):
     """The loop-invariant parameters of a controller for :func:`_lanes_control`, from its
-    ``kernel_spec()`` data (the layouts of the kinds): ``(cp, g4, literal, th_des, r_des,
-    k4, sm, thr, q)``."""
+    ``kernel_spec()`` data (laid out as its module's ``LAYOUT``): ``(cp, g4, literal, th_des,
+    r_des, k4, sm, thr, q)``, zeros where the kind has no such parameter. ``q``: the further
+    gains, Spong's ``(k_e, k_p, k_d, own limit)``, NCPFL's ``(k_p, k_d)``, Xin-Kaneda's
+    ``(k_P, k_D, k_V, kick, kick_energy)``."""
     m = cdata.shape[0]
-    c = np.zeros(37)
-    c[: min(m, 37)] = cdata[: min(m, 37)]
-    cp = (c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8])
-    g4 = (c[9], c[10], c[11], c[12])
-    literal = c[13] == 0.0
-    th_des = c[14]
-    r_des = c[15]
-    if kind == 3 or kind == 6:  # [p (9), K (4), S (16), gains..., threshold at 32, ...]
-        k4 = (c[9], c[10], c[11], c[12])
-        sm = (c[13], c[14], c[15], c[16], c[17], c[18], c[19], c[20],
-              c[21], c[22], c[23], c[24], c[25], c[26], c[27], c[28])  # fmt: skip
-        thr = c[32]
-    else:  # kind 5: [ComSip (16), K (4), S (16), threshold]; kind 2: [K (4)]
-        k4 = (c[16], c[17], c[18], c[19])
-        sm = (c[20], c[21], c[22], c[23], c[24], c[25], c[26], c[27],
-              c[28], c[29], c[30], c[31], c[32], c[33], c[34], c[35])  # fmt: skip
-        thr = c[36]
-    if kind == 2:
-        k4 = (c[0], c[1], c[2], c[3])
-    # further gains: Spong (k_e, k_p, k_d, own limit), NCPFL (k_p, k_d), Xin-Kaneda
-    # (k_P, k_D, k_V, kick, kick_energy); the layouts of their kernel_spec()s
-    if kind == 3:
-        q = (c[29], c[30], c[31], c[33], 0.0)
-    elif kind == 4:
-        q = (c[9], c[10], 0.0, 0.0, 0.0)
-    else:
-        q = (c[29], c[30], c[31], c[33], c[34])
+    c = np.zeros(_CMAX)
+    c[: min(m, _CMAX)] = cdata[: min(m, _CMAX)]
+    z = 0.0
+    cp = (z, z, z, z, z, z, z, z, z)
+    g4 = (z, z, z, z)
+    literal = True
+    th_des = z
+    r_des = z
+    k4 = (z, z, z, z)
+    sm = (z, z, z, z, z, z, z, z, z, z, z, z, z, z, z, z)
+    thr = z
+    q = (z, z, z, z, z)
+    if kind == _COMSIP or kind == _COMSIP_THEN_LQR:  # a ComSip, alone or switching's own
+        o = _SW_CS if kind == _COMSIP_THEN_LQR else 0
+        cp = _nine(c, o + _CS_P)
+        g4 = _four(c, o + _CS_G)
+        literal = c[o + _CS_VARIANT] == 0.0
+        th_des = c[o + _CS_TH_DES]
+        r_des = c[o + _CS_R_DES]
+    if kind == _COMSIP_THEN_LQR:
+        k4 = _four(c, _SW_K)
+        sm = _sixteen(c, _SW_S)
+        thr = c[_SW_THR]
+    elif kind == _LQR:
+        k4 = _four(c, _LQR_K)
+    elif kind == _SPONG:
+        cp = _nine(c, _SP_P)
+        k4 = _four(c, _SP_K)
+        sm = _sixteen(c, _SP_S)
+        thr = c[_SP_THR]
+        q = (c[_SP_KE], c[_SP_KP], c[_SP_KD], c[_SP_LIM], z)
+    elif kind == _NCPFL:
+        cp = _nine(c, _PF_P)
+        q = (c[_PF_KP], c[_PF_KD], z, z, z)
+    elif kind == _ENERGY_LQR:
+        cp = _nine(c, _EN_P)
+        k4 = _four(c, _EN_K)
+        sm = _sixteen(c, _EN_S)
+        thr = c[_EN_THR]
+        q = (c[_EN_KP], c[_EN_KD], c[_EN_KV], c[_EN_KICK], c[_EN_KICK_E])
     return cp, g4, literal, th_des, r_des, k4, sm, thr, q
 
 
@@ -292,7 +362,7 @@ def block_kernel(
         else:
             s[_ROW + j] = -1.0  # idle lane (not alive)
     pp = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12])
-    # controller parameters as loop-invariant scalars (layouts of the kernel_spec()s)
+    # controller parameters as loop-invariant scalars (the LAYOUTs of the kinds' modules)
     cp, g4, literal, th_des, r_des, k4, sm, thr, q = controller_lanes(kind, cdata)
     fx_on, fy_on, t_on, t_off = push[0], push[1], push[2], push[3]
     rho, t_free = stop[0], stop[1]

@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...controllers.base import Kind
 from ...kernels import ControllerRow
 
 __all__ = ["SIMD_KINDS", "lane_rows"]
 
 #: Controller kinds with a lane form (others fall back to the exact kernel).
-SIMD_KINDS = (0, 1, 2, 3, 4, 5, 6)
+SIMD_KINDS = tuple(int(k) for k in (Kind.PASSIVE, Kind.COMSIP, Kind.LQR, Kind.SPONG, Kind.NCPFL,
+                                     Kind.COMSIP_THEN_LQR, Kind.ENERGY_LQR))  # fmt: skip
 
 
 def lane_rows(specs: list[ControllerRow], c_idx: np.ndarray) -> np.ndarray:

@@ -9,12 +9,29 @@ from dataclasses import dataclass
 import numpy as np
 
 from ... import kernels
+from ...controllers import energy, lqr, spong, switching
+from ...controllers.base import Kind
 from .block import STOP_LEN
+
+
+def _catch_offsets(layout) -> tuple[int, int, int, int | None]:
+    """(offset of K, of S, of the threshold, of the controller's own torque limit or None)
+    in a switching kind's data laid out as ``layout``."""
+    own = layout.offset("limit") if "limit" in layout else None
+    return layout.offset("K"), layout.offset("S"), layout.offset("threshold"), own
+
 
 #: Switching kinds whose LQR is in charge inside their own region, for
 #: :meth:`StopCertificate.stop_vector`: kind -> (offset of K, of S, of the threshold, of
-#: the controller's own torque limit or None) in its ``kernel_spec()`` data.
-_SWITCH_LAYOUT = {5: (16, 20, 36, None), 3: (9, 13, 32, 33), 6: (9, 13, 32, None)}
+#: the controller's own torque limit or None) in its ``kernel_spec()`` data (its module's
+#: ``LAYOUT``).
+_SWITCH_LAYOUT = {
+    int(Kind.COMSIP_THEN_LQR): _catch_offsets(switching.LAYOUT),
+    int(Kind.SPONG): _catch_offsets(spong.LAYOUT),
+    int(Kind.ENERGY_LQR): _catch_offsets(energy.LAYOUT),
+}
+#: Where an LQR's (kind 2) gain is in its data.
+_LQR_K, _LQR_K_END = lqr.LAYOUT.span("K")
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,7 +89,7 @@ class StopCertificate:
         if not (math.isfinite(float(self.rho)) and float(self.rho) > 0):
             raise ValueError(f"rho must be positive and finite, got {self.rho}")
         spec = kernels.controller_spec(self.catch)
-        if spec is None or spec[0] != 2:
+        if spec is None or spec[0] != Kind.LQR:
             raise ValueError("the catch controller must be an LQR (kind 2)")
         object.__setattr__(self, "S", s)
         object.__setattr__(self, "rho", float(self.rho))
@@ -83,13 +100,13 @@ class StopCertificate:
         ``lim``, push ``(Fx, Fy, t_start, t_end)``; ``ρ_stop = 0`` when it does not apply."""
         vec = np.zeros(STOP_LEN)
         vec[2:] = self.S.ravel()
-        k_cert = kernels.controller_spec(self.catch)[1][:4]  # type: ignore[index]  # a built-in catch
+        k_cert = kernels.controller_spec(self.catch)[1][_LQR_K:_LQR_K_END]  # type: ignore[index]  # a built-in catch
         kind, data = spec[0], spec[1]
         if not np.array_equal(np.asarray(p_row), self.params.plant_array()):  # type: ignore[attr-defined]
             return vec
         s_inv = np.linalg.inv(self.S)
-        if kind == 2:
-            same = np.array_equal(data[:4], k_cert)
+        if kind == Kind.LQR:
+            same = np.array_equal(data[_LQR_K:_LQR_K_END], k_cert)
         elif kind in _SWITCH_LAYOUT:  # LQR first inside its own region x̃ᵀ S_c x̃ < threshold
             i_k, i_s, i_thr, i_own = _SWITCH_LAYOUT[kind]
             s_c = data[i_s : i_s + 16].reshape(4, 4)
