@@ -27,6 +27,7 @@ NOT_RESULTS = {
     "acrobot.simulate.Push",
     "acrobot.design.Design",
     "acrobot.controllers.base.KernelSpec",
+    "acrobot.controllers.base.Layout",
     "acrobot.controllers.compiled.Compiled",
     "acrobot.controllers.lqr.LQR",
     "acrobot.controllers.planning.PlannedSwingUp",
