@@ -200,7 +200,7 @@ def test_catch_chatter_and_mujoco_are_the_reports():
     mj = _find(rep, rf"MuJoCo replay of (\d+) random states of the map: outcomes agree for "
                     rf"({NUM}) %", UPRIGHT.name)  # fmt: skip
     for pattern in (r"(\d+) random map states replayed under MuJoCo agree in outcome (\d+) %",
-                    r"(\d+) of them replayed under MuJoCo agree (\d+) %"):  # fmt: skip
+                    r"(\d+) states of the torus replayed under MuJoCo agree (\d+) %"):  # fmt: skip
         m = _find(readme, pattern, "README")
         assert m.group(1) == mj.group(1) and _same(m.group(2), float(mj.group(2)))
 
