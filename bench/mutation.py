@@ -119,6 +119,10 @@ TARGETS: dict[str, Target] = {
     ),
     "com": Target("com.py", ("tests/test_com.py",), warm=("tests._lagrangian:lagrangian_model",)),
     "integrate": Target("integrate.py", ("tests/test_simulate.py", "tests/test_derivatives.py")),
+    "lqr": Target(
+        "controllers/lqr.py",
+        ("tests/test_lqr_law.py", "tests/test_controllers.py", "-k", "lqr or saturated"),
+    ),
     "cli_common": Target(
         "cli/_common.py",
         (
@@ -796,6 +800,7 @@ def _merge(old: dict, new: dict) -> dict:
     seen_scopes = {s for s in new["scopes"] if any(_within(o["name"].split(":")[0], s)
                                                    for o in old["outcomes"])}  # fmt: skip
     return old | {
+        "tests": new["tests"],  # the later run's: the same files, or more
         "outcomes": outcomes, "mutants": n, "killed": killed, "equivalent": eq,
         "survived": sum(o["status"] == "survived" for o in outcomes),
         "score": killed / (n - eq) if n > eq else 1.0,
