@@ -123,6 +123,9 @@ TARGETS: dict[str, Target] = {
         "controllers/lqr.py",
         ("tests/test_lqr_law.py", "tests/test_controllers.py", "-k", "lqr or saturated"),
     ),
+    "spong": Target("controllers/spong.py", ("tests/test_spong_law.py",)),
+    "pfl": Target("controllers/pfl.py", ("tests/test_pfl_law.py",)),
+    "switching": Target("controllers/switching.py", ("tests/test_switching_law.py",)),
     "cli_common": Target(
         "cli/_common.py",
         (
@@ -187,6 +190,51 @@ EQUIVALENT: dict[str, dict[str, str]] = {
         "_comsip: * -> / #36": (
             "`P = ∂θs/∂θp ≡ 1` (turning the whole body about the base turns the CoM by the "
             "same angle), so `Mp * P` and `Mp / P` differ by rounding only"
+        ),
+    },
+    "pfl": {
+        "_kernel: 9 -> 10 #0": (
+            "the slice of the packed data grows by one entry past what its reader reads "
+            "(the model's `p`: `mass_jit`, `bias_jit`, `energy_jit`, `sip_jit` read entries "
+            "0–8): the same values reach the law"
+        ),
+    },
+    "spong": {
+        "_kernel: 9 -> 10 #0": (
+            "the slice of the packed data grows by one entry past what its reader reads "
+            "(the model's `p`: `mass_jit`, `bias_jit`, `energy_jit`, `sip_jit` read entries "
+            "0–8): the same values reach the law"
+        ),
+        "_kernel: 13 -> 14 #0": (
+            "the slice of the packed data grows by one entry past what its reader reads "
+            "(`K`: `_lqr` reads 4 entries): the same values reach the law"
+        ),
+        "_kernel: 29 -> 30 #0": (
+            "the slice of the packed data grows by one entry past what its reader reads "
+            "(`S`: `_cost` reads 16 entries): the same values reach the law"
+        ),
+        "_spong: > -> >= #0": (
+            "`u >= limit` differs from `u > limit` only at `u == limit`, where both return "
+            "the same value"
+        ),
+        "_spong: < -> <= #1": (
+            "`u <= -limit` differs from `u < -limit` only at `u == -limit`, where both "
+            "return the same value"
+        ),
+    },
+    "switching": {
+        "_kernel: 36 -> 37 #0": (
+            "the slice of the packed data grows by one entry past what its reader reads "
+            "(`S`: `_cost` reads 16 entries): the same values reach the law"
+        ),
+        "_kernel: 20 -> 21 #1": (
+            "the slice of the packed data grows by one entry past what its reader reads "
+            "(`K`: `_lqr` reads 4 entries): the same values reach the law"
+        ),
+        "_kernel: 9 -> 10 #0": (
+            "the slice of the packed data grows by one entry past what its reader reads "
+            "(the model's `p`: `mass_jit`, `bias_jit`, `energy_jit`, `sip_jit` read entries "
+            "0–8): the same values reach the law"
         ),
     },
     "com": {
