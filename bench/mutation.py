@@ -192,27 +192,7 @@ EQUIVALENT: dict[str, dict[str, str]] = {
             "same angle), so `Mp * P` and `Mp / P` differ by rounding only"
         ),
     },
-    "pfl": {
-        "_kernel: 9 -> 10 #0": (
-            "the slice of the packed data grows by one entry past what its reader reads "
-            "(the model's `p`: `mass_jit`, `bias_jit`, `energy_jit`, `sip_jit` read entries "
-            "0–8): the same values reach the law"
-        ),
-    },
     "spong": {
-        "_kernel: 9 -> 10 #0": (
-            "the slice of the packed data grows by one entry past what its reader reads "
-            "(the model's `p`: `mass_jit`, `bias_jit`, `energy_jit`, `sip_jit` read entries "
-            "0–8): the same values reach the law"
-        ),
-        "_kernel: 13 -> 14 #0": (
-            "the slice of the packed data grows by one entry past what its reader reads "
-            "(`K`: `_lqr` reads 4 entries): the same values reach the law"
-        ),
-        "_kernel: 29 -> 30 #0": (
-            "the slice of the packed data grows by one entry past what its reader reads "
-            "(`S`: `_cost` reads 16 entries): the same values reach the law"
-        ),
         "_spong: > -> >= #0": (
             "`u >= limit` differs from `u > limit` only at `u == limit`, where both return "
             "the same value"
@@ -220,21 +200,6 @@ EQUIVALENT: dict[str, dict[str, str]] = {
         "_spong: < -> <= #1": (
             "`u <= -limit` differs from `u < -limit` only at `u == -limit`, where both "
             "return the same value"
-        ),
-    },
-    "switching": {
-        "_kernel: 36 -> 37 #0": (
-            "the slice of the packed data grows by one entry past what its reader reads "
-            "(`S`: `_cost` reads 16 entries): the same values reach the law"
-        ),
-        "_kernel: 20 -> 21 #1": (
-            "the slice of the packed data grows by one entry past what its reader reads "
-            "(`K`: `_lqr` reads 4 entries): the same values reach the law"
-        ),
-        "_kernel: 9 -> 10 #0": (
-            "the slice of the packed data grows by one entry past what its reader reads "
-            "(the model's `p`: `mass_jit`, `bias_jit`, `energy_jit`, `sip_jit` read entries "
-            "0–8): the same values reach the law"
         ),
     },
     "com": {
@@ -802,6 +767,11 @@ def write_report(results: dict[str, dict]) -> None:
         if r.get("scopes") and _unrun(r):
             lines[-1] = lines[-1].replace(f"`{r['path']}`", f"`{r['path']}` (only "
                                           f"{', '.join(r['scopes'])})", 1)  # fmt: skip
+        now = hashlib.sha256((ROOT / r["path"]).read_bytes()).hexdigest()[:16]
+        if now != r["source_sha256"]:
+            lines[-1] = lines[-1].replace(f"`{r['path']}`", f"`{r['path']}` (stale)", 1)
+            notes.append(f"- `{r['path']}` (stale): run on an earlier version of the file "
+                         f"(sha256 {r['source_sha256']}, now {now}); to be run again.")  # fmt: skip
     for key, target in TARGETS.items():
         r = results.get(key)
         if r is None:
