@@ -77,15 +77,20 @@ def keeps_state(design: Design) -> bool:
     return np.size(getattr(c, "state0", ())) > 0
 
 
+def _effective_limit(design: Design) -> float | None:
+    """The torque limit that binds in a design's runs [N m]: the smaller of the run's and the
+    controller's own ``limit`` (spong's and mpc's torque ends in that clip); None for none."""
+    lim = min(design.torque_limit or math.inf, design.values.get("limit", math.inf))
+    return None if math.isinf(lim) else lim
+
+
 def _run_key(design: Design) -> str:
     """What decides a design's runs: the family, its values and the effective torque limit
     (the smaller of the run's and the controller's own ``limit``). Designs with equal keys give
     identical rows (e.g. a Spong design whose own limit of 500 N m binds under a run limit of
     1000 N m), so each key is verified once."""
-    own = design.values.get("limit", math.inf)  # spong's and mpc's torque ends in this clip
-    lim = min(design.torque_limit or math.inf, own)
-    return json.dumps([design.family, sorted(design.values.items()), lim, design.options],
-                      sort_keys=True, default=str)  # fmt: skip
+    return json.dumps([design.family, sorted(design.values.items()), _effective_limit(design),
+                       design.options], sort_keys=True, default=str)  # fmt: skip
 
 
 def _best(designs: list[Design]) -> Design | None:
@@ -96,12 +101,6 @@ def _best(designs: list[Design]) -> Design | None:
         return None
     return max(scored, key=lambda d: (d.scores["fraction"], d.scores.get("n", 0),
                                       -(d.torque_limit or math.inf)))  # fmt: skip
-
-
-def _effective_limit(design: Design) -> float | None:
-    """The torque limit that binds in a design's runs [N m] (:func:`_run_key`)."""
-    lim = min(design.torque_limit or math.inf, design.values.get("limit", math.inf))
-    return None if math.isinf(lim) else lim
 
 
 def _verify(cfg: ReproConfig, params: AcrobotParams, design: Design, exact_torus: bool):
