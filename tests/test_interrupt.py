@@ -197,7 +197,11 @@ def test_interrupted_basin_keeps_its_store_and_releases_the_lock(tmp_path):
     elapsed, cpu, code, err, _ = interrupt(args, tmp_path, until=lambda: _count(done) >= 2)
     assert code == 130, err
     assert_prompt("basin", elapsed, cpu)
-    lines = err.strip().splitlines()
+    # asyncio may report zarr's write task, pending when the interrupt came, as destroyed at
+    # interpreter exit, after the CLI's last line (seen once in three fresh-clone CI runs):
+    # a known defect of the exit path, not of the store, so those lines are set aside here
+    noise = ("Task was destroyed but it is pending", "task: <Task")
+    lines = [ln for ln in err.strip().splitlines() if not ln.startswith(noise)]
     assert lines[-1] == "acrobot basin: error: interrupted"
     if len(lines) > 1:  # stopped between two blocks (else, on a very loaded machine, by the
         # watchdog: the same state as after a SIGKILL, which the store is made for)
