@@ -248,3 +248,23 @@ def test_bad_input_and_missing_mujoco(paper, monkeypatch):
         mj_simulate(paper, None, X0, 1.0)
     assert isinstance(e.value, ImportError) and "\n" not in str(e.value)
     assert "<mujoco" in mjcf(paper)  # writing the model does not need MuJoCo
+
+
+@pytest.mark.parametrize("period", [1, 4])
+def test_a_stateful_controller_is_reset_and_runs_at_its_period(paper, period):
+    """A controller that counts its own updates (tests/test_stateful.py) replayed twice on
+    MuJoCo with the same object: each run starts from its state0 (the second run's torques
+    are the first's) and updates at the steps 0, k, 2k, ... with the torque held between,
+    as in this package's simulate."""
+    from tests.test_stateful import SCALE, _counter
+
+    c = _counter(period)
+    n = 60
+    first = mj_simulate(paper, c, X0, n * 1e-3, dt=1e-3)
+    second = mj_simulate(paper, c, X0, n * 1e-3, dt=1e-3)
+    count = np.arange(n + 1) // period + 1  # updates so far at each sample
+    assert np.array_equal(first.u, SCALE * count) and np.array_equal(second.u, first.u)
+    assert np.array_equal(c.state, [n // period + 1])
+    ours = simulate(paper, c, X0, n * 1e-3, 1e-3)
+    assert np.array_equal(ours.u, first.u)
+    assert first.info.get("control_period", 1) == period

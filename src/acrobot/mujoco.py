@@ -57,7 +57,7 @@ from typing import Any
 
 import numpy as np
 
-from .controllers.base import Controller
+from .controllers.base import Controller, control_period, reset_controller
 from .extras import MissingExtra, require
 from .integrate import steps
 from .params import AcrobotParams
@@ -213,7 +213,10 @@ def simulate(
     """Simulate the closed loop on MuJoCo's RK4 integrator (``mj_step``).
 
     The controller is evaluated once per step at ``(t_k, x_k)`` and its torque held over
-    the step (zero-order hold, as ``acrobot.simulate.simulate(..., zoh=True)``). The push is
+    the step (zero-order hold, as ``acrobot.simulate.simulate(..., zoh=True)``); a
+    controller with a control period of k steps at the steps 0, k, 2k, ... with its torque
+    held in between, and a stateful one reset first (its ``reset()``), as in
+    :func:`acrobot.simulate.simulate`. The push is
     exact: a step that contains an edge of its window is split there into two MuJoCo steps
     (same held torque), and the force is constant on each piece.
 
@@ -268,6 +271,9 @@ def simulate(
     wt = mujoco.mjtWarning
     bad = [data.warning[w] for w in (wt.mjWARN_BADQACC, wt.mjWARN_BADQPOS, wt.mjWARN_BADQVEL)]
 
+    period = control_period(controller)
+    reset_controller(controller)  # a stateful controller starts from its state0
+
     def torque(t: float, x: np.ndarray) -> float:
         if controller is None:
             return 0.0
@@ -280,9 +286,11 @@ def simulate(
     snap = 1e-9 * dt  # a window edge this close to a step boundary [s] is on it
     x = x0.copy()
     j = 0
+    u = 0.0
     for k in range(n + 1):
         t = k * dt
-        u = torque(t, x)
+        if k % period == 0:
+            u = torque(t, x)
         if k % record_every == 0:
             xs[j] = x
             us[j] = u
@@ -318,4 +326,6 @@ def simulate(
         "hinge_axis": list(HINGE_AXIS),
         "coulomb": coulomb,
     }
+    if period > 1:
+        info["control_period"] = period
     return Trajectory(t=keep * dt, x=xs, u=us, params=params, info=info)
