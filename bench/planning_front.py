@@ -4,6 +4,7 @@
 Usage::
 
     python bench/planning_front.py [--n 12] [--t-final 30] [--designs designs/paper/mpc_*.json]
+                                   [--chunk ROWS --save DIR]
 
 Each design file (:func:`acrobot.design.load`) runs from the ``n × n`` torus at rest
 (:func:`acrobot.analysis.almost_global.torus_states`) for ``t_final`` s at ``dt`` = 1 ms
@@ -12,6 +13,12 @@ judged by the joint criterion (2°, 0.05 rad/s, held 2 s). The table gives the c
 fraction, the fraction converged without a helicopter phase (elbow range ``max θa − min θa``
 < 2π), the elbow range of the converged runs (median, p90), the settle time (median, p90),
 the peak torque, the failures by kind and the wall time. Prints to stdout.
+
+With ``--save DIR`` the rows run in chunks of ``--chunk`` rows and each finished chunk's
+outcomes are written to ``DIR/<design>_n<N>_<k>.npz``; a rerun of the same command skips
+the chunks already there, so an interrupted sweep (a 73² torus of ``mpc`` is about an hour
+of both cores) loses at most one chunk. The wall time is then the sum over the chunks,
+whenever each ran. Progress goes to stderr.
 """
 
 from __future__ import annotations
@@ -19,7 +26,9 @@ from __future__ import annotations
 import argparse
 import glob
 import os
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -33,11 +42,53 @@ def _pct(a: np.ndarray) -> str:
     return f"{100.0 * float(np.mean(a)):.1f} %"
 
 
+_KEYS = ("converged", "helicopter", "theta_a_range", "settle_time", "max_abs_torque", "kinds")
+
+
+def _outcomes(d, path: str, x0: np.ndarray, t_final: float, crit: ConvergenceCriterion,
+              chunk: int, save: Path | None, n: int) -> dict[str, np.ndarray]:  # fmt: skip
+    """Each row's outcome (the ``_KEYS`` arrays, and ``wall``: seconds per chunk), run in
+    chunks of ``chunk`` rows (all at once when 0), each chunk read from ``save`` when a
+    previous run wrote it there."""
+    size = chunk if chunk > 0 else len(x0)
+    rec = int(round(0.05 / 1e-3))
+    n_tail = int(round(crit.hold / (rec * 1e-3)))
+    parts = []
+    starts = range(0, len(x0), size)
+    for k, lo in enumerate(starts):
+        file = None if save is None else save / f"{Path(path).stem}_n{n}_t{t_final:g}_{k:04d}.npz"
+        if file is not None and file.exists():
+            with np.load(file, allow_pickle=False) as z:
+                parts.append({key: z[key] for key in (*_KEYS, "wall")})
+            continue
+        rows = x0[lo:lo + size]
+        t0 = time.time()
+        r = simulate_many(d.params, d.controller, rows, t_final, dt=1e-3, criterion=crit,
+                          torque_limit=d.torque_limit, record_every=rec)  # fmt: skip
+        kinds = failure_kind(r.converged, r.diverged, r.x_final, r.x[:, -n_tail:], crit)
+        part = {"converged": r.converged, "helicopter": r.helicopter,
+                "theta_a_range": r.theta_a_range, "settle_time": r.settle_time,
+                "max_abs_torque": r.max_abs_torque, "kinds": kinds.astype(str),
+                "wall": np.array([time.time() - t0])}  # fmt: skip
+        if file is not None:
+            file.parent.mkdir(parents=True, exist_ok=True)
+            tmp = file.with_suffix(".tmp.npz")
+            np.savez(tmp, **part)
+            tmp.replace(file)
+        parts.append(part)
+        print(f"{Path(path).name}: chunk {k + 1}/{len(starts)} ({len(rows)} rows) "
+              f"{part['wall'][0]:.0f} s, {100 * np.mean(r.converged):.1f} % converged",
+              file=sys.stderr, flush=True)  # fmt: skip
+    return {key: np.concatenate([p[key] for p in parts]) for key in (*_KEYS, "wall")}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=12)
     ap.add_argument("--t-final", type=float, default=30.0)
     ap.add_argument("--designs", nargs="*", default=None)
+    ap.add_argument("--chunk", type=int, default=0, help="rows per saved chunk (with --save)")
+    ap.add_argument("--save", type=Path, default=None, help="directory of per-chunk outcomes")
     a = ap.parse_args()
     paths = a.designs or sorted(
         glob.glob("designs/paper/mpc_*.json"), key=lambda p: -float(p.split("_")[-1][:-5])
@@ -47,23 +98,19 @@ def main() -> None:
     rows = []
     for path in paths:
         d = load(path)
-        t0 = time.time()
-        rec = int(round(0.05 / 1e-3))
-        r = simulate_many(d.params, d.controller, x0, a.t_final, dt=1e-3, criterion=crit,
-                          torque_limit=d.torque_limit, record_every=rec)  # fmt: skip
-        wall = time.time() - t0
-        n_tail = int(round(crit.hold / (rec * 1e-3)))
-        kinds = failure_kind(r.converged, r.diverged, r.x_final, r.x[:, -n_tail:], crit)
-        c = r.converged
-        span = np.degrees(r.theta_a_range[c])
-        settle = r.settle_time[c]
+        out = _outcomes(d, path, x0, a.t_final, crit, a.chunk, a.save, a.n)
+        c = out["converged"]
+        kinds = out["kinds"]
+        span = np.degrees(out["theta_a_range"][c])
+        settle = out["settle_time"][c]
+        wall = float(out["wall"].sum())
         fails = {k: int(np.sum(kinds == k)) for k in np.unique(kinds) if k}
         rows.append((
             f"{d.torque_limit:g}", os.path.basename(path), f"{_pct(c)} ({c.sum()}/{len(c)})",
-            _pct(c & ~r.helicopter),
+            _pct(c & ~out["helicopter"]),
             f"{np.median(span):.0f} / {np.percentile(span, 90):.0f}" if c.any() else "–",
             f"{np.median(settle):.1f} / {np.percentile(settle, 90):.1f}" if c.any() else "–",
-            f"{np.nanmax(r.max_abs_torque):.1f}",
+            f"{np.nanmax(out['max_abs_torque']):.1f}",
             ", ".join(f"{k} {v}" for k, v in fails.items()) or "none", f"{wall:.0f}",
         ))  # fmt: skip
     print(f"torus {a.n}² at rest, {a.t_final:g} s, dt 1 ms, joint criterion 2° / 0.05 rad/s "
