@@ -4,7 +4,7 @@
 Usage::
 
     python bench/planning_front.py [--n 12] [--t-final 30] [--designs designs/paper/mpc_*.json]
-                                   [--chunk ROWS --save DIR]
+                                   [--random N] [--mujoco M] [--chunk ROWS --save DIR]
 
 Each design file (:func:`acrobot.design.load`) runs from the ``n × n`` torus at rest
 (:func:`acrobot.analysis.almost_global.torus_states`) for ``t_final`` s at ``dt`` = 1 ms
@@ -13,6 +13,12 @@ judged by the joint criterion (2°, 0.05 rad/s, held 2 s). The table gives the c
 fraction, the fraction converged without a helicopter phase (elbow range ``max θa − min θa``
 < 2π), the elbow range of the converged runs (median, p90), the settle time (median, p90),
 the peak torque, the failures by kind and the wall time. Prints to stdout.
+
+With ``--random N`` the set is instead ``N`` random 4-D states (``random_states(N)``: angles
+uniform on the circle, rates uniform in ±3 rad/s, seed 0; the upright section's random set).
+With ``--mujoco M`` each design also replays ``M`` states of the set drawn with seed 2 under
+MuJoCo's integrator (:func:`acrobot.analysis.almost_global.mujoco_agreement`, the MPC reset
+per row) and the table gives the share of equal outcomes.
 
 With ``--save DIR`` the rows run in chunks of ``--chunk`` rows and each finished chunk's
 outcomes are written to ``DIR/<design>_n<N>_<k>.npz``; a rerun of the same command skips
@@ -32,7 +38,12 @@ from pathlib import Path
 
 import numpy as np
 
-from acrobot.analysis.almost_global import failure_kind, torus_states
+from acrobot.analysis.almost_global import (
+    failure_kind,
+    mujoco_agreement,
+    random_states,
+    torus_states,
+)
 from acrobot.batch import simulate_many
 from acrobot.criteria import ConvergenceCriterion
 from acrobot.design import load
@@ -46,7 +57,7 @@ _KEYS = ("converged", "helicopter", "theta_a_range", "settle_time", "max_abs_tor
 
 
 def _outcomes(d, path: str, x0: np.ndarray, t_final: float, crit: ConvergenceCriterion,
-              chunk: int, save: Path | None, n: int) -> dict[str, np.ndarray]:  # fmt: skip
+              chunk: int, save: Path | None, tag: str) -> dict[str, np.ndarray]:  # fmt: skip
     """Each row's outcome (the ``_KEYS`` arrays, and ``wall``: seconds per chunk), run in
     chunks of ``chunk`` rows (all at once when 0), each chunk read from ``save`` when a
     previous run wrote it there."""
@@ -56,7 +67,7 @@ def _outcomes(d, path: str, x0: np.ndarray, t_final: float, crit: ConvergenceCri
     parts = []
     starts = range(0, len(x0), size)
     for k, lo in enumerate(starts):
-        file = None if save is None else save / f"{Path(path).stem}_n{n}_t{t_final:g}_{k:04d}.npz"
+        file = None if save is None else save / f"{Path(path).stem}_{tag}_t{t_final:g}_{k:04d}.npz"
         if file is not None and file.exists():
             with np.load(file, allow_pickle=False) as z:
                 parts.append({key: z[key] for key in (*_KEYS, "wall")})
@@ -87,6 +98,8 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=12)
     ap.add_argument("--t-final", type=float, default=30.0)
     ap.add_argument("--designs", nargs="*", default=None)
+    ap.add_argument("--random", type=int, default=0, help="N random 4-D states, not the torus")
+    ap.add_argument("--mujoco", type=int, default=0, help="M states replayed under MuJoCo")
     ap.add_argument("--chunk", type=int, default=0, help="rows per saved chunk (with --save)")
     ap.add_argument("--save", type=Path, default=None, help="directory of per-chunk outcomes")
     a = ap.parse_args()
@@ -94,11 +107,14 @@ def main() -> None:
         glob.glob("designs/paper/mpc_*.json"), key=lambda p: -float(p.split("_")[-1][:-5])
     )
     crit = ConvergenceCriterion()
-    x0 = torus_states(a.n)
+    x0 = random_states(a.random) if a.random else torus_states(a.n)
+    tag = f"random{a.random}" if a.random else f"n{a.n}"
+    what = (f"{a.random} random 4-D states (|θ̇| ≤ 3 rad/s, seed 0)" if a.random
+            else f"torus {a.n}² at rest")  # fmt: skip
     rows = []
     for path in paths:
         d = load(path)
-        out = _outcomes(d, path, x0, a.t_final, crit, a.chunk, a.save, a.n)
+        out = _outcomes(d, path, x0, a.t_final, crit, a.chunk, a.save, tag)
         c = out["converged"]
         kinds = out["kinds"]
         span = np.degrees(out["theta_a_range"][c])
@@ -113,11 +129,18 @@ def main() -> None:
             f"{np.nanmax(out['max_abs_torque']):.1f}",
             ", ".join(f"{k} {v}" for k, v in fails.items()) or "none", f"{wall:.0f}",
         ))  # fmt: skip
-    print(f"torus {a.n}² at rest, {a.t_final:g} s, dt 1 ms, joint criterion 2° / 0.05 rad/s "
+        if a.mujoco:
+            pick = np.random.default_rng(2).choice(len(x0), a.mujoco, replace=False)
+            t0 = time.time()
+            mj = mujoco_agreement(d.params, d.controller, x0[pick], t_final=a.t_final,
+                                  torque_limit=d.torque_limit, criterion=crit)  # fmt: skip
+            rows[-1] += (f"{100 * mj.agree:.1f} % ({len(pick) - len(mj.disagree)}/{len(pick)}), "
+                         f"{time.time() - t0:.0f} s",)  # fmt: skip
+    print(f"{what}, {a.t_final:g} s, dt 1 ms, joint criterion 2° / 0.05 rad/s "
           f"held 2 s; load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores\n")  # fmt: skip
     head = ("limit [N m]", "design", "converged", "converged, no helicopter",
             "elbow range median / p90 [°]", "settle median / p90 [s]", "peak |τa| [N m]",
-            "failures", "wall [s]")  # fmt: skip
+            "failures", "wall [s]") + (("MuJoCo agreement",) if a.mujoco else ())  # fmt: skip
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for row in rows:
