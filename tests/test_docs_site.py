@@ -105,7 +105,7 @@ def check_site(site: Path, ctx) -> None:
 
 def check_pages(site: Path) -> None:
     """The pages the issue names, read as HTML."""
-    for name, anchor in API:
+    for name, anchor in API + controller_pages():
         assert f'id="{anchor}"' in (site / name).read_text(), (name, anchor)
     engine = (site / "api" / "acrobot.batch.engine.html").read_text()
     assert 'id="acrobot.batch.engine.simulate_many"' in engine
@@ -129,6 +129,26 @@ def check_pages(site: Path) -> None:
     assert "Side by side" in (site / "results.html").read_text()
     assert "open_zarr" in (site / "usage.html").read_text()
     assert "Layers" in (site / "architecture.html").read_text()
+
+
+#: Classes :mod:`acrobot.controllers` exports that are not controllers.
+_NOT_CONTROLLERS = ("KernelSpec", "ControllerError", "Family", "Parameter")
+
+
+def controller_pages() -> list[tuple[str, str]]:
+    """(page, anchor) of every controller class :mod:`acrobot.controllers` exports (the
+    issue: "every controller class"), each documented on its module's page."""
+    import inspect
+
+    import acrobot.controllers as c
+
+    out = []
+    for name in c.__all__:
+        obj = getattr(c, name)
+        if inspect.isclass(obj) and name not in _NOT_CONTROLLERS:
+            out.append((f"api/{obj.__module__}.html", f"{obj.__module__}.{name}"))
+    assert len(out) >= 9, out  # ComSip, LQR, MPC, Spong, PFL, the two switches, Saturated, ...
+    return out
 
 
 def basin_options() -> list[str]:
