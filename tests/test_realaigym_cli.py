@@ -100,3 +100,22 @@ def test_global_takes_design_files(capsys, tmp_path):
     assert code == 2 and err.count("\n") == 1 and "another plant" in err
     code, out, err = run(capsys, "realaigym", "global", "--design", str(tmp_path / "no.json"))
     assert code == 2 and err.count("\n") == 1 and "cannot read" in err
+
+
+def test_leaderboard_takes_design_files_on_its_versions_plant(capsys, tmp_path):
+    """A design file as a leaderboard entry (issue 17: the planning designs on their
+    leaderboard from hanging): the same gains as the built-in entry give its row; a design
+    on the other version's plant is refused in one line."""
+    from acrobot.analysis.realaigym import TUNED_SPONG
+    from acrobot.design import Design, save
+
+    values = {("r" if k == "R" else k): v for k, v in TUNED_SPONG["v2"].items()}
+    path = save(Design("spong", values, AcrobotParams.realaigym("v2"), 6.0), tmp_path / "my.json")
+    code, out, err = run(capsys, "realaigym", "leaderboard", "--version", "v2", "--entries",
+                         "spong", "--design", str(path), "--format", "csv")  # fmt: skip
+    assert code == 0, err
+    rows = {r.split(",")[0]: r.split(",") for r in out.splitlines()[1:]}
+    assert rows["my"][1] == "this package" and rows["my"][2:] == rows["spong"][2:]
+    code, out, err = run(capsys, "realaigym", "leaderboard", "--version", "v1", "--design",
+                         str(path))  # fmt: skip
+    assert code == 2 and err.count("\n") == 1 and "v1 plant" in err

@@ -22,12 +22,15 @@ import csv
 import io
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..tables import markdown_table
 from ._common import byte_size, positive_float, positive_int
 from .options import DEFAULT_MAX_MEMORY, add_output, check_design_plant
 from .validate import Outputs, check_request
+
+if TYPE_CHECKING:
+    from ..params import AcrobotParams
 
 #: Refuse ``global`` requests of more trajectory-steps than this (tens of minutes on 2 cores,
 #: the bound of compare and robustness).
@@ -111,10 +114,11 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
             )  # fmt: skip
             q.add_argument("--legacy-seed", action="store_true",
                            help="draw as their code after np.random.seed(seed + i)")  # fmt: skip
-            q.add_argument("--design", action="append", default=[], metavar="FILE.json",
-                           help="also a design file (acrobot.design) on their v2 plant, as "
-                           "an entry named after the file (repeatable; e.g. "
-                           "designs/realaigym/global_spong.json)")  # fmt: skip
+        plant = "the --version's plant" if name == "leaderboard" else "their v2 plant"
+        q.add_argument("--design", action="append", default=[], metavar="FILE.json",
+                       help=f"also a design file (acrobot.design) on {plant}, as an entry "
+                       "named after the file (repeatable; e.g. "
+                       "designs/realaigym/global_mpc.json)")  # fmt: skip
     return p
 
 
@@ -174,6 +178,21 @@ def _score(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_designs(
+    ctrls: dict[str, Any], paths: list[str], params: AcrobotParams, plant: str
+) -> None:
+    """Each design file of ``paths`` as an entry named after the file, on ``params`` (a
+    design on another plant is refused), into ``ctrls``."""
+    from ..design import load as load_design
+
+    for path in paths:
+        design = load_design(path)
+        check_design_plant(design, params, path, plant)
+        if Path(path).stem in ctrls:
+            raise ValueError(f"{path}: entry name {Path(path).stem!r} given twice")
+        ctrls[Path(path).stem] = design.controller
+
+
 def _leaderboard(args: argparse.Namespace) -> int:
     from ..analysis import realaigym as rg
     from ..analysis.realaigym import (
@@ -189,7 +208,9 @@ def _leaderboard(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-    runs = {name: leaderboard_run(params, make_entry(name, params, v), v) for name in args.entries}
+    ctrls = {name: make_entry(name, params, v) for name in args.entries}
+    _add_designs(ctrls, args.design, params, f"RealAIGym's {v} plant")
+    runs = {name: leaderboard_run(params, ctrl, v) for name, ctrl in ctrls.items()}
     header, rows, source = leaderboard_table(v, runs)
     table = _table(header, rows, args.format)
     if args.format == "text":
@@ -199,8 +220,8 @@ def _leaderboard(args: argparse.Namespace) -> int:
     if args.format == "text":
         print(f"published rows: {source}")
         print("units: " + rg.UNIT_NOTES["velocity_cost"])
-        for name in args.entries:
-            print(f"  {name}: {ENTRIES[name]}")
+        for name in runs:
+            print(f"  {name}: {ENTRIES.get(name, 'design file')}")
     if out is not None:
         from ..viz.realaigym import plot_timeseries
 
@@ -220,7 +241,6 @@ def _leaderboard(args: argparse.Namespace) -> int:
 def _global(args: argparse.Namespace) -> int:
     from ..analysis import realaigym as rg
     from ..analysis.realaigym import ENTRIES, global_policy, global_table, make_entry
-    from ..design import load as load_design
     from ..params import AcrobotParams
 
     if args.seed < 0:
@@ -236,12 +256,7 @@ def _global(args: argparse.Namespace) -> int:
                   what="episodes")  # fmt: skip
     params = AcrobotParams.realaigym("v2")
     ctrls = {name: make_entry(name, params, "v3") for name in args.entries}
-    for path in args.design:
-        design = load_design(path)
-        check_design_plant(design, params, path, "RealAIGym's v2 plant")
-        if Path(path).stem in ctrls:
-            raise ValueError(f"{path}: entry name {Path(path).stem!r} given twice")
-        ctrls[Path(path).stem] = design.controller
+    _add_designs(ctrls, args.design, params, "RealAIGym's v2 plant")
     out = Path(args.out) if args.out else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
