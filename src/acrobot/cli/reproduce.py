@@ -52,6 +52,13 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
         help="compute only these sections (with those they need), e.g. upright; "
         "the report then holds only them (keys: " + ", ".join(_keys()) + ")",
     )
+    p.add_argument(
+        "--update",
+        action="store_true",
+        help="with --only: put the recomputed sections into the existing "
+        f"DIR/{REPORT_NAME} and keep the others as they are (refused unless that report is "
+        "current: same engine, configuration and plant)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     return p
 
@@ -75,8 +82,10 @@ def run(args: argparse.Namespace) -> int:
         if not only or bad:
             raise ValueError(f"--only: unknown section {', '.join(bad) or repr(args.only)} "
                              f"(choose from {', '.join(_keys())})")  # fmt: skip
+    if args.update and only is None:
+        raise ValueError("--update needs --only KEY,...: the sections to recompute")
     result = reproduce(args.out, quick=args.quick, progress=None if args.quiet else say,
-                       only=only)  # fmt: skip
+                       only=only, update=args.update)  # fmt: skip
     print(f"report: {result.report} ({len(result.sections)} sections, "
           f"{result.elapsed:.0f} s)")  # fmt: skip
     return 0

@@ -10,6 +10,7 @@ one entry here.
 from __future__ import annotations
 
 import json
+import re
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict
@@ -36,7 +37,15 @@ from . import markdown as md
 from .config import DPI, REPORT_NAME, ReproConfig
 from .section import Context, ReproductionResult, Section, SectionSpec
 
-__all__ = ["ORDER", "compute_order", "render", "reproduce", "stamp", "stale_reasons"]
+__all__ = [
+    "ORDER",
+    "compute_order",
+    "read_sections",
+    "render",
+    "reproduce",
+    "stamp",
+    "stale_reasons",
+]
 
 #: The first line of a report: an HTML comment (invisible once rendered) holding its
 #: :func:`stamp` as JSON, what :func:`stale_reasons` compares with the code.
@@ -100,6 +109,7 @@ def reproduce(
     config: ReproConfig | None = None,
     params: AcrobotParams | None = None,
     only: Sequence[str] | None = None,
+    update: bool = False,
 ) -> ReproductionResult:
     """Regenerate every figure and number; write ``out/reproduction.md`` and the PNGs.
 
@@ -119,6 +129,14 @@ def reproduce(
     only : sequence of str, optional
         Keys of the sections to compute (with the sections they need); the report then holds
         only those. Default all of :data:`ORDER`.
+    update : bool
+        With ``only``: put the recomputed sections into the existing ``out/reproduction.md``
+        in place of theirs and keep every other section as it is (text, figures, wall time;
+        the total wall time changes by the difference). Refused, before any work, unless that
+        report is current (:func:`stale_reasons` against its own section list: the same
+        engine, configuration and plant) and holds every key of ``only``: what a changed
+        input of a few sections (e.g. a committed design file) needs, without recomputing
+        the rest.
 
     Returns
     -------
@@ -127,7 +145,8 @@ def reproduce(
     Raises
     ------
     ValueError
-        ``out`` exists and is not a directory, or a basin store cannot be used.
+        ``out`` exists and is not a directory, a basin store cannot be used, or ``update``
+        is refused.
     OSError
         The output cannot be written.
     """
@@ -138,6 +157,7 @@ def reproduce(
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"output {str(out)!r} exists and is not a directory")
+    kept = _kept_sections(out / REPORT_NAME, only, cfg, params) if update else None
     out.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda _msg: None)
     ctx = Context(cfg=cfg, params=params, stores=out / "stores")
@@ -155,9 +175,57 @@ def reproduce(
         say(f"[{len(ctx.done)}/{len(order)}] {spec.key} done in {sec.elapsed:.1f} s")
     elapsed = time.perf_counter() - t_all
     sections = [ctx.done[s.key] for s in order]
+    if kept is not None:
+        fresh = {s.key: s for s in sections}
+        old_total = kept.pop("")
+        sections = [fresh[k] if k in (only or ()) else sec for k, sec in kept.items()]
+        elapsed = old_total.elapsed + sum(fresh[k].elapsed - kept[k].elapsed for k in only or ())
     report = out / REPORT_NAME
     report.write_text(render(cfg, params, sections, elapsed), encoding="utf-8")
     return ReproductionResult(report=report, sections=sections, config=cfg, elapsed=elapsed)
+
+
+def _kept_sections(
+    report: Path, only: Sequence[str] | None, cfg: ReproConfig, params: AcrobotParams
+) -> dict[str, Section]:
+    """The sections of an existing, current ``report`` by key (and the total wall time under
+    the key ``""``), for :func:`reproduce` ``update=True``; ``ValueError`` saying why not."""
+    if not only:
+        raise ValueError("update needs the sections to recompute (--only KEY,...)")
+    if not report.is_file():
+        raise ValueError(f"cannot update {report}: there is no report (run it in full first)")
+    found = read_stamp(report)
+    if found is None:
+        raise ValueError(f"cannot update {report}: it has no stamp (run it in full)")
+    by_key = {s.key: s for s in ORDER}
+    keys = [k for k in found.get("sections", []) if k in by_key]
+    reasons = stale_reasons(report, cfg, params, [by_key[k] for k in keys])
+    if reasons:
+        raise ValueError(f"cannot update a stale report ({reasons[0]}): run it in full")
+    missing = [k for k in only if k not in keys]
+    if missing:
+        raise ValueError(f"cannot update {report}: it has no section {', '.join(missing)}")
+    titles, bodies, times = read_sections(report.read_text(encoding="utf-8"))
+    if len(titles) != len(keys) or len(times) != len(keys) + 1:
+        raise ValueError(f"cannot update {report}: its body does not match its stamp")
+    out = {k: Section(key=k, title=t, markdown=b, elapsed=e)
+           for k, t, b, e in zip(keys, titles, bodies, times, strict=False)}  # fmt: skip
+    out[""] = Section(key="", title="total", markdown="", elapsed=times[-1])
+    return out
+
+
+def read_sections(text: str) -> tuple[list[str], list[str], list[float]]:
+    """What :func:`render` wrote: the titles and bodies of the numbered sections, and the
+    wall times [s] of its last table (one per section, then the total)."""
+    heads = list(re.finditer(r"^## (\d+)\. (.*)$", text, flags=re.MULTILINE))
+    wall = re.search(r"^## Wall time$", text, flags=re.MULTILINE)
+    if wall is None:
+        return [h.group(2) for h in heads], [], []
+    ends = [h.start() for h in heads[1:]] + [wall.start()]
+    bodies = [text[h.end() + 2 : e - 2] for h, e in zip(heads, ends, strict=True)]
+    times = [float(m) for m in re.findall(r"^\|.*\| ([0-9.]+) \|$", text[wall.end() :],
+                                          flags=re.MULTILINE)]  # fmt: skip
+    return [h.group(2) for h in heads], bodies, times
 
 
 def _with_needs(keys: Sequence[str]) -> tuple[SectionSpec, ...]:
