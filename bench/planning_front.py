@@ -20,6 +20,12 @@ With ``--mujoco M`` each design also replays ``M`` states of the set drawn with 
 MuJoCo's integrator (:func:`acrobot.analysis.almost_global.mujoco_agreement`, the MPC reset
 per row) and the table gives the share of equal outcomes.
 
+With ``--bundle DIR`` every row's outcome of each design is also written as one NPZ file,
+``DIR/<design>_<set>_t<T>.npz`` (with the design's name, the set's label, the limit, the
+run length and the engine digest it was computed at): ``docs/reproduction/planning/data/``
+holds the committed ones, from which ``tests/test_planning_data.py`` recomputes the
+report's table rows (:func:`summary_cells`).
+
 With ``--save DIR`` the rows run in chunks of ``--chunk`` rows and each finished chunk's
 outcomes are written to ``DIR/<design>_n<N>_<k>.npz``; a rerun of the same command skips
 the chunks already there, so an interrupted sweep (a 73² torus of ``mpc`` is about an hour
@@ -44,6 +50,7 @@ from acrobot.analysis.almost_global import (
     random_states,
     torus_states,
 )
+from acrobot.analysis.basin import engine_digest
 from acrobot.batch import simulate_many
 from acrobot.criteria import ConvergenceCriterion
 from acrobot.design import load
@@ -72,7 +79,7 @@ def _outcomes(d, path: str, x0: np.ndarray, t_final: float, crit: ConvergenceCri
             with np.load(file, allow_pickle=False) as z:
                 parts.append({key: z[key] for key in (*_KEYS, "wall")})
             continue
-        rows = x0[lo:lo + size]
+        rows = x0[lo : lo + size]
         t0 = time.time()
         r = simulate_many(d.params, d.controller, rows, t_final, dt=1e-3, criterion=crit,
                           torque_limit=d.torque_limit, record_every=rec)  # fmt: skip
@@ -93,6 +100,25 @@ def _outcomes(d, path: str, x0: np.ndarray, t_final: float, crit: ConvergenceCri
     return {key: np.concatenate([p[key] for p in parts]) for key in (*_KEYS, "wall")}
 
 
+def summary_cells(out: dict[str, np.ndarray]) -> tuple[str, ...]:
+    """The table's cells of one design on one set from its rows' outcomes (the ``_KEYS``
+    arrays): converged, converged without a helicopter, elbow range and settle time of the
+    converged runs (median / p90), peak torque, failures by kind."""
+    c = out["converged"]
+    kinds = out["kinds"]
+    span = np.degrees(out["theta_a_range"][c])
+    settle = out["settle_time"][c]
+    fails = {str(k): int(np.sum(kinds == k)) for k in np.unique(kinds) if k}
+    return (
+        f"{_pct(c)} ({c.sum()}/{len(c)})",
+        _pct(c & ~out["helicopter"]),
+        f"{np.median(span):.0f} / {np.percentile(span, 90):.0f}" if c.any() else "–",
+        f"{np.median(settle):.1f} / {np.percentile(settle, 90):.1f}" if c.any() else "–",
+        f"{np.nanmax(out['max_abs_torque']):.1f}",
+        ", ".join(f"{k} {v}" for k, v in fails.items()) or "none",
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=12)
@@ -102,6 +128,8 @@ def main() -> None:
     ap.add_argument("--mujoco", type=int, default=0, help="M states replayed under MuJoCo")
     ap.add_argument("--chunk", type=int, default=0, help="rows per saved chunk (with --save)")
     ap.add_argument("--save", type=Path, default=None, help="directory of per-chunk outcomes")
+    ap.add_argument("--bundle", type=Path, default=None,
+                    help="directory for one NPZ of every row's outcome per design")  # fmt: skip
     a = ap.parse_args()
     paths = a.designs or sorted(
         glob.glob("designs/paper/mpc_*.json"), key=lambda p: -float(p.split("_")[-1][:-5])
@@ -109,26 +137,22 @@ def main() -> None:
     crit = ConvergenceCriterion()
     x0 = random_states(a.random) if a.random else torus_states(a.n)
     tag = f"random{a.random}" if a.random else f"n{a.n}"
-    what = (f"{a.random} random 4-D states (|θ̇| ≤ 3 rad/s, seed 0)" if a.random
-            else f"torus {a.n}² at rest")  # fmt: skip
+    label = (f"{a.random} random 4-D states, |θ̇| ≤ 3 rad/s (seed 0)" if a.random
+             else f"torus {a.n}² at rest")  # fmt: skip
     rows = []
     for path in paths:
         d = load(path)
         out = _outcomes(d, path, x0, a.t_final, crit, a.chunk, a.save, tag)
-        c = out["converged"]
-        kinds = out["kinds"]
-        span = np.degrees(out["theta_a_range"][c])
-        settle = out["settle_time"][c]
         wall = float(out["wall"].sum())
-        fails = {k: int(np.sum(kinds == k)) for k in np.unique(kinds) if k}
-        rows.append((
-            f"{d.torque_limit:g}", os.path.basename(path), f"{_pct(c)} ({c.sum()}/{len(c)})",
-            _pct(c & ~out["helicopter"]),
-            f"{np.median(span):.0f} / {np.percentile(span, 90):.0f}" if c.any() else "–",
-            f"{np.median(settle):.1f} / {np.percentile(settle, 90):.1f}" if c.any() else "–",
-            f"{np.nanmax(out['max_abs_torque']):.1f}",
-            ", ".join(f"{k} {v}" for k, v in fails.items()) or "none", f"{wall:.0f}",
-        ))  # fmt: skip
+        rows.append((f"{d.torque_limit:g}", os.path.basename(path), *summary_cells(out),
+                     f"{wall:.0f}"))  # fmt: skip
+        if a.bundle is not None:
+            a.bundle.mkdir(parents=True, exist_ok=True)
+            np.savez_compressed(a.bundle / f"{Path(path).stem}_{tag}_t{a.t_final:g}.npz",
+                                **{k: out[k] for k in _KEYS}, limit=float(d.torque_limit),
+                                design=os.path.basename(path), set=label,
+                                engine=engine_digest()[:16],
+                                t_final=float(a.t_final))  # fmt: skip
         if a.mujoco:
             pick = np.random.default_rng(2).choice(len(x0), a.mujoco, replace=False)
             t0 = time.time()
@@ -136,7 +160,7 @@ def main() -> None:
                                   torque_limit=d.torque_limit, criterion=crit)  # fmt: skip
             rows[-1] += (f"{100 * mj.agree:.1f} % ({len(pick) - len(mj.disagree)}/{len(pick)}), "
                          f"{time.time() - t0:.0f} s",)  # fmt: skip
-    print(f"{what}, {a.t_final:g} s, dt 1 ms, joint criterion 2° / 0.05 rad/s "
+    print(f"{label}, {a.t_final:g} s, dt 1 ms, joint criterion 2° / 0.05 rad/s "
           f"held 2 s; load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores\n")  # fmt: skip
     head = ("limit [N m]", "design", "converged", "converged, no helicopter",
             "elbow range median / p90 [°]", "settle median / p90 [s]", "peak |τa| [N m]",

@@ -275,25 +275,34 @@ def test_the_kapitza_pendulum_is_the_reports():
 def test_the_planning_numbers_are_the_reports():
     rows = _table(PLANNING, "| limit [N m] | set | converged | converged, no helicopter |")
     at = {(r["limit [N m]"], r["set"].split(",")[0]): r for r in rows}
-    big = _table(PLANNING, "| limit [N m] | design | converged | converged, no helicopter |")
-    t37 = next(r for r in _table(PLANNING, "## Torus at rest, 37²") if r["limit [N m]"] == "150")
-    assert big  # the engine's 12² rows exist too
+    big = _table(PLANNING, "## The issue's sets through the engine")
+    sets = {(r["limit [N m]"], r["set"].split(",")[0].split(" (")[0]): r for r in big}
+    torus, rand = sets[("150", "torus 73² at rest")], sets[("150", "2000 random 4-D states")]
     readme = _readme()
-    m = _find(readme, rf"the 37² torus at rest converges from ({NUM}) % \((\d+)/(\d+)\) at 150 "
-                      rf"N m, ({NUM}) % of it without a helicopter phase \(median elbow range "
-                      rf"(\d+)°; ({NUM}) % without the bound on the 12² torus\); the 12² torus "
-                      rf"from ({NUM}) % at 100 N m and ({NUM}) % at 60 N m, 200 random 4-D "
-                      rf"states from ({NUM}) % at 150 N m", "README")  # fmt: skip
     conv = lambda r: _num(r["converged"])  # noqa: E731
-    assert _same(m.group(1), conv(t37))
-    assert f"({m.group(2)}/{m.group(3)})" in t37["converged"]
-    assert _same(m.group(4), _num(t37["converged, no helicopter"]))
-    assert m.group(5) == t37["elbow range median / p90 [°]"].split(" / ")[0]
+    intro = _find(readme, rf"brings the Acrobot to upright from ({NUM}) % of the 73² torus "
+                          rf"at rest and ({NUM}) % of the 2000 random 4-D states",
+                  "README")  # fmt: skip
+    assert _same(intro.group(1), conv(torus)) and _same(intro.group(2), conv(rand))
+    m = _find(readme, rf"at 150 N m the 73² torus at rest converges from ({NUM}) % "
+                      rf"\((\d+)/(\d+)\) and 2000 random 4-D states from ({NUM}) % "
+                      rf"\((\d+)/(\d+)\), the issue's targets \(≥ 99 % and ≥ 97 %\); 200 of "
+                      rf"the random states replayed under MuJoCo agree ({NUM}) %. ({NUM}) % of "
+                      rf"the torus converges without a helicopter phase \(median elbow range "
+                      rf"(\d+)°; ({NUM}) % without the bound on the 12² torus\), short of the "
+                      rf"≥ 95 % target. The 12² torus converges from ({NUM}) % at 100 N m and "
+                      rf"({NUM}) % at 60 N m", "README")  # fmt: skip
+    assert _same(m.group(1), conv(torus)) and f"({m.group(2)}/{m.group(3)})" in torus["converged"]
+    assert _same(m.group(4), conv(rand)) and f"({m.group(5)}/{m.group(6)})" in rand["converged"]
+    assert conv(torus) >= 99.0 and conv(rand) >= 97.0  # what "the targets" says
+    agree = _find(rand["MuJoCo agreement"], rf"({NUM}) % \(200/200\)", "the planning report")
+    assert _same(m.group(7), float(agree.group(1)))
+    assert _same(m.group(8), _num(torus["converged, no helicopter"]))
+    assert m.group(9) == torus["elbow range median / p90 [°]"].split(" / ")[0]
     rep = _norm(PLANNING.read_text(encoding="utf-8"))
-    assert f"only {m.group(6)} % without a helicopter phase" in rep
-    assert _same(m.group(7), conv(at[("100", "torus 12²")]))
-    assert _same(m.group(8), conv(at[("60", "torus 12²")]))
-    assert _same(m.group(9), conv(at[("150", "random 4-D")]))
+    assert f"only {m.group(10)} % without a helicopter phase" in rep
+    assert _same(m.group(11), conv(at[("100", "torus 12²")]))
+    assert _same(m.group(12), conv(at[("60", "torus 12²")]))
 
 
 # ------------------------------------------------------------ side by side (a command's output)
