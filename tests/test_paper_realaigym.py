@@ -52,6 +52,11 @@ def test_section_tables_put_ours_beside_theirs(realaigym_v2):
     assert sec.data["global"]["design mine"]["mean"] == res.mean  # the same controller
     row = next(line for line in sec.markdown.splitlines() if "mine.json" in line)
     assert row.endswith("| yes |")
+    # the design also runs the leaderboard of its own plant's version (v2), from hanging
+    assert "design mine" not in sec.data["leaderboard"]["v1"]
+    lb = rg.leaderboard_run(realaigym_v2, d.controller, "v2")
+    assert sec.data["leaderboard"]["v2"]["design mine"] == lb.score
+    assert "| design mine | this package |" in sec.markdown
     assert any(s.key == "realaigym" for s in ORDER)
 
 

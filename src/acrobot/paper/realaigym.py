@@ -41,7 +41,8 @@ def section_realaigym(cfg: ReproConfig, designs: dict[str, Design] | None = None
     """Leaderboards v1 and v2 and the global-policy test, ours beside theirs.
 
     ``designs``: committed global-policy designs (default :func:`committed_designs`), each
-    with ``scores["global_policy"] = {"seed", "episodes", "mean", "std", ...}``.
+    with ``scores["global_policy"] = {"seed", "episodes", "mean", "std", ...}``; each also
+    runs the leaderboard of the version whose plant it was designed on (from hanging).
     """
     from ..viz.realaigym import plot_timeseries
 
@@ -60,6 +61,9 @@ def section_realaigym(cfg: ReproConfig, designs: dict[str, Design] | None = None
         params = AcrobotParams.realaigym(v)
         names = [n for n in _LEADERBOARD if cfg.realaigym_ilqr or n != "ilqr"]
         runs = {n: rg.leaderboard_run(params, rg.make_entry(n, params, v), v) for n in names}
+        # the committed designs on the version whose plant they were designed on
+        runs |= {f"design {k}": rg.leaderboard_run(params, d.controller, v)
+                 for k, d in designs.items() if d.params == params}  # fmt: skip
         header, rows, source = rg.leaderboard_table(v, runs)
         data["leaderboard"][v] = {n: r.score for n, r in runs.items()}
         body += [
