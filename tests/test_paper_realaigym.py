@@ -21,6 +21,12 @@ def test_committed_designs_reproduce_their_scores(realaigym_v2):
     for name, d in designs.items():
         assert d.params == realaigym_v2, name
         sc = d.scores["global_policy"]
+        first = sc.get("first_scores")
+        if first is not None:  # a slow planner: its first episodes, recorded one by one
+            res = rg.global_policy(realaigym_v2, d.controller, len(first), sc["seed"])
+            same = np.isclose(res.score, first, rtol=0, atol=1e-6)
+            assert same.sum() >= len(first) - 1, (name, res.score, first)  # one may flip
+            continue
         res = rg.global_policy(realaigym_v2, d.controller, sc["episodes"], sc["seed"])
         # The episodes are chaotic: a last-bit difference of libm's sin/cos between CPUs
         # (the exact kernel is bit-exact on one machine, not across processor models) can

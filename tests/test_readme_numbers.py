@@ -311,18 +311,38 @@ def test_the_global_policy_numbers_are_the_reports():
     rows = _table(FULL, "**Global-policy test**")
     by = {r["Controller"]: r for r in rows}
     readme = _readme()
-    m = _find(readme, rf"global_mpc.json` \(the `mpc` family, receding-horizon iLQR, 1.5 s "
-                      rf"horizon\) ({NUM}) ± ({NUM}) \(min ({NUM}), max ({NUM})\), tuned `spong` "
-                      rf"({NUM}) ± ({NUM}) \(min ({NUM}), max ({NUM})\), Drake's Spong ({NUM}) ± "
-                      rf"({NUM}),", "README")  # fmt: skip
+    m = _find(readme, rf"global_mpc_tuned.json` \(the `mpc` family, receding-horizon iLQR, "
+                      rf"its values searched on the test: .*?\) ({NUM}) ± ({NUM}) \(min ({NUM}), "
+                      rf"max ({NUM})\), the hand-set `global_mpc.json` ({NUM}) ± ({NUM}) \(min "
+                      rf"({NUM}), max ({NUM})\), tuned `spong` ({NUM}) ± ({NUM}) \(min ({NUM}), "
+                      rf"max ({NUM})\), Drake's Spong ({NUM}) ± ({NUM}),", "README")  # fmt: skip
     cols = ("RealAI Score", "Score std", "Score min", "Score max")
-    for k, name in ((1, "design global_mpc"), (5, "spong")):
+    for k, name in ((1, "design global_mpc_tuned"), (5, "design global_mpc"), (9, "spong")):
         assert by[name]["Episodes"] == "100"
         for j, col in enumerate(cols):
             assert _same(m.group(k + j), _num(by[name][col])), (name, col)
+    best = max(_num(r["RealAI Score"]) for r in rows if r["Source"] == "published")
+    tuned = by["design global_mpc_tuned"]
+    assert _num(tuned["RealAI Score"]) > best  # "above their best entry"
+    lb = {r["Controller"]: r for r in _table(FULL, "**Simulation leaderboard v2**")}
+    v2 = _find(readme, rf"from hanging \(their torque and smoothness costs count\) it scores "
+                       rf"({NUM})", "README")  # fmt: skip
+    assert _same(v2.group(1), _num(lb["design global_mpc_tuned"]["RealAI Score"]))
+    # the checks beside the report's episodes are the design file's recorded scores
+    import json
+
+    rec = json.loads((ROOT / "designs" / "realaigym" / "global_mpc_tuned.json").read_text())
+    other = _find(readme, rf"\(seed 2: ({NUM}) ± ({NUM})\) and on their protocol's own "
+                          rf"episode \(`--legacy-seed --seed 777`: ({NUM}), (\d+) swing-ups",
+                  "README")  # fmt: skip
+    unseen = rec["scores"]["global_policy_unseen"]
+    legacy = rec["scores"]["global_policy_legacy_777"]
+    assert (unseen["seed"], unseen["episodes"]) == (2, 100)
+    assert _same(other.group(1), unseen["mean"]) and _same(other.group(2), unseen["std"])
+    assert _same(other.group(3), legacy["score"]) and int(other.group(4)) == legacy["swingups"]
     drake = by["spong-drake"]
-    assert _same(m.group(9), _num(drake["RealAI Score"]))
-    assert _same(m.group(10), _num(drake["Score std"]))
+    assert _same(m.group(13), _num(drake["RealAI Score"]))
+    assert _same(m.group(14), _num(drake["Score std"]))
 
 
 def _compare(capsys, args: list[str]) -> dict[str, tuple[float, int, int]]:
