@@ -24,7 +24,8 @@ import xarray as xr
 
 from acrobot import LQR, AcrobotParams, ComSip, ConvergenceCriterion, __version__
 from acrobot.analysis.basin import (
-    STATE_NAMES,
+    COMPONENT_UNITS,
+    COMPONENTS,
     basin_dataset,
     basin_map,
     basin_sweep,
@@ -100,14 +101,26 @@ def small_ref():
 # ------------------------------------------------------------------------------ dataset
 def test_dataset_shape_coords_and_attrs(lqr_ref):
     ds = lqr_ref
-    assert dict(ds.sizes) == {"velocity": 2, "theta_p": 4, "theta_a": 4, "state": 4}
+    assert dict(ds.sizes) == {"velocity": 2, "theta_p": 4, "theta_a": 4, "component": 4}
     np.testing.assert_array_equal(ds.theta_p, [-1.0, -0.5, 0.0, 0.5])  # [lo, hi]
     np.testing.assert_array_equal(ds.theta_a, [-2.0, -1.0, 0.0, 1.0])
     np.testing.assert_array_equal(ds.dthp, [0.0, 0.05])
     np.testing.assert_array_equal(ds.dtha, [0.0, -0.1])
-    assert list(ds.state.values) == list(STATE_NAMES)
+    # x_final along its own dimension: names apart from the coordinates, units given
+    assert list(ds.component.values) == list(COMPONENTS)
+    assert list(ds.component_units.values) == list(COMPONENT_UNITS) == [
+        "rad", "rad", "rad/s", "rad/s"]  # fmt: skip
+    assert not set(COMPONENTS) & {"theta_p", "theta_a", "dthp", "dtha", "velocity"}
     assert ds.converged.dims == ("velocity", "theta_p", "theta_a")
-    assert ds.x_final.dims == ("velocity", "theta_p", "theta_a", "state")
+    assert ds.x_final.dims == ("velocity", "theta_p", "theta_a", "component")
+    # the velocity slices by value: the levels dthp, dtha of the velocity index [rad/s]
+    assert list(ds.indexes["velocity"].names) == ["dthp", "dtha"]
+    assert ds.dthp.attrs["units"] == ds.dtha.attrs["units"] == "rad/s"
+    one = ds.sel(dthp=0.05, dtha=-0.1)
+    assert one.converged.dims == ("theta_p", "theta_a")
+    np.testing.assert_array_equal(one.converged, ds.converged.isel(velocity=1))
+    np.testing.assert_array_equal(ds.sel(velocity=(0.0, 0.0)).converged,
+                                  ds.converged.isel(velocity=0))  # fmt: skip
     for name in ("converged", "diverged", "helicopter"):
         assert ds[name].dtype == bool
     assert ds.settle_time.attrs["units"] == "s" and ds.max_abs_torque.attrs["units"] == "N m"

@@ -2,7 +2,11 @@
 
 - ``xr.open_zarr(path)`` on a fresh basin store: no warning, the Dataset of ``basin_map``
   (named coordinates θp, θa in degrees, the velocity slices with their rates, units in the
-  attributes), the bookkeeping out of sight in the ``_sweep`` group.
+  attributes; ``x_final`` along its own ``component`` dimension), the bookkeeping out of
+  sight in the ``_sweep`` group; with the ``velocity`` index set again from its rates
+  (``open_basin``, or ``set_index`` without the package) it is that Dataset exactly, and a
+  slice is selected by its rates. A store of the layout before (a ``state`` dimension, an
+  integer ``velocity``) reads the same through ``open_basin``.
 - A second writer of a store is refused with one line naming the holder, or waits
   (``--wait``) and then finds the work done: the total work is done once. A lock left by a
   SIGKILLed writer is stale and taken over.
@@ -25,7 +29,15 @@ import pytest
 import xarray as xr
 
 from acrobot import AcrobotParams, ComSip
-from acrobot.analysis.basin import basin_map, basin_rows, basin_sweep, run_basin
+from acrobot.analysis.basin import (
+    COMPONENT_UNITS,
+    COMPONENTS,
+    basin_map,
+    basin_rows,
+    basin_sweep,
+    open_basin,
+    run_basin,
+)
 from acrobot.analysis.sweep import (
     ATTRS_KEY,
     BOOKKEEPING,
@@ -93,9 +105,13 @@ def test_fresh_store_opens_with_plain_xarray_as_the_basin_dataset(tmp_path, smal
         warnings.simplefilter("error")  # no warning at all, consolidated metadata included
         ds = xr.open_zarr(store)
         loaded = ds.load()
-    assert dict(ds.sizes) == {"velocity": 2, "theta_p": 5, "theta_a": 4, "state": 4}
+    assert dict(ds.sizes) == {"velocity": 2, "theta_p": 5, "theta_a": 4, "component": 4}
     assert ds.converged.dims == ("velocity", "theta_p", "theta_a")
-    assert ds.x_final.dims == ("velocity", "theta_p", "theta_a", "state")
+    assert ds.x_final.dims == ("velocity", "theta_p", "theta_a", "component")
+    # the final state's components: named apart from the coordinates, with their units
+    assert list(ds.component.values) == list(COMPONENTS)
+    assert list(ds.component_units.values) == list(COMPONENT_UNITS)
+    assert not set(COMPONENTS) & set(ds.coords) - {"component"}
     # named coordinates: the angles in degrees, the rates of each velocity slice in rad/s
     np.testing.assert_array_equal(ds.theta_p, [-180.0, -108.0, -36.0, 36.0, 108.0])
     np.testing.assert_array_equal(ds.theta_a, [-90.0, -45.0, 0.0, 45.0])
@@ -106,12 +122,37 @@ def test_fresh_store_opens_with_plain_xarray_as_the_basin_dataset(tmp_path, smal
     assert ds.settle_time.attrs["units"] == "s" and ds.max_abs_torque.attrs["units"] == "N m"
     # the bookkeeping stays out of the data
     assert not {DONE, BOOKKEEPING, ATTRS_KEY} & (set(ds.variables) | set(ds.attrs))
-    # values (and attributes) equal basin_map's Dataset
-    xr.testing.assert_identical(loaded, small_ref)
+    # values (and attributes) equal basin_map's Dataset, the index of the rates set again
+    # (Zarr keeps coordinates, not indexes)
+    assert "velocity" not in ds.coords
+    xr.testing.assert_identical(loaded.set_index(velocity=["dthp", "dtha"]), small_ref)
+    xr.testing.assert_identical(open_basin(store).load(), small_ref)
     assert small_ref.converged.any() or small_ref.helicopter.any()
-    # selection by coordinate value, as a user without the package would do it
-    point = ds.sel(theta_p=36.0, theta_a=-45.0, velocity=1)
+    # selection by coordinate value, as a user without the package would do it: the slice
+    # by its rates [rad/s], the cell by its angles [deg]
+    point = ds.set_index(velocity=["dthp", "dtha"]).sel(dthp=1.0, dtha=-3.0, theta_p=36.0,
+                                                        theta_a=-45.0)  # fmt: skip
     assert bool(point.converged) == bool(small_ref.converged.values[1, 3, 1])
+    x = small_ref.x_final.sel(dthp=1.0, dtha=-3.0, theta_p=36.0, theta_a=-45.0)
+    np.testing.assert_array_equal(x.sel(component="rate_a"), small_ref.x_final.values[1, 3, 1, 3])
+
+
+def test_a_store_of_the_layout_before_reads_in_today_s(tmp_path, small_ref):
+    """A store written before ``x_final`` had its ``component`` dimension (the same
+    configuration hash: it resumes) holds ``state`` labelled like the coordinates and an
+    integer ``velocity``; ``open_basin`` reads it as today's Dataset."""
+    store = tmp_path / "b.zarr"
+    basin_map(P, COMSIP, **SMALL, store=store)
+    old = xr.open_zarr(store).load()
+    old = old.rename_dims(component="state").drop_vars(["component", "component_units"])
+    labels = np.array(["theta_p", "theta_a", "dtheta_p", "dtheta_a"], dtype=object)
+    old = old.assign_coords(state=("state", labels), velocity=("velocity", [0, 1]))
+    old["x_final"].attrs = {"units": "rad, rad/s", "long_name": "state at t_final"}
+    before = tmp_path / "before.zarr"
+    with warnings.catch_warnings():  # zarr's note that consolidated metadata is not in v3
+        warnings.simplefilter("ignore")
+        old.to_zarr(before, zarr_format=3, consolidated=True)
+    xr.testing.assert_identical(open_basin(before).load(), small_ref)
 
 
 def test_docs_example_reads_a_store_without_the_package(tmp_path):
@@ -151,7 +192,7 @@ def test_an_interrupted_store_reads_as_fill_values_then_resumes(tmp_path, small_
     assert "converged_fraction" not in part.attrs  # summaries once finished only
     assert not _lock_file(store).exists()
     assert run_basin(sweep, store=store).report.chunks_computed == 3
-    xr.testing.assert_identical(xr.open_zarr(store).load(), small_ref)
+    xr.testing.assert_identical(open_basin(store).load(), small_ref)
 
 
 def test_a_store_of_the_old_flat_layout_is_refused(tmp_path):
@@ -286,7 +327,7 @@ def test_two_concurrent_cli_basins_do_the_work_once(tmp_path, long_ref):
     assert err3 == ""  # nothing after its one "waiting for" line
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        stored = xr.open_zarr(store).load()
+        stored = open_basin(store).load()
     xr.testing.assert_identical(stored, long_ref)
     assert not _lock_file(store).exists()
 
@@ -306,4 +347,4 @@ def test_a_sigkilled_cli_writer_leaves_a_stale_lock_that_is_taken_over(tmp_path,
     assert f"stale lock of pid {proc.pid} on " in r.stdout and "taken over" in r.stdout
     assert f"{100 - kept} computed (local), {kept} found done" in r.stdout
     assert not _lock_file(store).exists()
-    xr.testing.assert_identical(xr.open_zarr(store).load(), long_ref)
+    xr.testing.assert_identical(open_basin(store).load(), long_ref)

@@ -7,17 +7,22 @@ over each step) from every point of a grid of initial angles ``θp × θa`` [deg
 one or more initial-velocity slices ``rates`` ``(θ̇p, θ̇a)`` [rad/s], and returns an
 :class:`xarray.Dataset` with dimensions ``(velocity, theta_p, theta_a)``: ``converged`` (the
 :class:`~acrobot.criteria.ConvergenceCriterion`), ``settle_time``, ``max_abs_torque``,
-``x_final`` (with a ``state`` dimension), ``diverged``, ``t_diverged``, ``helicopter`` (the
-elbow travelled more than 2π) and ``theta_a_range``. Its attributes hold the full
+``x_final`` (the final state, with its own dimension ``component``: ``angle_p``, ``angle_a``
+[rad, unwrapped], ``rate_p``, ``rate_a`` [rad/s], units in the coordinate
+``component_units``), ``diverged``, ``t_diverged``, ``helicopter`` (the elbow travelled more
+than 2π) and ``theta_a_range``. Its coordinates are the initial state: ``theta_p``,
+``theta_a`` [deg] and the slices' rates ``dthp``, ``dtha`` [rad/s], the levels of the
+``velocity`` index (``ds.sel(dthp=1.0, dtha=0.0)`` is a slice). Its attributes hold the full
 configuration as JSON values and the converged fraction.
 
 The grid is a :class:`~acrobot.analysis.sweep.Sweep` (:func:`basin_sweep`): rows ordered
 ``(velocity, theta_p, theta_a)`` (θa fastest), computed in chunks, optionally kept in a
 resumable Zarr store and run on a Dask cluster (see :mod:`acrobot.analysis.sweep`; every way
 gives the same bits). The store is written in the layout of
-:func:`~acrobot.analysis.basin_dataset.basin_dataset`: opened
-with ``xarray.open_zarr(path)`` alone it is the Dataset ``basin_map`` returns (angles
-``theta_p``, ``theta_a`` in degrees, the slices' rates ``dthp``, ``dtha`` in rad/s).
+:func:`~acrobot.analysis.basin_dataset.basin_dataset`: opened with
+:func:`~acrobot.analysis.basin_dataset.open_basin` it is the Dataset ``basin_map`` returns
+(``xarray.open_zarr(path)`` alone gives ``dthp``, ``dtha`` as plain coordinates: Zarr keeps
+no index; ``.set_index(velocity=["dthp", "dtha"])`` makes them the index again).
 The chunk computation :func:`basin_rows` rebuilds the plant and the
 controller's compiled description (``kernel_spec``) from the configuration alone, so any
 controller the batch engine compiles works: :class:`~acrobot.controllers.ComSip` (both
@@ -45,21 +50,27 @@ from ..criteria import ConvergenceCriterion
 from ..grids import Torus, axis_record, torus
 from ..integrate import steps
 from ..params import AcrobotParams
-from .basin_dataset import STATE_NAMES, basin_dataset
+from .basin_dataset import COMPONENT_UNITS, COMPONENTS, basin_dataset, open_basin
 from .sweep import DEFAULT_CHUNK_ROWS, Output, Sweep, SweepResult, run_sweep
 
 __all__ = [
     "basin_map",
     "basin_sweep",
     "basin_dataset",
+    "open_basin",
     "basin_rows",
     "controller_config",
     "engine_digest",
-    "STATE_NAMES",
+    "COMPONENTS",
+    "COMPONENT_UNITS",
     "DEFAULT_CHUNK_ROWS",
 ]
 
-#: The arrays of one basin row (a flat store: one entry per grid point).
+#: The arrays of one basin row (a flat store: one entry per grid point). The trailing
+#: dimension of a row's ``x_final`` is described as ``state`` here (the row description is
+#: part of every basin store's configuration hash, and so of the report's store names:
+#: kept, so that the stores written before resume); the Dataset and the store name it
+#: ``component`` (:func:`~acrobot.analysis.basin_dataset.basin_dataset`).
 OUTPUTS = (
     Output("converged", "bool"),
     Output("settle_time", "float64"),
@@ -515,8 +526,12 @@ def basin_map(
     Returns
     -------
     xarray.Dataset
-        See :func:`~acrobot.analysis.basin_dataset.basin_dataset`. The same, bit for bit,
-        however it was run.
+        See :func:`~acrobot.analysis.basin_dataset.basin_dataset`: the coordinates are the
+        initial state (``theta_p``, ``theta_a`` [deg]; ``dthp``, ``dtha`` [rad/s], the levels
+        of the ``velocity`` index: ``ds.sel(dthp=..., dtha=...)``), ``x_final`` the final
+        one along ``component`` (``angle_p``, ``angle_a`` [rad], ``rate_p``, ``rate_a``
+        [rad/s]). The same, bit for bit, however it was run; a ``store`` read back with
+        :func:`~acrobot.analysis.basin_dataset.open_basin` is this Dataset.
 
     Raises
     ------

@@ -22,7 +22,9 @@ for bit.
 The store (``store="run.zarr"``) keeps every finished chunk. It is a Zarr (v3) directory in
 the layout of the sweep's own Dataset (``Sweep.dataset``, e.g. the basin's: dimensions
 ``(velocity, theta_p, theta_a)``), so that ``xarray.open_zarr(path)`` alone reads it, with
-no warning (consolidated metadata) and without this package::
+no warning (consolidated metadata) and without this package (an index of several
+coordinates, the basin's ``velocity`` of ``dthp``, ``dtha``, is stored as those coordinates:
+:func:`~acrobot.analysis.basin_dataset.open_basin` sets it again)::
 
     run.zarr/
       zarr.json      root group: the Dataset's attributes (configuration; once finished, the

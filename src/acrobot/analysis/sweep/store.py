@@ -224,6 +224,12 @@ class SweepStore:
 
         template = sweep.to_dataset(None)
         grid = sweep.grid_shape(template)
+        # an index of several coordinates (the basin's velocity: dthp, dtha) is kept as its
+        # coordinates (Zarr stores no index; the sweep's reader sets it again)
+        multi = [d for d in template.dims if d in template.indexes
+                 and template.indexes[d].nlevels > 1]  # fmt: skip
+        if multi:
+            template = template.reset_index(multi)
         for name, var in list(template.coords.items()):  # text as variable-length strings,
             if var.dtype.kind == "U":  # a Zarr v3 data type other readers know
                 template = template.assign_coords({name: var.astype(object)})
