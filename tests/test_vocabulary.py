@@ -64,14 +64,10 @@ MEASURED = {
 #: line and in labelled plot axes); their data arguments are not checked for units.
 PLOTS = ("acrobot.viz",)
 
-#: Parameters in degrees without ``_deg`` in the name, outside the engine modules, left for
-#: the next change (fields of a result the report reads: renaming them is the report's
-#: change too). Each is a (magnitude, where) result whose "where" is in degrees.
-DEGREE_EXCEPTIONS = {
-    ("acrobot.analysis.denominator.DenominatorStudy", "min_grid"),
-    ("acrobot.analysis.denominator.DenominatorStudy", "min_refined"),
-    ("acrobot.analysis.denominator.DenominatorStudy", "max"),
-}
+#: Parameters in degrees without ``_deg`` in the name, outside the engine modules: none
+#: (``DenominatorStudy.min_grid``, ``min_refined`` and ``max`` were listed here: magnitudes
+#: documented in one entry with their places in degrees; their entries are their own now).
+DEGREE_EXCEPTIONS: set[tuple[str, str]] = set()
 
 #: Types of parameters that hold other things (descriptions, datasets, labels), whose
 #: entries may mention the degrees of what they hold.

@@ -57,12 +57,18 @@ class DenominatorStudy(Record):
         Grid angles [rad].
     den : ndarray, shape (n, n)
         ``A + Mp P`` at θp = ang[i], θa = ang[j].
-    min_grid, min_thp_deg, min_tha_deg : float
-        Smallest magnitude on the grid and where [deg].
-    min_refined, min_refined_tha_deg : float
-        Bounded scalar minimisation in θa around it, and where [deg].
-    max, max_tha_deg : float
-        Largest magnitude and where [deg].
+    min_grid : float
+        Smallest magnitude of ``den`` on the grid (in the units of ``den``).
+    min_thp_deg, min_tha_deg : float
+        Where it is [deg].
+    min_refined : float
+        Bounded scalar minimisation of the magnitude in θa around it.
+    min_refined_tha_deg : float
+        Where that is [deg].
+    max : float
+        Largest magnitude of ``den``.
+    max_tha_deg : float
+        Where it is [deg].
     sign : str
         ``"negative"``, ``"positive"`` or ``"mixed"`` over the grid.
     rate_dependence : float
