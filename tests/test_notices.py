@@ -49,3 +49,17 @@ def test_basin_map_refuses_a_python_callable_naming_what_it_accepts():
     msg = str(e.value)
     for accepted in ("Compiled(fn, data)", "compare_grid", "simulate_many", "make_controller"):
         assert accepted in msg
+
+
+def test_acrobot_analysis_says_what_it_holds():
+    """The package a user imports first documents its modules and lists them in ``__all__``
+    (it had neither): every public submodule, each named in the docstring."""
+    import pkgutil
+
+    import acrobot.analysis as analysis
+
+    public = sorted(m.name for m in pkgutil.iter_modules(analysis.__path__)
+                    if not m.name.startswith("_"))  # fmt: skip
+    assert sorted(analysis.__all__) == public
+    for name in public:
+        assert f"acrobot.analysis.{name}`" in (analysis.__doc__ or ""), name
