@@ -195,6 +195,37 @@ def test_an_interrupted_store_reads_as_fill_values_then_resumes(tmp_path, small_
     xr.testing.assert_identical(open_basin(store).load(), small_ref)
 
 
+def test_close_awaits_zarrs_work_under_way_before_it_releases_the_lock(tmp_path):
+    """Ctrl-C ends the main thread's wait for a Zarr 3 write, not the write: that goes on as
+    a task on Zarr's event loop (its I/O thread). :meth:`SweepStore.close` awaits every such
+    task and only then releases the lock (else a second writer could start beside it, and at
+    exit asyncio reports the task destroyed pending after the command's last line). The
+    task left by an interrupted wait is made here directly: one still under way when
+    ``close`` is called, which records whether the lock was still held when it ended."""
+    import asyncio
+
+    from acrobot.analysis.sweep import SweepStore
+    from acrobot.analysis.sweep.store import settle_zarr
+
+    store = tmp_path / "b.zarr"
+    st = SweepStore.open(store, basin_sweep(P, COMSIP, **SMALL), 8)
+    assert st.lock is not None and st.lock.held
+    loop = sys.modules["zarr.core.sync"].loop[0]  # started by the store's first write
+    seen = []
+    gate = asyncio.Event()
+
+    async def write_under_way():
+        await gate.wait()
+        seen.append(_lock_file(store).exists())
+
+    asyncio.run_coroutine_threadsafe(write_under_way(), loop)  # no one waits for it
+    loop.call_soon_threadsafe(loop.call_later, 0.05, gate.set)  # it ends only later
+    st.close()
+    assert seen == [True]  # it ended while the lock was held ...
+    assert not _lock_file(store).exists()  # ... which close released after it
+    assert settle_zarr() is True  # nothing left under way
+
+
 def test_a_store_of_the_old_flat_layout_is_refused(tmp_path):
     import zarr
 

@@ -117,6 +117,51 @@ def _quiet_zarr() -> Iterator[None]:
         yield
 
 
+#: Seconds :func:`settle_zarr` waits at most for Zarr's work under way (a chunk's write to
+#: a local directory takes milliseconds; the bound only keeps a hung file system from hanging
+#: the close).
+SETTLE_TIMEOUT = 30.0
+
+
+def settle_zarr(timeout: float = SETTLE_TIMEOUT) -> bool:
+    """Wait until no task is pending on Zarr's event loop (Zarr 3); True if none is left.
+
+    Zarr 3 runs every read and write as a task on an event loop in its own I/O thread, which
+    the calling thread waits for. A ``KeyboardInterrupt`` (Ctrl-C) ends that wait, not the
+    task: the write goes on in the I/O thread. Without this wait the lock would be released
+    while a chunk is still being written, and at the interpreter's exit asyncio reports the
+    task it destroys pending ("Task was destroyed but it is pending!") after the command's
+    last line. Every task left is awaited here; a second Ctrl-C ends the wait. A no-op
+    without Zarr 3's loop (never started, or Zarr 2).
+    """
+    import asyncio
+    import concurrent.futures
+    import sys
+
+    zsync = sys.modules.get("zarr.core.sync")  # imported by zarr 3 itself; never by us first
+    loops = getattr(zsync, "loop", None)
+    loop = loops[0] if isinstance(loops, list) and loops else None
+    if not isinstance(loop, asyncio.AbstractEventLoop) or loop.is_closed():
+        return True
+    if not loop.is_running():
+        return True  # nothing runs its tasks: none can be under way
+
+    async def others() -> bool:
+        me = asyncio.current_task()
+        left = [t for t in asyncio.all_tasks() if t is not me]
+        if left:
+            _, pending = await asyncio.wait(left, timeout=timeout)
+            return not pending
+        return True
+
+    future = asyncio.run_coroutine_threadsafe(others(), loop)
+    try:
+        return bool(future.result(timeout + 1.0))
+    except concurrent.futures.TimeoutError:
+        future.cancel()
+        return False
+
+
 class SweepStore:
     """The Zarr directory of a sweep (layout: module docstring). Use :meth:`open`."""
 
@@ -195,7 +240,10 @@ class SweepStore:
         try:
             return cls._open_locked(zarr, path, sweep, chunk_rows, lock)
         except BaseException:
-            lock.release()
+            try:
+                settle_zarr()  # e.g. Ctrl-C while the new store's metadata were written
+            finally:
+                lock.release()
             raise
 
     @classmethod
@@ -319,9 +367,13 @@ class SweepStore:
                 pass
 
     def close(self) -> None:
-        """Release the lock (if this store holds it)."""
-        if self.lock is not None:
-            self.lock.release()
+        """Wait for Zarr's writes still under way (:func:`settle_zarr`), then release the
+        lock (if this store holds it)."""
+        try:
+            settle_zarr()
+        finally:
+            if self.lock is not None:
+                self.lock.release()
 
     # -------------------------------------------------------------- read / write
     def done(self) -> np.ndarray:
