@@ -197,12 +197,11 @@ def test_interrupted_basin_keeps_its_store_and_releases_the_lock(tmp_path):
     elapsed, cpu, code, err, _ = interrupt(args, tmp_path, until=lambda: _count(done) >= 2)
     assert code == 130, err
     assert_prompt("basin", elapsed, cpu)
-    # asyncio may report zarr's write task, pending when the interrupt came, as destroyed at
-    # interpreter exit, after the CLI's last line (seen once in three fresh-clone CI runs):
-    # a known defect of the exit path, not of the store, so those lines are set aside here
-    noise = ("Task was destroyed but it is pending", "task: <Task")
-    lines = [ln for ln in err.strip().splitlines() if not ln.startswith(noise)]
-    assert lines[-1] == "acrobot basin: error: interrupted"
+    # the CLI's error line is the last: nothing after it (a write of Zarr's, under way when
+    # the interrupt came, is awaited before the lock is released: no asyncio report at exit
+    # of a task destroyed pending, tests/test_store.py)
+    lines = err.splitlines()
+    assert lines[-1] == "acrobot basin: error: interrupted", err
     if len(lines) > 1:  # stopped between two blocks (else, on a very loaded machine, by the
         # watchdog: the same state as after a SIGKILL, which the store is made for)
         kept = int(lines[-2].split(": interrupted: ")[1].split(" of 100 chunks are kept in")[0])
