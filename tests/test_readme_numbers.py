@@ -290,8 +290,10 @@ def test_the_planning_numbers_are_the_reports():
                       rf"the random states replayed under MuJoCo agree ({NUM}) %. ({NUM}) % of "
                       rf"the torus converges without a helicopter phase \(median elbow range "
                       rf"(\d+)°; ({NUM}) % without the bound on the 12² torus\), short of the "
-                      rf"≥ 95 % target. The 12² torus converges from ({NUM}) % at 100 N m and "
-                      rf"({NUM}) % at 60 N m", "README")  # fmt: skip
+                      rf"≥ 95 % target. The 73² torus converges from ({NUM}) % at 100 N m and "
+                      rf"({NUM}) % at 60 N m \(1.5 times the largest elbow gravity torque: the "
+                      rf"issue's moonshot\), ({NUM}) % of it without a helicopter phase at 60 N m",
+              "README")  # fmt: skip
     assert _same(m.group(1), conv(torus)) and f"({m.group(2)}/{m.group(3)})" in torus["converged"]
     assert _same(m.group(4), conv(rand)) and f"({m.group(5)}/{m.group(6)})" in rand["converged"]
     assert conv(torus) >= 99.0 and conv(rand) >= 97.0  # what "the targets" says
@@ -301,8 +303,13 @@ def test_the_planning_numbers_are_the_reports():
     assert m.group(9) == torus["elbow range median / p90 [°]"].split(" / ")[0]
     rep = _norm(PLANNING.read_text(encoding="utf-8"))
     assert f"only {m.group(10)} % without a helicopter phase" in rep
-    assert _same(m.group(11), conv(at[("100", "torus 12²")]))
-    assert _same(m.group(12), conv(at[("60", "torus 12²")]))
+    t100, t60 = sets[("100", "torus 73² at rest")], sets[("60", "torus 73² at rest")]
+    assert _same(m.group(11), conv(t100)) and _same(m.group(12), conv(t60))
+    assert conv(t60) >= 99.0  # what "the moonshot" says
+    assert _same(m.group(13), _num(t60["converged, no helicopter"]))
+    low = _find(readme, rf"and from ({NUM}) % of the torus at 60 N m", "README")
+    assert _same(low.group(1), conv(t60))
+    assert at  # the 12² rows stay in the report
 
 
 # ------------------------------------------------------------ side by side (a command's output)
