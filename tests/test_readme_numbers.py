@@ -347,6 +347,11 @@ def test_the_global_policy_numbers_are_the_reports():
     assert (unseen["seed"], unseen["episodes"]) == (2, 100)
     assert _same(other.group(1), unseen["mean"]) and _same(other.group(2), unseen["std"])
     assert _same(other.group(3), legacy["score"]) and int(other.group(4)) == legacy["swingups"]
+    cost = _find(readme, rf"one core: ({NUM}) ms per 500 Hz control call at p99, but a median "
+                         rf"({NUM}) ms for the cold start", "README")  # fmt: skip
+    calls = {r["calls"].split(" (")[0]: r for r in _table(PLANNING, "| calls | count |")}
+    assert _same(cost.group(1), _num(calls["every control call"]["p99 [ms]"]))
+    assert _same(cost.group(2), _num(calls["cold start"]["median [ms]"]))
     drake = by["spong-drake"]
     assert _same(m.group(13), _num(drake["RealAI Score"]))
     assert _same(m.group(14), _num(drake["Score std"]))
