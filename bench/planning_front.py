@@ -14,6 +14,7 @@ fraction, the fraction converged without a helicopter phase (elbow range ``max �
 < 2π), the elbow range of the converged runs (median, p90), the settle time (median, p90),
 the peak torque, the failures by kind and the wall time. Prints to stdout.
 
+With ``--rates DTHP,DTHA`` the torus starts at those rates [rad/s] (a velocity slice).
 With ``--random N`` the set is instead ``N`` random 4-D states (``random_states(N)``: angles
 uniform on the circle, rates uniform in ±3 rad/s, seed 0; the upright section's random set).
 With ``--mujoco M`` each design also replays ``M`` states of the set drawn with seed 2 under
@@ -125,6 +126,12 @@ def main() -> None:
     ap.add_argument("--t-final", type=float, default=30.0)
     ap.add_argument("--designs", nargs="*", default=None)
     ap.add_argument("--random", type=int, default=0, help="N random 4-D states, not the torus")
+    ap.add_argument(
+        "--rates",
+        default=None,
+        metavar="DTHP,DTHA",
+        help="initial rates of the torus [rad/s]: a velocity slice",
+    )
     ap.add_argument("--mujoco", type=int, default=0, help="M states replayed under MuJoCo")
     ap.add_argument("--chunk", type=int, default=0, help="rows per saved chunk (with --save)")
     ap.add_argument("--save", type=Path, default=None, help="directory of per-chunk outcomes")
@@ -135,10 +142,15 @@ def main() -> None:
         glob.glob("designs/paper/mpc_*.json"), key=lambda p: -float(p.split("_")[-1][:-5])
     )
     crit = ConvergenceCriterion()
-    x0 = random_states(a.random) if a.random else torus_states(a.n)
-    tag = f"random{a.random}" if a.random else f"n{a.n}"
-    label = (f"{a.random} random 4-D states, |θ̇| ≤ 3 rad/s (seed 0)" if a.random
-             else f"torus {a.n}² at rest")  # fmt: skip
+    rates = (0.0, 0.0) if a.rates is None else tuple(float(v) for v in a.rates.split(","))
+    if a.random:
+        x0, tag = random_states(a.random), f"random{a.random}"
+        label = f"{a.random} random 4-D states, |θ̇| ≤ 3 rad/s (seed 0)"
+    elif rates != (0.0, 0.0):
+        x0, tag = torus_states(a.n, rates), f"n{a.n}_r{rates[0]:g}_{rates[1]:g}"
+        label = f"slice {a.n}², (θ̇p, θ̇a) = ({rates[0]:g}, {rates[1]:g}) rad/s"
+    else:
+        x0, tag, label = torus_states(a.n), f"n{a.n}", f"torus {a.n}² at rest"
     rows = []
     for path in paths:
         d = load(path)

@@ -52,7 +52,8 @@ def test_each_table_row_is_its_committed_outcomes(path):
         out = {k: z[k] for k in z.files}
     n = len(out["converged"])
     label = str(out["set"])
-    assert n == (73 * 73 if "torus 73²" in label else int(label.split()[0]))
+    side = label.split("²")[0].split()[-1] if "²" in label else None
+    assert n == (int(side) ** 2 if side else int(label.split()[0]))
     rows = [r for r in _rows() if r["set"].startswith(label)
             and r["limit [N m]"] == f"{float(out['limit']):g}"]  # fmt: skip
     assert len(rows) == 1, (label, rows)
