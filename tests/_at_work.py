@@ -57,12 +57,14 @@ PROGRAM = textwrap.dedent(f"""
 """)
 
 
-def start(args: list[str], **popen) -> tuple[subprocess.Popen, list[str]]:
-    """Start ``acrobot <args>`` and return once it is at work: the process (stderr a text
-    pipe) and the lines it wrote on stderr before. Fails if it ends first."""
+def start(args: list[str], prelude: str = "", **popen) -> tuple[subprocess.Popen, list[str]]:
+    """Start ``acrobot <args>`` (after the Python lines ``prelude``) and return once it is at
+    work: the process (stderr a text pipe) and the lines it wrote on stderr before. Fails if
+    it ends first."""
     proc = subprocess.Popen(
-        [sys.executable, "-c", PROGRAM, *args], stderr=subprocess.PIPE, text=True, **popen
-    )
+        [sys.executable, "-c", prelude + PROGRAM, *args], stderr=subprocess.PIPE, text=True,
+        **popen,
+    )  # fmt: skip
     before = []
     for line in proc.stderr:
         if line.strip() == "AT WORK":

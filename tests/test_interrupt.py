@@ -109,6 +109,27 @@ def interrupt(
     return elapsed, cpu, proc.returncode, err, peak
 
 
+def test_the_program_skips_interpreter_teardown_after_ctrl_c(tmp_path):
+    """``acrobot`` itself (``main()`` without arguments, as the console script calls it) ends
+    with ``os._exit`` after its error line (:func:`acrobot._interrupt.exit_now`): the
+    interpreter's teardown of the numerical stack, a second or more on a loaded machine, is
+    skipped, so no exit handler runs. (The branch was unreachable once: ``argv`` was
+    reassigned from ``sys.argv`` before the check ``argv is None``.)"""
+    prelude = "import atexit, sys\natexit.register(lambda: sys.stderr.write('TEARDOWN\\n'))\n"
+    proc, before = _at_work.start(LONG_RUNS["simulate"], prelude=prelude, cwd=tmp_path,
+                                  stdout=subprocess.DEVNULL)  # fmt: skip
+    try:
+        _, _, status, _ = signal_and_wait(proc)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    err = "".join(before) + proc.stderr.read()
+    proc.stderr.close()
+    assert os.waitstatus_to_exitcode(status) == 130, err
+    assert err.strip().splitlines()[-1] == "acrobot simulate: error: interrupted", err
+    assert "TEARDOWN" not in err, err
+
+
 #: ``acrobot robustness`` of a million starts, the request of defect 1 made small enough per
 #: start to be accepted (named controller and categories: its size does not grow with the
 #: defaults, as 1500 starts of the 7 default controllers grew past the bound).

@@ -95,6 +95,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         can be called in-process.
     """
     _tolerant_streams()
+    program = argv is None  # the program itself, not a call from Python
     argv = sys.argv[1:] if argv is None else list(argv)
     # the prefix of every error line, also for Ctrl-C before the parser has finished
     prog = f"{PROG} {argv[0]}" if argv and argv[0] in COMMANDS else PROG
@@ -110,7 +111,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             return int(args._run(args))  # Ctrl-C within ~1 s even inside compiled code
     except KeyboardInterrupt:
         print_error(prog, "interrupted")
-        if argv is None:  # the program itself: skip the second of interpreter teardown
+        if program:  # the program itself: skip the second of interpreter teardown
             exit_now(EXIT_INTERRUPTED)
         return EXIT_INTERRUPTED
     except BrokenPipeError:  # the reader of stdout left (``acrobot ... | head``): stop quietly
