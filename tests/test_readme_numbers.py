@@ -307,6 +307,14 @@ def test_the_planning_numbers_are_the_reports():
     assert _same(m.group(11), conv(t100)) and _same(m.group(12), conv(t60))
     assert conv(t60) >= 99.0  # what "the moonshot" says
     assert _same(m.group(13), _num(t60["converged, no helicopter"]))
+    r100 = sets[("100", "2000 random 4-D states")]
+    r60 = sets[("60", "2000 random 4-D states")]
+    rr = _find(readme, rf"the random states from ({NUM}) % and ({NUM}) %\. The four velocity "
+                       rf"slices at 150 N m, on 37² tori \(not yet the 73² ones\), converge from "
+                       rf"({NUM}) % each", "README")  # fmt: skip
+    assert _same(rr.group(1), conv(r100)) and _same(rr.group(2), conv(r60))
+    slices = [r for r in big if r["limit [N m]"] == "150" and r["set"].startswith("slice 37²")]
+    assert len(slices) == 4 and all(_same(rr.group(3), conv(r)) for r in slices)
     low = _find(readme, rf"and from ({NUM}) % of the torus at 60 N m", "README")
     assert _same(low.group(1), conv(t60))
     assert at  # the 12² rows stay in the report
