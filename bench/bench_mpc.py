@@ -62,18 +62,27 @@ class _Timed:
         return u
 
 
-def _report(warm: list[float], cold: list[float], cheap: int) -> None:
-    for name, v in (("warm update", warm), ("cold start", cold)):
+def _report(timed: _Timed, step: float | None = None) -> None:
+    """The warm updates, cold starts and re-planning calls of ``timed`` (median, p99, max
+    [ms]); with ``step`` (one Python-called RK4 step [s]) each median as a multiple of it."""
+    for name, v in (("warm update", timed.warm), ("cold start", timed.cold)):
         if v:
             ms = np.array(v) * 1e3
+            ratio = (
+                ""
+                if step is None
+                else f" ({np.median(ms) / (step * 1e3):.0f}× one Python-called RK4 step)"
+            )
             print(f"{name}: {len(v)} calls, median {np.median(ms):.3f} ms, "
-                  f"p99 {np.percentile(ms, 99):.3f} ms, max {ms.max():.3f} ms")  # fmt: skip
-    both = np.array(warm + cold) * 1e3
+                  f"p99 {np.percentile(ms, 99):.3f} ms, max {ms.max():.3f} ms{ratio}")  # fmt: skip
+    both = np.array(timed.warm + timed.cold) * 1e3
     if both.size:
         print(f"every re-planning call (warm and cold): {both.size} calls, median "
               f"{np.median(both):.3f} ms, p99 {np.percentile(both, 99):.3f} ms, "
               f"{np.mean(both > 2.0) * 100:.2f} % above 2 ms")  # fmt: skip
-    print(f"held/catch calls: {cheap} of {cheap + len(warm) + len(cold)}")
+    calls = timed.cheap + len(timed.warm) + len(timed.cold)
+    rk4 = "" if step is None else f"; one RK4 step called from Python: {step * 1e6:.2f} µs"
+    print(f"held/catch calls: {timed.cheap} of {calls}{rk4}")
 
 
 def _global(ctrl: MPC, params: AcrobotParams, episodes: int) -> None:
@@ -83,7 +92,7 @@ def _global(ctrl: MPC, params: AcrobotParams, episodes: int) -> None:
     r = global_policy(params, timed, episodes, 0, engine="python")
     print(f"global-policy test, {episodes} episodes (seed 0, Python path), score mean "
           f"{r.mean:.3f}; load {os.getloadavg()[0]:.2f}")  # fmt: skip
-    _report(timed.warm, timed.cold, timed.cheap)
+    _report(timed)
     ms = np.array(timed.every) * 1e3
     print(f"every control call (500 Hz): {ms.size} calls, median {np.median(ms):.4f} ms, "
           f"p99 {np.percentile(ms, 99):.4f} ms, p99.9 {np.percentile(ms, 99.9):.3f} ms, "
@@ -139,23 +148,13 @@ def main() -> None:
         return
     dt = a.dt if a.dt is not None else (1e-3 if a.plant == "paper" else 2e-3)
     n = int(round(a.t_final / dt))
-    warm, cold, cheap = [], [], 0
+    timed = _Timed(ctrl)
     step_t = []
     for x0 in x0s:
-        ctrl.reset()
+        timed.reset()
         x = x0.copy()
         for k in range(n):
-            before = ctrl.stats
-            t0 = time.perf_counter()
-            u = ctrl(k * dt, x)
-            el = time.perf_counter() - t0
-            after = ctrl.stats
-            if after["cold_starts"] > before["cold_starts"]:
-                cold.append(el)
-            elif after["updates"] > before["updates"]:
-                warm.append(el)
-            else:
-                cheap += 1
+            u = timed(k * dt, x)
             t0 = time.perf_counter()
             x = np.array(rk4_hold_step(p, x[0], x[1], x[2], x[3], 0.0, u, 0.0, 0.0, dt))
             step_t.append(time.perf_counter() - t0)
@@ -164,18 +163,7 @@ def main() -> None:
           f"{a.iterations} it/update, elbow bound {a.elbow_bound:g} rad; {a.rows} rows × "
           f"{a.t_final:g} s at dt {dt * 1e3:g} ms{'; ' + a.design if a.design else ''}; "
           f"load {os.getloadavg()[0]:.2f}")  # fmt: skip
-    for name, v in (("warm update", warm), ("cold start", cold)):
-        if v:
-            ms = np.array(v) * 1e3
-            print(f"{name}: {len(v)} calls, median {np.median(ms):.3f} ms, "
-                  f"p99 {np.percentile(ms, 99):.3f} ms, max {ms.max():.3f} ms "
-                  f"({np.median(ms) / (step * 1e3):.0f}× one Python-called RK4 step)")  # fmt: skip
-    both = np.array(warm + cold) * 1e3
-    if both.size:
-        print(f"every re-planning call (warm and cold): {both.size} calls, median "
-              f"{np.median(both):.3f} ms, p99 {np.percentile(both, 99):.3f} ms")  # fmt: skip
-    print(f"held/catch calls: {cheap} of {cheap + len(warm) + len(cold)}; "
-          f"one RK4 step called from Python: {step * 1e6:.2f} µs")  # fmt: skip
+    _report(timed, step)
 
 
 if __name__ == "__main__":
