@@ -176,10 +176,10 @@ def reproduce(
     elapsed = time.perf_counter() - t_all
     sections = [ctx.done[s.key] for s in order]
     if kept is not None:
+        old, old_total = kept
         fresh = {s.key: s for s in sections}
-        old_total = kept.pop("")
-        sections = [fresh[k] if k in (only or ()) else sec for k, sec in kept.items()]
-        elapsed = old_total.elapsed + sum(fresh[k].elapsed - kept[k].elapsed for k in only or ())
+        sections = [fresh[k] if k in (only or ()) else sec for k, sec in old.items()]
+        elapsed = old_total + sum(fresh[k].elapsed - old[k].elapsed for k in only or ())
     report = out / REPORT_NAME
     report.write_text(render(cfg, params, sections, elapsed), encoding="utf-8")
     return ReproductionResult(report=report, sections=sections, config=cfg, elapsed=elapsed)
@@ -187,9 +187,9 @@ def reproduce(
 
 def _kept_sections(
     report: Path, only: Sequence[str] | None, cfg: ReproConfig, params: AcrobotParams
-) -> dict[str, Section]:
-    """The sections of an existing, current ``report`` by key (and the total wall time under
-    the key ``""``), for :func:`reproduce` ``update=True``; ``ValueError`` saying why not."""
+) -> tuple[dict[str, Section], float]:
+    """The sections of an existing, current ``report`` by key and its total wall time [s],
+    for :func:`reproduce` ``update=True``; ``ValueError`` saying why not."""
     if not only:
         raise ValueError("update needs the sections to recompute (--only KEY,...)")
     if not report.is_file():
@@ -210,8 +210,7 @@ def _kept_sections(
         raise ValueError(f"cannot update {report}: its body does not match its stamp")
     out = {k: Section(key=k, title=t, markdown=b, elapsed=e)
            for k, t, b, e in zip(keys, titles, bodies, times, strict=False)}  # fmt: skip
-    out[""] = Section(key="", title="total", markdown="", elapsed=times[-1])
-    return out
+    return out, times[-1]
 
 
 def read_sections(text: str) -> tuple[list[str], list[str], list[float]]:
