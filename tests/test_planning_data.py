@@ -19,22 +19,22 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 from planning_front import summary_cells  # noqa: E402
 
+from tests.test_readme_numbers import _cells  # noqa: E402
+
 PLANNING = ROOT / "docs" / "reproduction" / "planning"
 DATA = sorted((PLANNING / "data").glob("*.npz"))
 
 
-def _rows() -> list[list[str]]:
-    """Every row of the report's tables that have a "set" column, cells unescaped and
-    without bold."""
+def _rows() -> list[dict[str, str]]:
+    """Every row of the report's tables that have a "set" column, split as the README's
+    number tests split cells (:func:`tests.test_readme_numbers._cells`), pipes unescaped."""
     out = []
     head = None
     for line in PLANNING.joinpath("README.md").read_text(encoding="utf-8").splitlines():
         if not line.startswith("|"):
             head = None
             continue
-        cells = [c.strip().replace("\\|", "|").replace("**", "")
-                 for c in line.replace("\\|", "\x00").strip("|").split("|")]  # fmt: skip
-        cells = [c.replace("\x00", "|") for c in cells]
+        cells = [c.replace("\\|", "|") for c in _cells(line)]
         if head is None:
             head = cells
         elif "set" in head and not set(line) <= set("|-"):
