@@ -25,7 +25,7 @@ With ``--bundle DIR`` every row's outcome of each design is also written as one 
 ``DIR/<design>_<set>_t<T>.npz`` (with the design's name, the set's label, the limit, the
 run length and the engine digest it was computed at): ``docs/reproduction/planning/data/``
 holds the committed ones, from which ``tests/test_planning_data.py`` recomputes the
-report's table rows (:func:`summary_cells`).
+report's table rows (:func:`acrobot.paper.upright.planning_cells`).
 
 With ``--save DIR`` the rows run in chunks of ``--chunk`` rows and each finished chunk's
 outcomes are written to ``DIR/<design>_n<N>_<k>.npz``; a rerun of the same command skips
@@ -46,78 +46,52 @@ from pathlib import Path
 import numpy as np
 
 from acrobot.analysis.almost_global import (
-    failure_kind,
+    SetResult,
+    evaluate_set,
     mujoco_agreement,
     random_states,
     torus_states,
 )
 from acrobot.analysis.basin import engine_digest
-from acrobot.batch import simulate_many
 from acrobot.criteria import ConvergenceCriterion
 from acrobot.design import load
+from acrobot.paper.upright import planning_cells
 
 
-def _pct(a: np.ndarray) -> str:
-    return f"{100.0 * float(np.mean(a)):.1f} %"
-
-
-_KEYS = ("converged", "helicopter", "theta_a_range", "settle_time", "max_abs_torque", "kinds")
-
-
-def _outcomes(d, path: str, x0: np.ndarray, t_final: float, crit: ConvergenceCriterion,
-              chunk: int, save: Path | None, tag: str) -> dict[str, np.ndarray]:  # fmt: skip
-    """Each row's outcome (the ``_KEYS`` arrays, and ``wall``: seconds per chunk), run in
-    chunks of ``chunk`` rows (all at once when 0), each chunk read from ``save`` when a
-    previous run wrote it there."""
+def _outcomes(d, path: str, name: str, x0: np.ndarray, t_final: float,
+              crit: ConvergenceCriterion, chunk: int, save: Path | None,
+              tag: str) -> tuple[SetResult, float]:  # fmt: skip
+    """Each row's outcome (:func:`acrobot.analysis.almost_global.evaluate_set`) and the wall
+    time [s] (the sum over chunks), run in chunks of ``chunk`` rows (all at once when 0),
+    each chunk read from ``save`` when a previous run wrote it there."""
     size = chunk if chunk > 0 else len(x0)
-    rec = int(round(0.05 / 1e-3))
-    n_tail = int(round(crit.hold / (rec * 1e-3)))
-    parts = []
+    parts, wall = [], 0.0
     starts = range(0, len(x0), size)
     for k, lo in enumerate(starts):
+        rows = x0[lo : lo + size]
         file = None if save is None else save / f"{Path(path).stem}_{tag}_t{t_final:g}_{k:04d}.npz"
         if file is not None and file.exists():
             with np.load(file, allow_pickle=False) as z:
-                parts.append({key: z[key] for key in (*_KEYS, "wall")})
+                parts.append(SetResult.from_arrays(name, rows, z))
+                wall += float(z["wall"][0])
             continue
-        rows = x0[lo : lo + size]
         t0 = time.time()
-        r = simulate_many(d.params, d.controller, rows, t_final, dt=1e-3, criterion=crit,
-                          torque_limit=d.torque_limit, record_every=rec)  # fmt: skip
-        kinds = failure_kind(r.converged, r.diverged, r.x_final, r.x[:, -n_tail:], crit)
-        part = {"converged": r.converged, "helicopter": r.helicopter,
-                "theta_a_range": r.theta_a_range, "settle_time": r.settle_time,
-                "max_abs_torque": r.max_abs_torque, "kinds": kinds.astype(str),
-                "wall": np.array([time.time() - t0])}  # fmt: skip
+        part = evaluate_set(name, d.params, d.controller, rows, t_final, dt=1e-3,
+                            criterion=crit, torque_limit=d.torque_limit,
+                            block=len(rows))  # fmt: skip
+        took = time.time() - t0
+        wall += took
         if file is not None:
             file.parent.mkdir(parents=True, exist_ok=True)
             tmp = file.with_suffix(".tmp.npz")
-            np.savez(tmp, **part)
+            np.savez(tmp, **part.arrays(), wall=np.array([took]))
             tmp.replace(file)
         parts.append(part)
         print(f"{Path(path).name}: chunk {k + 1}/{len(starts)} ({len(rows)} rows) "
-              f"{part['wall'][0]:.0f} s, {100 * np.mean(r.converged):.1f} % converged",
+              f"{took:.0f} s, {100 * part.fraction:.1f} % converged",
               file=sys.stderr, flush=True)  # fmt: skip
-    return {key: np.concatenate([p[key] for p in parts]) for key in (*_KEYS, "wall")}
-
-
-def summary_cells(out: dict[str, np.ndarray]) -> tuple[str, ...]:
-    """The table's cells of one design on one set from its rows' outcomes (the ``_KEYS``
-    arrays): converged, converged without a helicopter, elbow range and settle time of the
-    converged runs (median / p90), peak torque, failures by kind."""
-    c = out["converged"]
-    kinds = out["kinds"]
-    span = np.degrees(out["theta_a_range"][c])
-    settle = out["settle_time"][c]
-    fails = {str(k): int(np.sum(kinds == k)) for k in np.unique(kinds) if k}
-    return (
-        f"{_pct(c)} ({c.sum()}/{len(c)})",
-        _pct(c & ~out["helicopter"]),
-        f"{np.median(span):.0f} / {np.percentile(span, 90):.0f}" if c.any() else "–",
-        f"{np.median(settle):.1f} / {np.percentile(settle, 90):.1f}" if c.any() else "–",
-        f"{np.nanmax(out['max_abs_torque']):.1f}",
-        ", ".join(f"{k} {v}" for k, v in fails.items()) or "none",
-    )
+    arrays = {key: np.concatenate([p.arrays()[key] for p in parts]) for key in SetResult.ARRAYS}
+    return SetResult.from_arrays(name, x0, arrays), wall
 
 
 def main() -> None:
@@ -154,14 +128,13 @@ def main() -> None:
     rows = []
     for path in paths:
         d = load(path)
-        out = _outcomes(d, path, x0, a.t_final, crit, a.chunk, a.save, tag)
-        wall = float(out["wall"].sum())
-        rows.append((f"{d.torque_limit:g}", os.path.basename(path), *summary_cells(out),
+        res, wall = _outcomes(d, path, label, x0, a.t_final, crit, a.chunk, a.save, tag)
+        rows.append((f"{d.torque_limit:g}", os.path.basename(path), *planning_cells(res),
                      f"{wall:.0f}"))  # fmt: skip
         if a.bundle is not None:
             a.bundle.mkdir(parents=True, exist_ok=True)
             np.savez_compressed(a.bundle / f"{Path(path).stem}_{tag}_t{a.t_final:g}.npz",
-                                **{k: out[k] for k in _KEYS}, limit=float(d.torque_limit),
+                                **res.arrays(), limit=float(d.torque_limit),
                                 design=os.path.basename(path), set=label,
                                 engine=engine_digest()[:16],
                                 t_final=float(a.t_final))  # fmt: skip

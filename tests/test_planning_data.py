@@ -9,17 +9,15 @@ design on its small design set (tests/test_designs_committed.py).
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "bench"))
-from planning_front import summary_cells  # noqa: E402
+from acrobot.paper.upright import planning_cells, planning_sets
+from tests.test_readme_numbers import _cells
 
-from tests.test_readme_numbers import _cells  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 PLANNING = ROOT / "docs" / "reproduction" / "planning"
 DATA = sorted((PLANNING / "data").glob("*.npz"))
@@ -58,7 +56,10 @@ def test_each_table_row_is_its_committed_outcomes(path):
             and r["limit [N m]"] == f"{float(out['limit']):g}"]  # fmt: skip
     assert len(rows) == 1, (label, rows)
     row = rows[0]
-    cells = summary_cells(out)
+    # the file read as the report's section reads it: states rebuilt from the set's label
+    (res,) = [r for r, m in planning_sets(str(out["design"])) if m["file"] == path.name]
+    assert res.x0s.shape == (n, 4) and np.isfinite(res.x0s).all()
+    cells = planning_cells(res)
     heads = ("converged", "converged, no helicopter", "elbow range median / p90 [°]",
              "settle median / p90 [s]", "peak |τa| [N m]", "failures")  # fmt: skip
     for head, cell in zip(heads, cells, strict=True):

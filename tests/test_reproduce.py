@@ -319,9 +319,10 @@ def test_a_new_section_is_one_spec_in_the_order():
 
 def test_upright_section_sets_the_planning_designs_apart(quick_report):
     """The committed ``mpc_*`` designs keep a plan between updates (a core-second of planning
-    per run): the upright section names them and points to their own measurements instead of
-    verifying them on its sets, and the static designs' tables do not list them."""
-    from acrobot.paper.upright import DESIGNS_DIR, keeps_state, load_designs
+    per run): the upright section does not rerun them on its sets but reads each one's
+    committed sweeps (one outcome per state), spot-checks rows of them on the current engine,
+    and lists them in a table of their own; the static designs' tables do not list them."""
+    from acrobot.paper.upright import DESIGNS_DIR, keeps_state, load_designs, planning_sets
 
     designs = load_designs(DESIGNS_DIR)
     planning = [d for d in designs if keeps_state(d)]
@@ -330,7 +331,13 @@ def test_upright_section_sets_the_planning_designs_apart(quick_report):
     _, out = quick_report
     text = (out / REPORT_NAME).read_text(encoding="utf-8")
     block = text.split(". What brings the paper's Acrobot to upright\n", 1)[1].split("\n## ", 1)[0]
-    assert "Planning designs in the same directory (mpc at" in block
-    assert "docs/reproduction/planning/README.md" in block
-    table_rows = [ln for ln in block.splitlines() if ln.startswith("| mpc ")]
-    assert table_rows == []
+    static, plan = block.split("**Planning designs**", 1)
+    assert not [ln for ln in static.splitlines() if ln.startswith("| mpc ")]
+    rows = [ln for ln in plan.splitlines() if ln.startswith("| mpc ")]
+    files = sorted(DESIGNS_DIR.glob("mpc_*.json"))
+    # one table row per committed sweep of each planning design
+    assert len(rows) == sum(len(planning_sets(f)) for f in files) > 0
+    # every planning design's sweeps spot-checked on the quick run's one row, identically
+    for f in files:
+        if planning_sets(f):
+            assert f"`{f.name}` 1 of 1" in plan, f.name

@@ -154,6 +154,10 @@ class SetResult(Record):
         [N m].
     kind : ndarray of str, shape (N,)
         Failure kind (``""`` when converged).
+    helicopter : ndarray of bool, shape (N,), optional
+        Whether the elbow's range ``max θa − min θa`` exceeded 2π (a helicopter phase).
+    theta_a_range : ndarray, shape (N,), optional
+        The elbow's range ``max θa − min θa`` [rad].
     """
 
     name: str
@@ -162,6 +166,48 @@ class SetResult(Record):
     settle_time: np.ndarray
     max_abs_torque: np.ndarray
     kind: np.ndarray
+    helicopter: np.ndarray | None = None
+    theta_a_range: np.ndarray | None = None
+
+    #: The arrays of :meth:`arrays` (per-row outcomes, the names of the committed files:
+    #: ``docs/reproduction/planning/data/*.npz``, where ``kind`` is written ``kinds``).
+    ARRAYS = ("converged", "helicopter", "theta_a_range", "settle_time", "max_abs_torque",
+              "kinds")  # fmt: skip
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every row's outcome by the names of :data:`ARRAYS` (for an NPZ file; the states
+        ``x0s`` are not included: they are the set's, e.g. :func:`torus_states`)."""
+        if self.helicopter is None or self.theta_a_range is None:
+            raise ValueError(f"{self.name}: no elbow range recorded (evaluate_set records it)")
+        return {"converged": self.converged, "helicopter": self.helicopter,
+                "theta_a_range": self.theta_a_range, "settle_time": self.settle_time,
+                "max_abs_torque": self.max_abs_torque, "kinds": self.kind.astype(str)}  # fmt: skip
+
+    @classmethod
+    def from_arrays(cls, name: str, x0s: np.ndarray, arrays) -> SetResult:
+        """The inverse of :meth:`arrays`: a set's result from its per-row outcomes (a mapping
+        with the keys of :data:`ARRAYS`, e.g. an open NPZ file) and its states (N, 4)."""
+        a = {k: np.asarray(arrays[k]) for k in cls.ARRAYS}
+        x0s = np.asarray(x0s, dtype=float)
+        if x0s.shape != (len(a["converged"]), 4):
+            raise ValueError(f"{name}: {len(a['converged'])} outcomes for states of shape "
+                             f"{x0s.shape}")  # fmt: skip
+        return cls(name, x0s, a["converged"].astype(bool), a["settle_time"],
+                   a["max_abs_torque"], a["kinds"].astype(str), a["helicopter"].astype(bool),
+                   a["theta_a_range"])  # fmt: skip
+
+    def travel(self) -> dict[str, Any]:
+        """Converged without a helicopter phase (fraction), and the elbow's range of the
+        converged runs, median and p90 [rad] (NaN when none converged)."""
+        if self.helicopter is None or self.theta_a_range is None:
+            raise ValueError(f"{self.name}: no elbow range recorded (evaluate_set records it)")
+        c = self.converged
+        span = self.theta_a_range[c]
+        return {
+            "no_helicopter": float(np.mean(c & ~self.helicopter)),
+            "range_median": float(np.median(span)) if span.size else math.nan,
+            "range_p90": float(np.percentile(span, 90)) if span.size else math.nan,
+        }
 
     @property
     def fraction(self) -> float:
@@ -244,15 +290,10 @@ def evaluate_set(
                           precision=precision, stop=stop)  # fmt: skip
         assert r.x is not None  # recorded (record_every above)
         kind = failure_kind(r.converged, r.diverged, r.x_final, r.x[:, -n_tail:], crit)
-        parts.append((r.converged, r.settle_time, r.max_abs_torque, kind))
-    return SetResult(
-        name,
-        np.asarray(x0s, dtype=float),
-        np.concatenate([p[0] for p in parts]),
-        np.concatenate([p[1] for p in parts]),
-        np.concatenate([p[2] for p in parts]),
-        np.concatenate([p[3] for p in parts]),
-    )
+        parts.append((r.converged, r.settle_time, r.max_abs_torque, kind, r.helicopter,
+                      r.theta_a_range))  # fmt: skip
+    return SetResult(name, np.asarray(x0s, dtype=float),
+                     *(np.concatenate([p[k] for p in parts]) for k in range(6)))  # fmt: skip
 
 
 @dataclass(repr=False)

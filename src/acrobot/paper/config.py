@@ -83,6 +83,9 @@ class ReproConfig:
     upright_roa_samples, upright_switch_rows, upright_mujoco
         Samples per round of the LQR region estimate, runs whose mode switches are counted,
         map states replayed under MuJoCo.
+    planning_spot
+        Rows of each planning design's committed sweeps rerun on the exact kernel to compare
+        outcomes (the sweeps themselves are not rerun: about a core-second per run).
     basin_precision, spot_checks
         Kernel of the basin maps of the sections at rest, with velocities and of the horizons
         (``"fast"``: the SIMD kernel, about 5x the exact one), and the rows of each such map
@@ -130,10 +133,11 @@ class ReproConfig:
     upright_slice_n: int = 73
     upright_random: int = 2000
     upright_t: float = 30.0
-    upright_limits: tuple[float, ...] = (1000.0, 500.0, 300.0, 200.0, 150.0, 100.0)
+    upright_limits: tuple[float, ...] = (1000.0, 500.0, 300.0, 200.0, 150.0, 100.0, 60.0)
     upright_roa_samples: int = 500
     upright_switch_rows: int = 200
     upright_mujoco: int = 200
+    planning_spot: int = 16
     basin_precision: str = "fast"
     spot_checks: int = 400
     workers: int | None = None
@@ -183,6 +187,7 @@ class ReproConfig:
             upright_roa_samples=40,
             upright_switch_rows=3,
             upright_mujoco=2,
+            planning_spot=1,
             spot_checks=20,
         )
 

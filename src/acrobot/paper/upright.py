@@ -23,12 +23,14 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..analysis.almost_global import (
+    SetResult,
     evaluate_set,
     mujoco_agreement,
     random_states,
@@ -46,20 +48,121 @@ from . import markdown as md
 from .config import ReproConfig
 from .section import Section, SectionSpec
 
-__all__ = ["DESIGNS_DIR", "keeps_state", "load_designs", "section_upright", "SPEC"]
+__all__ = [
+    "DESIGNS_DIR",
+    "PLANNING_DATA",
+    "keeps_state",
+    "load_designs",
+    "planning_cells",
+    "planning_sets",
+    "section_upright",
+    "SPEC",
+]
 
 #: Where the committed design files live (the repository's ``designs/paper``).
 DESIGNS_DIR = Path(__file__).resolve().parents[3] / "designs" / "paper"
 
 
+#: Where the planning designs' committed per-row outcomes live: one NPZ per design and set,
+#: written by ``python bench/planning_front.py --bundle`` (:meth:`SetResult.arrays`, with the
+#: design file's name, the set's label, the limit, the run length and the engine digest).
+PLANNING_DATA = Path(__file__).resolve().parents[3] / "docs" / "reproduction" / "planning" / "data"
+
+
+def _design_files(directory: Path | None = None, params: AcrobotParams | None = None):
+    """``(path, design)`` of every design file of ``directory`` (default :data:`DESIGNS_DIR`)
+    made for the plant ``params``, sorted by family and torque limit (largest first)."""
+    d = DESIGNS_DIR if directory is None else Path(directory)
+    out = [(p, load(p)) for p in sorted(d.glob("*.json"))] if d.is_dir() else []
+    if params is not None:
+        out = [(p, x) for p, x in out if x.params == params]
+    return sorted(out, key=lambda px: (px[1].family, -(px[1].torque_limit or math.inf),
+                                       px[0].name))  # fmt: skip
+
+
 def load_designs(directory: Path | None = None, params: AcrobotParams | None = None):
     """Every design file of ``directory`` (default :data:`DESIGNS_DIR`) made for the plant
     ``params``, sorted by family and torque limit (largest first)."""
-    d = DESIGNS_DIR if directory is None else Path(directory)
-    out = [load(p) for p in sorted(d.glob("*.json"))] if d.is_dir() else []
-    if params is not None:
-        out = [x for x in out if x.params == params]
-    return sorted(out, key=lambda x: (x.family, -(x.torque_limit or math.inf)))
+    return [x for _, x in _design_files(directory, params)]
+
+
+def _set_states(label: str) -> np.ndarray:
+    """The initial states (N, 4) of a set named as :func:`verify_design` and
+    ``bench/planning_front.py`` name them: ``torus 73² at rest``, ``slice 73², (θ̇p, θ̇a) =
+    (1, 0) rad/s`` or ``2000 random 4-D states, |θ̇| ≤ 3 rad/s (seed 0)``."""
+    if label.startswith("torus "):
+        return torus_states(int(label.split()[1].rstrip("²")))
+    if label.startswith("slice "):
+        n = int(label.split()[1].rstrip("²,"))
+        rates = label.split("= (")[1].split(")")[0].split(",")
+        return torus_states(n, (float(rates[0]), float(rates[1])))
+    if " random 4-D states" in label:
+        rate = float(label.split("≤ ")[1].split()[0])
+        seed = int(label.split("(seed ")[1].rstrip(")"))
+        return random_states(int(label.split()[0]), rate, seed)
+    raise ValueError(f"unknown set label {label!r}")
+
+
+def planning_sets(
+    design_file: str | Path, data: Path | None = None
+) -> list[tuple[SetResult, dict]]:
+    """A planning design's committed sweeps (default directory :data:`PLANNING_DATA`): each
+    set's :class:`SetResult` (its states rebuilt from the set's label) and the file's
+    metadata (``limit`` [N m], ``t_final`` [s], ``engine`` digest, ``file``), torus at rest
+    first."""
+    name = Path(design_file).name
+    out = []
+    for f in sorted((PLANNING_DATA if data is None else Path(data)).glob("*.npz")):
+        with np.load(f, allow_pickle=False) as z:
+            if str(z["design"]) != name:
+                continue
+            label = str(z["set"])
+            res = SetResult.from_arrays(label, _set_states(label), z)
+            meta = {"limit": float(z["limit"]), "t_final": float(z["t_final"]),
+                    "engine": str(z["engine"]), "file": f.name}  # fmt: skip
+        out.append((res, meta))
+    order = ("torus", "slice")
+    return sorted(out, key=lambda rm: next((k for k, o in enumerate(order)
+                                            if rm[0].name.startswith(o)), len(order)))  # fmt: skip
+
+
+def planning_cells(res: SetResult) -> tuple[str, ...]:
+    """The table cells of one design on one set (the planning report's tables and this
+    section's): converged (with the count), converged without a helicopter, the elbow's range
+    of the converged runs (median / p90 [°]), settle time (median / p90 [s]), peak torque
+    [N m], failures by kind."""
+    c = res.converged
+    tr = res.travel()
+    settle = res.settle_time[c]
+    fails = {str(k): int(np.sum(res.kind == k)) for k in np.unique(res.kind) if k}
+    return (
+        f"{md.pct(res.fraction)} ({int(c.sum())}/{c.size})",
+        md.pct(tr["no_helicopter"]),
+        f"{math.degrees(tr['range_median']):.0f} / {math.degrees(tr['range_p90']):.0f}"
+        if c.any() else "–",
+        f"{np.median(settle):.1f} / {np.percentile(settle, 90):.1f}" if c.any() else "–",
+        f"{np.nanmax(res.max_abs_torque):.1f}",
+        ", ".join(f"{k} {v}" for k, v in fails.items()) or "none",
+    )  # fmt: skip
+
+
+def _planning(cfg: ReproConfig, params: AcrobotParams,
+              files: list[tuple[Path, Design]]) -> list[dict[str, Any]]:  # fmt: skip
+    """The planning designs (:func:`keeps_state`) from their committed sweeps
+    (:func:`planning_sets`), each spot-checked: ``cfg.planning_spot`` rows drawn (seed 0)
+    from its sets rerun now on the exact kernel, each row's outcome compared."""
+    out = []
+    for path, d in files:
+        sets = planning_sets(path)
+        spot = (0, 0)
+        if sets and cfg.planning_spot > 0:
+            spot = spot_check(params, d.controller, [r for r, _ in sets], cfg.planning_spot,
+                              seed=0, t_final=sets[0][1]["t_final"], dt=cfg.dt,
+                              torque_limit=d.torque_limit)  # fmt: skip
+        out.append({"family": d.family, "torque_limit": d.torque_limit, "file": path.name,
+                    "sets": sets, "spot": spot,
+                    "engines": sorted({m["engine"] for _, m in sets})})  # fmt: skip
+    return out
 
 
 def keeps_state(design: Design) -> bool:
@@ -203,9 +306,9 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
     """Measure the committed designs (module docstring)."""
     from ..viz.almost_global import plot_outcome_map, plot_pareto
 
-    loaded = load_designs(designs_dir, params)
-    planning = [d for d in loaded if keeps_state(d)]
-    designs = [d for d in loaded if not keeps_state(d)]
+    files = _design_files(designs_dir, params)
+    planning = [(p, d) for p, d in files if keeps_state(d)]
+    designs = [d for _, d in files if not keeps_state(d)]
     title = "What brings the paper's Acrobot to upright"
     if not designs:
         body = "No design files were found (`designs/paper/*.json`): nothing to measure."
@@ -218,6 +321,8 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
     table = ver.rows()
     design_rows = _verify_all(cfg, params, designs, best, (ver, best_kernel))
     pareto = _pareto(cfg, params, designs, design_rows)
+    plan_rows = _planning(cfg, params, planning)
+    _add_planning_curves(cfg, pareto, plan_rows)
     ctrl = best.controller
     inner = getattr(ctrl, "inner", ctrl)
     roa = {}
@@ -272,33 +377,84 @@ def section_upright(cfg: ReproConfig, params: AcrobotParams, designs_dir=None) -
             "n": len(mj.ours),
             "disagree": len(mj.disagree),
         },  # fmt: skip
-        "moonshot": _moonshot(cfg, params, designs, design_rows),
+        "moonshot": _moonshot(cfg, params, designs, design_rows, plan_rows),
+        "lowest": _lowest(pareto["curves"]),
+        "planning": [_planning_data(r) for r in plan_rows],
     }
-    data["planning"] = [{"family": d.family, "torque_limit": d.torque_limit} for d in planning]
     return Section("upright", title, _markdown(cfg, designs, best, data), figures, data)
 
 
+def _torus_of(cfg: ReproConfig, row: dict[str, Any]) -> SetResult | None:
+    """A planning design's committed sweep of the verification torus at rest, if any."""
+    name = f"torus {cfg.upright_n}² at rest"
+    return next((r for r, _ in row["sets"] if r.name == name), None)
+
+
+def _add_planning_curves(cfg: ReproConfig, pareto: dict[str, Any],
+                         plan_rows: list[dict[str, Any]]) -> None:  # fmt: skip
+    """Add each planning family's points to the Pareto curves: at each limit with a committed
+    sweep of the verification torus, the best converged fraction of its designs there."""
+    for fam in sorted({r["family"] for r in plan_rows}):
+        pts: dict[float, float] = {}
+        for r in plan_rows:
+            t = _torus_of(cfg, r)
+            if r["family"] == fam and t is not None and r["torque_limit"] is not None:
+                pts[r["torque_limit"]] = max(pts.get(r["torque_limit"], 0.0), t.fraction)
+        if pts:
+            lims = sorted(pts, reverse=True)
+            pareto["curves"][f"{fam} (planning)"] = (lims, [pts[x] for x in lims])
+
+
+def _lowest(curves: dict[str, tuple[list[float], list[float]]]) -> dict[str, Any] | None:
+    """The lowest torque limit at which a family converges from ≥ 99 % of the verification
+    torus (its curve's points), with the family and the fraction; None if none does."""
+    pts = [(lim, fam, fr) for fam, (ls, frs) in curves.items()
+           for lim, fr in zip(ls, frs, strict=True) if fr >= 0.99]  # fmt: skip
+    if not pts:
+        return None
+    lim, fam, fr = min(pts, key=lambda t: (t[0], -t[2]))
+    below = min(x for ls, _ in curves.values() for x in ls) < lim
+    return {"limit": lim, "family": fam, "fraction": fr, "measured_below": below}
+
+
+def _planning_data(row: dict[str, Any]) -> dict[str, Any]:
+    """A planning design's row as data (no arrays): each set's cells and the spot check."""
+    return {"family": row["family"], "torque_limit": row["torque_limit"], "file": row["file"],
+            "sets": [{"set": r.name, "cells": planning_cells(r), "engine": m["engine"],
+                      "data": m["file"]} for r, m in row["sets"]],
+            "spot": {"same": row["spot"][0], "n": row["spot"][1]}}  # fmt: skip
+
+
 def _moonshot(cfg: ReproConfig, params: AcrobotParams, designs: list[Design],
-              rows: list[dict[str, Any]]) -> dict:  # fmt: skip
+              rows: list[dict[str, Any]],
+              plan_rows: Sequence[dict[str, Any]] = ()) -> dict:  # fmt: skip
     """The best converged fraction at 150 N m on the verification torus, by any design at
     150 N m or below: a design made for 150 N m is read from its verification (``rows``,
     whose first set is that torus at the same limit); one made for less runs at 150 N m on
-    the SIMD kernel."""
+    the SIMD kernel; a planning design (``plan_rows``) is read from its committed sweep of
+    that torus at its own limit (≤ 150 N m)."""
     x0 = torus_states(cfg.upright_n)
-    best: tuple[str | None, float] = (None, -1.0)
+    best: tuple[str | None, float, str] = (None, -1.0, "")
+    for r in plan_rows:
+        t = _torus_of(cfg, r)
+        if t is not None and r["torque_limit"] is not None and r["torque_limit"] <= 150.0:
+            if t.fraction > best[1]:
+                src = f"`{r['file']}` at {r['torque_limit']:g} N m, its committed sweep below"
+                best = (r["family"], t.fraction, src)
     for d in designs:
         if d.torque_limit is None or d.torque_limit > 150.0:
             continue
         row = next((r for r in rows if r["family"] == d.family
                     and r["torque_limit"] == 150.0 == d.torque_limit), None)  # fmt: skip
         if row is not None:
-            frac = float(row["fractions"][0])
+            frac, src = float(row["fractions"][0]), "its verification above"
         else:
             frac = evaluate_set("moonshot", params, d.controller, x0, cfg.upright_t, cfg.dt,
                                 torque_limit=150.0, precision="fast").fraction  # fmt: skip
+            src = f"its {d.torque_limit:g} N m design on the SIMD kernel at 150 N m"
         if frac > best[1]:
-            best = (d.family, frac)
-    return {"family": best[0], "fraction": best[1], "met": best[1] >= 0.99}
+            best = (d.family, frac, src)
+    return {"family": best[0], "fraction": best[1], "met": best[1] >= 0.99, "source": best[2]}
 
 
 def _table_rows(designs: list[Design], data: dict) -> dict[str, Any]:
@@ -329,8 +485,9 @@ def _table_rows(designs: list[Design], data: dict) -> dict[str, Any]:
     ]  # fmt: skip
     n_fail = len(f_rows)
     curves = data["pareto"]["curves"]
-    p_rows = [[fam, *(md.pct(v) for v in fr)] for fam, (_, fr) in curves.items()]
-    lims = next(iter(curves.values()))[0] if curves else []
+    lims = sorted({x for ls, _ in curves.values() for x in ls}, reverse=True)
+    p_rows = [[fam, *(md.pct(dict(zip(ls, fr, strict=True))[x]) if x in ls else "—"
+                      for x in lims)] for fam, (ls, fr) in curves.items()]  # fmt: skip
     d_rows = [
         [r["family"], md.g(r["torque_limit"] or math.inf), *(md.pct(v) for v in r["fractions"]),
          md.g(r["settle_median"]), md.g(r["settle_p90"]), md.g(r["peak_torque"], 4),
@@ -402,7 +559,9 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
         else "(none)",  # fmt: skip
         "",
         f"Converged fraction against the torque limit ({data['pareto']['n']}² torus at "
-        "rest; each family's design file for that limit, or its best design clipped to it):",
+        "rest; each family's design file for that limit, or its best design clipped to it; "
+        "a planning family at the limits of its design files, from their committed sweeps, "
+        "below):",
         "",
         md.table(["family", *(f"{md.g(x)} N m" for x in lims)], p_rows),
         "",
@@ -451,25 +610,58 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
         f"**Moonshot (≥ 99 % of the {cfg.upright_n}² torus at |τa| ≤ 150 N m, any family): "
         + ("met" if ms["met"] else "not met")
         + (
-            f"** — best {md.pct(ms['fraction'])} ({ms['family']}; the verification "
-            "above, or the SIMD kernel at 150 N m for a design made for less)."
+            f"** — best {md.pct(ms['fraction'])} ({ms['family']}; {ms['source']})."
             if ms["family"]
             else "** — no design file for 150 N m or below."
         ),  # fmt: skip
     ]
-    if data.get("planning"):
-        names = ", ".join(
-            f"{p['family']} at {md.g(p['torque_limit'] or math.inf)} N m" for p in data["planning"]
-        )
+    low = data.get("lowest")
+    if low is not None:
         body += [
             "",
-            f"Planning designs in the same directory ({names}) are not verified on these sets "
-            "here: their controller keeps a plan between updates and costs about a core-second "
-            "of planning per run, against microseconds for a static law (the tables and the "
-            "moonshot line above are the static designs'). They are measured on their own in "
-            "`docs/reproduction/planning/README.md` (`python bench/planning_front.py`).",
+            f"**The lowest torque limit at which a design converges from ≥ 99 % of the "
+            f"{cfg.upright_n}² torus at rest: {md.g(low['limit'])} N m** ({low['family']}, "
+            f"{md.pct(low['fraction'])})"
+            + (
+                "."
+                if low["measured_below"]
+                else "; no design below it is committed, so lower limits are not measured."
+            ),  # fmt: skip
         ]
+    if data.get("planning"):
+        body += ["", *_planning_markdown(data["planning"])]
     return "\n".join(body)
+
+
+def _planning_markdown(rows: list[dict[str, Any]]) -> list[str]:
+    """The planning designs' paragraph and table (:func:`_planning_data` rows)."""
+    t_rows = [[r["family"], md.g(r["torque_limit"] or math.inf), f"`{r['file']}`", s["set"],
+               *s["cells"], f"`{s['engine']}`"]
+              for r in rows for s in r["sets"]]  # fmt: skip
+    missing = [f"`{r['file']}`" for r in rows if not r["sets"]]
+    spot = [f"`{r['file']}` {r['spot']['same']} of {r['spot']['n']}" for r in rows if r["sets"]]
+    out = [
+        "**Planning designs** (a controller that keeps a plan between updates, e.g. `mpc`: "
+        "about a core-second of planning per 30 s run, against microseconds for a static "
+        "law). Their sets are not rerun here: each row is a committed sweep "
+        "(`docs/reproduction/planning/data/`, one outcome per state, written by `python "
+        "bench/planning_front.py --bundle`; the exact kernel, 30 s runs, the same criterion; "
+        '"no helicopter": converged with the elbow\'s range max θa − min θa < 2π), computed '
+        "at the engine digest in the last column. Each design's sweeps are spot-checked now: "
+        "rows drawn from them (seed 0) rerun on the current engine's exact kernel, with the "
+        "identical outcome (converged, failure kind) for "
+        + (", ".join(spot) if spot else "none (no row drawn)")
+        + ".",
+        "",
+    ]
+    if t_rows:
+        out.append(md.table(["family", "|τa| ≤ [N m]", "design", "set", "converged",
+                             "no helicopter", "elbow range median / p90 [°]",
+                             "settle median / p90 [s]", "peak |τa| [N m]", "failures",
+                             "engine"], t_rows))  # fmt: skip
+    if missing:
+        out += ["", "No committed sweep for " + ", ".join(missing) + "."]
+    return out
 
 
 def _set_heads(rows: list[dict[str, Any]]) -> list[str]:
