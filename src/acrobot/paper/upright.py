@@ -625,7 +625,7 @@ def _markdown(cfg: ReproConfig, designs: list[Design], best: Design, data: dict)
             + (
                 "."
                 if low["measured_below"]
-                else "; no design below it is committed, so lower limits are not measured."
+                else "; no design is measured on this torus below it."
             ),  # fmt: skip
         ]
     if data.get("planning"):
