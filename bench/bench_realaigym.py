@@ -30,7 +30,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="fewer episodes")
     args = ap.parse_args()
     params = AcrobotParams.realaigym("v2")
-    ctrl = SpongSwingUp(params, limit=6.0)
+    ctrl = SpongSwingUp(params, torque_limit=6.0)
     n_py, n_c = (1, 16) if args.quick else (3, 128)
     global_policy(params, ctrl, n_episodes=2, seed=0, engine="compiled")  # warm-up
     t0 = time.perf_counter()

@@ -247,7 +247,7 @@ def early_stop(n: int, design: str | None = None) -> None:
         d = load_design(design)
         params, ctrl, lim, name = d.params, d.controller, d.torque_limit, os.path.basename(design)
     inner = getattr(ctrl, "inner", ctrl)  # a design's controller may come Saturated
-    lim_c = min(lim or math.inf, getattr(ctrl, "limit", math.inf))
+    lim_c = min(lim or math.inf, getattr(ctrl, "torque_limit", math.inf))
     cert, how = certificate(params, inner.lqr, None if math.isinf(lim_c) else lim_c)
     t0 = time.perf_counter()
     full = simulate_many(params, ctrl, x, 30.0, DT, torque_limit=lim, precision="fast")

@@ -25,7 +25,7 @@ def _controllers():
         "spong": (SPONG, SpongSwingUp(SPONG)),
         "ncpfl": (PAPER, NonCollocatedPFL(PAPER)),
         "comsip_then_lqr": (PAPER, ComSipThenLQR.from_params(PAPER)),
-        "saturated_spong": (SPONG, Saturated(SpongSwingUp(SPONG, limit=np.inf), 15.0)),
+        "saturated_spong": (SPONG, Saturated(SpongSwingUp(SPONG, torque_limit=np.inf), 15.0)),
     }
 
 

@@ -49,7 +49,7 @@ CONTROLLERS = {
     "comsip-literal": ComSip(PARAMS),
     "comsip-consistent": ComSip(PARAMS, gains=(300.0, 200.0, 100.0, 50.0), variant="consistent"),
     "lqr": LQR(PARAMS),
-    "saturated-comsip": Saturated(ComSip(PARAMS), limit=40.0),
+    "saturated-comsip": Saturated(ComSip(PARAMS), torque_limit=40.0),
     "passive": None,
 }
 
@@ -97,7 +97,7 @@ def test_rows_equal_reference(name, loaded):
 
 def test_saturated_tighter_limit_wins():
     """Saturated(limit 10) inside torque_limit 25: the tighter 10 applies, as in simulate."""
-    ctrl = Saturated(ComSip(PARAMS), limit=10.0)
+    ctrl = Saturated(ComSip(PARAMS), torque_limit=10.0)
     x0s = _x0s("comsip-literal", rows=2, seed=5)
     res = simulate_many(PARAMS, ctrl, x0s, 0.3, torque_limit=25.0, record_every=1)
     for i, tr in enumerate(_reference(ctrl, x0s, 0.3, torque_limit=25.0)):

@@ -105,7 +105,7 @@ def test_saturated_clips():
     assert abs(LQR(PAPER)(0, x)) > 10
     assert abs(ctrl(0, x)) == 10.0
     spec = Saturated(Saturated(ComSip(PAPER), 50.0), 20.0).kernel_spec()
-    assert spec.limit == 20.0 and spec.kind == 1
+    assert spec.torque_limit == 20.0 and spec.kind == 1
     with pytest.raises(ValueError):
         Saturated(LQR(PAPER), 0.0)
 

@@ -59,7 +59,7 @@ def test_the_controller_is_saturated_only_under_a_limit() -> None:
     assert not isinstance(free.controller, Saturated)
     assert free.controller(0.0, x) == free.unclipped(0.0, x)
     limited = Design("comsip", GAINS, PAPER, 5.0)
-    assert isinstance(limited.controller, Saturated) and limited.controller.limit == 5.0
+    assert isinstance(limited.controller, Saturated) and limited.controller.torque_limit == 5.0
     assert abs(free.controller(0.0, x)) > 5.0 and abs(limited.controller(0.0, x)) == 5.0
 
 

@@ -82,7 +82,7 @@ def test_each_kind_packs_its_data_by_its_layout(paper):
     assert (f["kp_theta"], f["kd_theta"], f["kp_r"], f["kd_r"]) == (1.0, 2.0, 3.0, 4.0)
     assert np.array_equal(lqr.LAYOUT.unpack(lq.kernel_spec().data)["K"], lq.K)
     f = spong.LAYOUT.unpack(sp.kernel_spec().data)
-    assert np.array_equal(f["S"], sp.S.ravel()) and f["limit"] == sp.limit
+    assert np.array_equal(f["S"], sp.S.ravel()) and f["limit"] == sp.torque_limit
     assert (f["k_e"], f["threshold"]) == (sp.k_e, sp.threshold)
     assert pfl.LAYOUT.unpack(nc.kernel_spec().data)["k_d"] == 4.0
     f = switching.LAYOUT.unpack(sw.kernel_spec().data)

@@ -11,6 +11,7 @@ from acrobot.analysis import realaigym as rg
 from acrobot.design import Design
 from acrobot.paper import ORDER, ReproConfig
 from acrobot.paper.realaigym import DESIGN_DIR, committed_designs, section_realaigym
+from tests.test_realaigym_cli import _FAMILY
 
 
 def test_committed_designs_reproduce_their_scores(realaigym_v2):
@@ -35,7 +36,7 @@ def test_committed_designs_reproduce_their_scores(realaigym_v2):
         assert res.mean == pytest.approx(sc["mean"], abs=2.0 * se + 1e-12), name
         assert res.std == pytest.approx(sc["std"], rel=0.25), name
     # the committed spong design is the v3 entry of the CLI: the two cannot drift apart
-    v3 = {("r" if k == "R" else k): v for k, v in rg.TUNED_SPONG["v3"].items()}
+    v3 = {_FAMILY.get(k, k): v for k, v in rg.TUNED_SPONG["v3"].items()}
     assert {k: designs["global_spong"].values[k] for k in v3} == v3
 
 
@@ -43,7 +44,7 @@ def test_section_tables_put_ours_beside_theirs(realaigym_v2):
     cfg = replace(ReproConfig.quick_run(), realaigym_episodes=2, realaigym_seed=3)
     spong = rg.make_entry("spong", realaigym_v2, "v3")
     res = rg.global_policy(realaigym_v2, spong, 2, 3)
-    values = {("r" if k == "R" else k): v for k, v in rg.TUNED_SPONG["v3"].items()}
+    values = {_FAMILY.get(k, k): v for k, v in rg.TUNED_SPONG["v3"].items()}
     d = Design("spong", values, realaigym_v2, 6.0,
                scores={"global_policy": {"seed": 3, "episodes": 2, "mean": res.mean,
                                          "std": res.std}})  # fmt: skip

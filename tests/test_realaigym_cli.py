@@ -12,6 +12,9 @@ from acrobot.params import AcrobotParams
 
 DATA = Path(__file__).parent / "data" / "realaigym"
 
+#: SpongSwingUp's keywords in ``TUNED_SPONG`` -> the ``spong`` family's value names.
+_FAMILY = {"R": "r", "torque_limit": "limit"}
+
 
 def run(capsys, *args: str) -> tuple[int, str, str]:
     code = main(list(args))
@@ -88,7 +91,7 @@ def test_global_takes_design_files(capsys, tmp_path):
     from acrobot.analysis.realaigym import TUNED_SPONG
     from acrobot.design import Design, save
 
-    values = {("r" if k == "R" else k): v for k, v in TUNED_SPONG["v3"].items()}
+    values = {_FAMILY.get(k, k): v for k, v in TUNED_SPONG["v3"].items()}
     path = save(Design("spong", values, AcrobotParams.realaigym("v2"), 6.0), tmp_path / "my.json")
     code, out, err = run(capsys, "realaigym", "global", "--entries", "spong", "--design",
                          str(path), "--episodes", "2", "--format", "csv")  # fmt: skip
@@ -109,7 +112,7 @@ def test_leaderboard_takes_design_files_on_its_versions_plant(capsys, tmp_path):
     from acrobot.analysis.realaigym import TUNED_SPONG
     from acrobot.design import Design, save
 
-    values = {("r" if k == "R" else k): v for k, v in TUNED_SPONG["v2"].items()}
+    values = {_FAMILY.get(k, k): v for k, v in TUNED_SPONG["v2"].items()}
     path = save(Design("spong", values, AcrobotParams.realaigym("v2"), 6.0), tmp_path / "my.json")
     code, out, err = run(capsys, "realaigym", "leaderboard", "--version", "v2", "--entries",
                          "spong", "--design", str(path), "--format", "csv")  # fmt: skip

@@ -27,7 +27,7 @@ def test_shoulder_torque_acceleration_is_the_solve(realaigym_v2):
 
 
 def test_leaderboard_run_layout_and_swingup(realaigym_v2):
-    run = rg.leaderboard_run(realaigym_v2, SpongSwingUp(realaigym_v2, limit=6.0), "v2")
+    run = rg.leaderboard_run(realaigym_v2, SpongSwingUp(realaigym_v2, torque_limit=6.0), "v2")
     tr = run.trajectory
     assert tr.t.shape == (5000,) and tr.t[0] == 0.0 and tr.t[-1] == pytest.approx(9.998)
     np.testing.assert_array_equal(tr.x[0], [-math.pi, 0, 0, 0])
@@ -58,7 +58,7 @@ def test_reset_draws():
 
 
 def test_global_policy_compiled_equals_python(realaigym_v2):
-    ctrl = SpongSwingUp(realaigym_v2, limit=6.0)
+    ctrl = SpongSwingUp(realaigym_v2, torque_limit=6.0)
     a = rg.global_policy(realaigym_v2, ctrl, n_episodes=2, seed=4, cfg=SHORT, engine="compiled")
     b = rg.global_policy(realaigym_v2, ctrl, n_episodes=2, seed=4, cfg=SHORT, engine="python")
     np.testing.assert_array_equal(a.uptime, b.uptime)
@@ -95,7 +95,7 @@ def test_planned_swingup_is_followed_exactly_and_swings_up(realaigym_v2):
 
     warm = rg.leaderboard_run(realaigym_v2, rg.make_entry("spong", realaigym_v2, "v2"), "v2")
     ctrl = planned_swingup(
-        realaigym_v2, t_plan=2.0, r=8.0, limit=2.5, us0=warm.trajectory.u[:1000, 1]
+        realaigym_v2, t_plan=2.0, r=8.0, torque_limit=2.5, us0=warm.trajectory.u[:1000, 1]
     )
     assert ctrl.info["cost"][-1] < ctrl.info["cost"][0]
     run = rg.leaderboard_run(realaigym_v2, ctrl, "v2")

@@ -38,11 +38,12 @@ CONTROLLERS = {
     "comsip": ComSip(PARAMS),
     "comsip-consistent": ComSip(PARAMS, gains=(300.0, 200.0, 100.0, 50.0), variant="consistent"),
     "lqr": LQR(PARAMS),
-    "saturated-comsip": Saturated(ComSip(PARAMS), limit=40.0),
+    "saturated-comsip": Saturated(ComSip(PARAMS), torque_limit=40.0),
     "comsip-then-lqr": ComSipThenLQR.from_params(PARAMS),
     "passive": None,
     "spong": SpongSwingUp(SPONG),
-    "ncpfl": Saturated(NonCollocatedPFL(PARAMS), limit=30.0),  # unlimited, its elbow runs away
+    # unlimited, its elbow runs away
+    "ncpfl": Saturated(NonCollocatedPFL(PARAMS), torque_limit=30.0),
     "energy-lqr": EnergyLQR(PARAMS),
 }
 #: The plant each controller is tested on: its own model (Spong's gains are for his plant;

@@ -38,8 +38,9 @@ def reference(p: AcrobotParams, ke: float, kp: float, kd: float, x: np.ndarray) 
 @pytest.mark.parametrize("p", PLANTS)
 def test_torque_far_from_upright_is_the_rewrite_clipped(p):
     gains = {"k_e": 3.0, "k_p": 40.0, "k_d": 7.0}
-    free = SpongSwingUp(p, **gains, threshold=0.0, limit=math.inf)  # never LQR, never clipped
-    tight = SpongSwingUp(p, **gains, threshold=0.0, limit=2.0)
+    # never LQR, never clipped
+    free = SpongSwingUp(p, **gains, threshold=0.0, torque_limit=math.inf)
+    tight = SpongSwingUp(p, **gains, threshold=0.0, torque_limit=2.0)
     for x in STATES:
         want = reference(p, 3.0, 40.0, 7.0, x)
         assert free(0.0, x) == pytest.approx(want, rel=1e-9, abs=1e-9)
@@ -50,7 +51,7 @@ def test_torque_far_from_upright_is_the_rewrite_clipped(p):
 @pytest.mark.parametrize("p", PLANTS)
 def test_the_collocated_loop_makes_the_elbow_follow_y(p):
     """With ``k_e = 0`` the realised elbow acceleration is ``y = -k_p θa - k_d θ̇a``."""
-    ctrl = SpongSwingUp(p, k_e=0.0, k_p=40.0, k_d=7.0, threshold=0.0, limit=math.inf)
+    ctrl = SpongSwingUp(p, k_e=0.0, k_p=40.0, k_d=7.0, threshold=0.0, torque_limit=math.inf)
     for x in STATES:
         dda = dyn.forward_dynamics(p, x, ctrl(0.0, x))[3]
         y = -40.0 * math.remainder(x[1], 2 * math.pi) - 7.0 * x[3]
@@ -60,8 +61,8 @@ def test_the_collocated_loop_makes_the_elbow_follow_y(p):
 def test_inside_the_region_it_is_lqr_and_the_defaults_are_drake_s():
     p = AcrobotParams.spong()
     ctrl = SpongSwingUp(p)
-    assert (ctrl.k_e, ctrl.k_p, ctrl.k_d, ctrl.threshold, ctrl.limit) == (5.0, 50.0, 5.0,
-                                                                          1e3, 20.0)  # fmt: skip
+    assert (ctrl.k_e, ctrl.k_p, ctrl.k_d, ctrl.threshold, ctrl.torque_limit) == (
+        5.0, 50.0, 5.0, 1e3, 20.0)  # fmt: skip
     lqr = LQR(p)
     x = np.array([0.05, -0.1 + 2 * np.pi, 0.2, -0.3])
     assert lqr.cost_to_go(x) < 1e3 and ctrl.in_lqr_region(x)
@@ -74,14 +75,16 @@ def test_inside_the_region_it_is_lqr_and_the_defaults_are_drake_s():
 @pytest.mark.parametrize(
     "kw, message",
     [({"k_e": math.nan}, "k_e must be finite"), ({"k_d": math.inf}, "k_d must be finite"),
-     ({"threshold": math.inf}, "threshold must be finite"), ({"limit": math.nan}, "limit"),
-     ({"limit": 0.0}, "limit must be positive"), ({"limit": -1.0}, "limit must be positive")],
+     ({"threshold": math.inf}, "threshold must be finite"),
+     ({"torque_limit": math.nan}, "torque_limit"),
+     ({"torque_limit": 0.0}, "torque_limit must be positive"),
+     ({"torque_limit": -1.0}, "torque_limit must be positive")],
 )  # fmt: skip
 def test_bad_parameters_are_refused(kw, message):
     with pytest.raises(ValueError, match=message):
         SpongSwingUp(AcrobotParams.spong(), **kw)
-    assert SpongSwingUp(AcrobotParams.spong(), limit=math.inf).limit == math.inf
-    assert SpongSwingUp(AcrobotParams.spong(), limit=0.5).limit == 0.5  # any positive limit
+    assert SpongSwingUp(AcrobotParams.spong(), torque_limit=math.inf).torque_limit == math.inf
+    assert SpongSwingUp(AcrobotParams.spong(), torque_limit=0.5).torque_limit == 0.5  # any > 0
 
 
 def test_lqr_takes_over_strictly_inside_its_region():

@@ -73,7 +73,7 @@ def test_compiled_declares_state_and_period():
     assert spec.period == 3 and np.array_equal(spec.state0, [0.0])
     assert c.stateful and c.control_period == 3
     row = controller_spec(Saturated(c, 1.0))
-    assert row.period == 3 and np.array_equal(row.state0, [0.0]) and row.limit == 1.0
+    assert row.period == 3 and np.array_equal(row.state0, [0.0]) and row.torque_limit == 1.0
     assert "state0=[0]" in repr(c) and "period=3" in repr(c)
     with pytest.raises(ControllerError, match="period"):
         Compiled(counter, [SCALE], state0=[0.0], period=0)

@@ -70,13 +70,13 @@ def test_a_family_clip_follows_the_run_limit(name):
 
 
 def _clip(ctrl) -> float:
-    return float(getattr(ctrl, "limit", getattr(ctrl, "torque_limit", math.nan)))
+    return float(getattr(ctrl, "torque_limit", math.nan))
 
 
 def test_spong_has_no_clip_of_its_own_and_mpc_names_its_default_box():
     """Without a run limit Spong does not clip (Drake's 20 N m is no default of ours); the
     MPC, which plans inside a box, keeps its default box and says so in its label."""
-    assert math.isinf(make_controller("spong", PAPER).limit)
+    assert math.isinf(make_controller("spong", PAPER).torque_limit)
     assert "|τa|" not in FAMILIES["spong"].describe(make_controller("spong", PAPER))
     mpc = make_controller("mpc", PAPER)
     assert "|τa| ≤ 150 N m" in FAMILIES["mpc"].describe(mpc)

@@ -11,9 +11,10 @@ command line and the report, which speak the command line's degrees, are not sea
 - one name per quantity: the velocity pairs are ``rates`` (not ``velocities``, ``slices``),
   many states ``x0s`` (``x0`` is one state, shape (4,)).
 
-Names that live in modules deciding the engine digest (``acrobot.analysis.basin._ENGINE_MODULES``)
-could not be renamed while a report was being regenerated from them; they are listed in
-:data:`ENGINE_EXCEPTIONS` with the reason, to be renamed by a later change (and removed here).
+No exception is left for the engine modules (``Saturated``, ``SpongSwingUp``, ``KernelSpec``,
+``ControllerRow`` and the planner say ``torque_limit`` too). A family's values are not
+parameters: ``spong``'s and ``mpc``'s own clip keeps the value name ``limit`` that the design
+files store (``values["limit"]``), mapped to ``torque_limit`` where the controller is built.
 """
 
 from __future__ import annotations
@@ -33,25 +34,6 @@ TORQUE_LIMIT_ALIASES = {"limit", "max_torque", "tau_limit"}
 
 #: Other names of a quantity that has one name (``rates``, ``x0s``).
 RENAMED = {"velocities": "rates", "slices": "rates"}
-
-#: ``(qualified name of the callable, parameter)`` pairs allowed to break a rule, each in a
-#: module that decides the engine digest (not edited while the committed reports were
-#: regenerated). Left for the next change that may touch those modules.
-ENGINE_EXCEPTIONS = {
-    # acrobot.controllers.base: the controller's own clip (a Saturated of any controller)
-    ("acrobot.controllers.base.Saturated", "limit"),
-    # acrobot.controllers.spong: the swing-up family's own clip, checked against the run's
-    # torque_limit since issue 22 item 2 (tests/test_torque_limit.py), named `limit`
-    ("acrobot.controllers.spong.SpongSwingUp", "limit"),
-    # acrobot.controllers.planning: the planner's torque box
-    ("acrobot.controllers.planning.plan_ilqr", "limit"),
-    ("acrobot.controllers.planning.planned_swingup", "limit"),
-    ("acrobot.controllers.planning.PlannedSwingUp", "limit"),
-    # acrobot.controllers.base: a compiled controller's own clip (its kernel description)
-    ("acrobot.controllers.base.KernelSpec", "limit"),
-    # acrobot.kernels.spec: a kernel row's clip
-    ("acrobot.kernels.spec.ControllerRow", "limit"),
-}
 
 #: Result fields that are measurements, not the run's limit: the peak torque used (as
 #: RealAIGym's ``max_tau`` criterion), kept by the names the design files and reports use.
@@ -169,23 +151,16 @@ def test_the_public_api_is_found():
 
 
 def test_the_run_s_torque_limit_is_called_torque_limit():
-    bad, stale = [], set(ENGINE_EXCEPTIONS | MEASURED)
+    bad, stale = [], set(MEASURED)
     for qual, obj in _public_callables():
         for p in _parameters(obj):
             if p in TORQUE_LIMIT_ALIASES:
-                if (qual, p) in ENGINE_EXCEPTIONS or (qual, p) in MEASURED:
+                if (qual, p) in MEASURED:
                     stale.discard((qual, p))
                     continue
                 bad.append(f"{qual}({p})")
     assert bad == [], "use torque_limit: " + ", ".join(bad)
     assert stale == set(), f"exceptions that no longer occur (remove them): {sorted(stale)}"
-
-
-def test_exceptions_are_in_engine_modules_only():
-    from acrobot.analysis.basin import _ENGINE_MODULES
-
-    for qual, _ in ENGINE_EXCEPTIONS:
-        assert qual.startswith(_ENGINE_MODULES), qual
 
 
 def test_angles_are_in_radians_unless_the_name_says_deg():

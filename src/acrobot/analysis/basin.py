@@ -187,14 +187,14 @@ def controller_config(controller: Controller | None) -> Mapping[str, Any]:
             "Python callable runs through compare_grid(...) or simulate_many(...), which "
             "accept it (slower, no store)"
         )
-    kind, data, limit = spec.kind, spec.data, spec.limit
+    kind, data, limit = spec.kind, spec.data, spec.torque_limit
     desc = _describe(controller)
     user = getattr(spec, "controller", None)  # a user's function: rebuilt from its name
     desc["kernel_spec"] = {
         "kind": int(kind),
         "kind_name": "passive" if controller is None else KIND_NAMES.get(int(kind), str(kind)),
         "data": [float(v) for v in (data if user is None else user.data)],
-        "limit": _limit(limit),
+        "limit": _limit(limit),  # the stored key (the stores' hashes hold): KernelSpec.torque_limit
     }
     if user is not None:
         desc["kernel_spec"].update(
@@ -257,8 +257,9 @@ def _describe(controller: Any) -> dict[str, Any]:
         inner = _describe(controller.inner)
         return {
             "name": "saturated",
-            "description": f"{inner['description']}, |τa| <= {controller.limit:g} N m",
-            "limit": _limit(controller.limit),
+            "description": f"{inner['description']}, |τa| <= {controller.torque_limit:g} N m",
+            # the stored configuration keeps its key `limit` (the stores' hashes hold)
+            "limit": _limit(controller.torque_limit),
             "inner": inner,
         }
     from ..controllers.registry import describe_controller
@@ -380,7 +381,7 @@ class _KernelController:
         self._spec = KernelSpec(
             kind=int(kind),
             data=np.array(data, dtype=np.float64),
-            limit=math.inf if limit is None else float(limit),
+            torque_limit=math.inf if limit is None else float(limit),
             state0=np.array(state0, dtype=np.float64),
             period=int(period),
         )

@@ -188,7 +188,7 @@ def gp_episodes(
     ControllerError
         A user's compiled controller failed (:func:`acrobot.kernels.raise_failures`).
     """
-    kind, data, lim = spec.kind, spec.data, spec.limit
+    kind, data, lim = spec.kind, spec.data, spec.torque_limit
     e = goals.shape[0]
     state0 = np.array(spec.state0, dtype=np.float64)  # a writable copy: one numba type
     states = np.zeros((e, state0.size)) + state0

@@ -169,7 +169,7 @@ class KernelSpec:
         A :class:`Kind` (the key of :data:`KIND_NAMES`).
     data : ndarray, shape (n,)
         The controller's parameters as float64, laid out by its kind.
-    limit : float
+    torque_limit : float
         Symmetric torque limit [N m] applied to its output (``inf`` for none).
     function : numba dispatcher, optional
         The user's compiled torque law of the kind
@@ -187,7 +187,7 @@ class KernelSpec:
 
     kind: int
     data: np.ndarray
-    limit: float = math.inf
+    torque_limit: float = math.inf
     function: Any = None
     state0: np.ndarray = field(default_factory=lambda: np.zeros(0))
     period: int = 1
@@ -230,27 +230,27 @@ def reset_controller(controller: Any) -> None:
 
 @dataclass(frozen=True)
 class Saturated:
-    """Clip another controller's torque to ``[-limit, limit]`` [N m].
+    """Clip another controller's torque to ``[-torque_limit, torque_limit]`` [N m].
 
     Parameters
     ----------
     inner : Controller
-    limit : float
+    torque_limit : float
         Torque limit [N m], > 0.
     """
 
     inner: Controller
-    limit: float = field(default=math.inf)
+    torque_limit: float = field(default=math.inf)
 
     def __post_init__(self) -> None:
-        lim = float(self.limit)
+        lim = float(self.torque_limit)
         if not (lim > 0.0):  # also rejects NaN
-            raise ValueError(f"torque limit must be positive, got {self.limit}")
-        object.__setattr__(self, "limit", lim)
+            raise ValueError(f"torque limit must be positive, got {self.torque_limit}")
+        object.__setattr__(self, "torque_limit", lim)
 
     def __call__(self, t: float, x: np.ndarray) -> float:
         u = float(self.inner(t, x))
-        return min(max(u, -self.limit), self.limit)
+        return min(max(u, -self.torque_limit), self.torque_limit)
 
     @property
     def control_period(self) -> int:
@@ -264,7 +264,7 @@ class Saturated:
     def kernel_spec(self) -> KernelSpec:
         """The inner controller's spec with the tighter of the two limits."""
         inner = self.inner.kernel_spec()  # type: ignore[attr-defined]
-        return dataclasses.replace(inner, limit=min(inner.limit, self.limit))
+        return dataclasses.replace(inner, torque_limit=min(inner.torque_limit, self.torque_limit))
 
 
 @dataclass(frozen=True)

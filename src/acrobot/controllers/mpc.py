@@ -537,7 +537,9 @@ class MPC:
         its torque between knots itself and runs the catch at every step), limited to
         :attr:`torque_limit`."""
         spec = Compiled(_mpc, self.data, name="mpc", state0=self.state0).kernel_spec()  # type: ignore[attr-defined]
-        return dataclasses.replace(spec, limit=min(spec.limit, float(self.torque_limit)))
+        return dataclasses.replace(
+            spec, torque_limit=min(spec.torque_limit, float(self.torque_limit))
+        )
 
     def __call__(self, t: float, x: np.ndarray) -> float:
         """Elbow torque [N m] at time ``t`` [s] and state ``x`` (4,), updating the state."""

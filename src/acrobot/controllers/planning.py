@@ -109,7 +109,7 @@ def plan_ilqr(
     q: np.ndarray,
     r: float,
     qf: np.ndarray,
-    limit: float,
+    torque_limit: float,
     us0: np.ndarray | None = None,
     iterations: int = 100,
     tol: float = 1e-7,
@@ -123,10 +123,11 @@ def plan_ilqr(
     """
     p = params.plant_array()
     x0 = np.asarray(x0, float)
-    us = np.zeros(n) if us0 is None else np.clip(np.asarray(us0, float), -limit, limit)
+    lim = torque_limit
+    us = np.zeros(n) if us0 is None else np.clip(np.asarray(us0, float), -lim, lim)
     zeros_k, zeros_g = np.zeros(n), np.zeros((n, 4))
     xs = np.empty((n + 1, 4))
-    _rollout(p, x0, np.zeros((n + 1, 4)), us, zeros_k, zeros_g, 0.0, dt, limit, xs, us)
+    _rollout(p, x0, np.zeros((n + 1, 4)), us, zeros_k, zeros_g, 0.0, dt, torque_limit, xs, us)
     goal = np.zeros(4) if goal is None else np.asarray(goal, float)
     cost = _cost(xs, us, q, r, qf, dt, goal)
     hist = [cost]
@@ -147,7 +148,7 @@ def plan_ilqr(
             qxx = 2.0 * dt * q + ak.T @ vxx @ ak
             quu = 2.0 * dt * r + bk @ vb + mu
             qux = vb @ ak
-            clamped = abs(us[k]) >= limit and us[k] * qu < 0.0
+            clamped = abs(us[k]) >= torque_limit and us[k] * qu < 0.0
             if not clamped:
                 kff[k] = -qu / quu
                 gain[k] = -qux / quu
@@ -158,7 +159,7 @@ def plan_ilqr(
         accepted = False
         for alpha in (1.0, 0.5, 0.25, 0.1, 0.03, 0.01):
             xn, un = np.empty((n + 1, 4)), np.empty(n)
-            _rollout(p, x0, xs, us, kff, gain, alpha, dt, limit, xn, un)
+            _rollout(p, x0, xs, us, kff, gain, alpha, dt, torque_limit, xn, un)
             if not np.all(np.isfinite(xn)):
                 continue
             c = _cost(xn, un, q, r, qf, dt, goal)
@@ -214,7 +215,7 @@ class PlannedSwingUp:
         Step of the plan [s].
     lqr : LQR
         Top stabiliser after the plan.
-    limit : float
+    torque_limit : float
         Torque saturation [N m].
     """
 
@@ -223,7 +224,7 @@ class PlannedSwingUp:
     gains: np.ndarray
     dt: float
     lqr: LQR
-    limit: float
+    torque_limit: float
     info: dict = field(default_factory=dict, compare=False)
 
     def __call__(self, t: float, x: np.ndarray) -> float:
@@ -234,14 +235,14 @@ class PlannedSwingUp:
             u = self.us[k] + float(self.gains[k] @ (x - self.xs[k]))
         else:
             u = float(self.lqr(t, x))
-        return min(max(u, -self.limit), self.limit)
+        return min(max(u, -self.torque_limit), self.torque_limit)
 
 
 def planned_swingup(
     params: AcrobotParams,
     t_plan: float = 2.0,
     dt: float = 0.002,
-    limit: float = 6.0,
+    torque_limit: float = 6.0,
     q_diag: tuple[float, float, float, float] = (1.0, 1.0, 0.05, 0.05),
     r: float = 0.5,
     qf_diag: tuple[float, float, float, float] = (1e3, 1e3, 1e2, 1e2),
@@ -257,14 +258,15 @@ def planned_swingup(
     x0 = np.array([-math.pi, 0.0, 0.0, 0.0])
     t = np.arange(n) * dt
     if us0 is None:
-        us0 = 0.5 * limit * np.sin(2.0 * math.pi * t / t_plan) * (t < 0.8 * t_plan)
+        us0 = 0.5 * torque_limit * np.sin(2.0 * math.pi * t / t_plan) * (t < 0.8 * t_plan)
     q, qf = np.diag(q_diag), np.diag(qf_diag)
     p = params.plant_array()
-    xw, uw = np.empty((n + 1, 4)), np.clip(np.asarray(us0, float), -limit, limit)
-    _rollout(p, x0, np.zeros((n + 1, 4)), uw, np.zeros(n), np.zeros((n, 4)), 0.0, dt, limit,
+    lim = torque_limit
+    xw, uw = np.empty((n + 1, 4)), np.clip(np.asarray(us0, float), -lim, lim)
+    _rollout(p, x0, np.zeros((n + 1, 4)), uw, np.zeros(n), np.zeros((n, 4)), 0.0, dt, lim,
              xw, uw)  # fmt: skip
     goal = np.zeros(4)  # the upright copy nearest to where the initial guess ends
     goal[:2] = 2.0 * math.pi * np.round(xw[-1, :2] / (2.0 * math.pi))
-    xs, us, info = plan_ilqr(params, x0, n, dt, q, r, qf, limit, uw, iterations, goal=goal)
+    xs, us, info = plan_ilqr(params, x0, n, dt, q, r, qf, torque_limit, uw, iterations, goal=goal)
     gains = tvlqr_gains(params, xs, us, dt, np.diag([10.0, 10.0, 1.0, 1.0]), 1.0, qf)
-    return PlannedSwingUp(xs, us, gains, dt, LQR(params, R=lqr_r), limit, info)
+    return PlannedSwingUp(xs, us, gains, dt, LQR(params, R=lqr_r), torque_limit, info)

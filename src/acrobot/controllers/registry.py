@@ -105,8 +105,10 @@ def _build_lqr(params, **v):
 
 
 def _build_spong(params, k_e, k_p, k_d, threshold, limit, **v):
+    # The family's value keeps the name ``limit`` (design files store ``values["limit"]``,
+    # the command line takes ``--param limit=``); the controller calls it ``torque_limit``.
     q, r = _qr(v)
-    return SpongSwingUp(params, k_e, k_p, k_d, threshold, limit, q, r)
+    return SpongSwingUp(params, k_e, k_p, k_d, threshold, torque_limit=limit, Q=q, R=r)
 
 
 def _build_ncpfl(params, k_p, k_d):
@@ -149,7 +151,7 @@ def _describe_lqr(c: LQR) -> str:
 
 
 def _describe_spong(c: SpongSwingUp) -> str:
-    clip = "" if math.isinf(c.limit) else f"; |τa| <= {c.limit:g} N m"
+    clip = "" if math.isinf(c.torque_limit) else f"; |τa| <= {c.torque_limit:g} N m"
     return (
         f"spong (k_e = {c.k_e:g}, k_p = {c.k_p:g}, k_d = {c.k_d:g}; LQR when "
         f"x̃ᵀ S x̃ < {c.threshold:g}{clip})"
@@ -302,6 +304,8 @@ register(
 )
 
 
+# The family's value keeps the name ``limit`` (design files store ``values["limit"]``); the
+# controller calls it ``torque_limit``.
 def _build_mpc(params, limit, horizon, dt_plan, iterations, cold_iterations, guesses, seed,
                q_p, q_a, q_dp, q_da, r, elbow_bound, elbow_weight, rho, knot, amplitude,
                recold_interval, elbow_range=0.0):  # fmt: skip
@@ -536,7 +540,7 @@ def describe_controller(controller: Any) -> str:
     from .base import Saturated
 
     if isinstance(controller, Saturated):
-        return f"{describe_controller(controller.inner)}, |τa| <= {controller.limit:g} N m"
+        return f"{describe_controller(controller.inner)}, |τa| <= {controller.torque_limit:g} N m"
     fam = family_of(controller)
     if fam is not None and fam.describe is not None:
         return fam.describe(controller)

@@ -95,7 +95,7 @@ class SpongSwingUp(LQRCatch):
         PD gains of the collocated elbow loop [1/s², 1/s].
     threshold : float
         LQR takes over when ``x̃ᵀ S x̃ < threshold`` (S: LQR's Riccati solution).
-    limit : float
+    torque_limit : float
         Torque saturation [N m].
     Q, R : optional
         LQR weights (default ``diag(10, 10, 1, 1)``, 1).
@@ -106,20 +106,20 @@ class SpongSwingUp(LQRCatch):
     k_p: float = 50.0
     k_d: float = 5.0
     threshold: float = 1e3
-    limit: float = 20.0
+    torque_limit: float = 20.0
     Q: np.ndarray | None = None
     R: float | None = None
 
     def __post_init__(self) -> None:
-        for name in ("k_e", "k_p", "k_d", "threshold", "limit"):
+        for name in ("k_e", "k_p", "k_d", "threshold", "torque_limit"):
             v = float(getattr(self, name))
-            if not (math.isfinite(v) or (name == "limit" and v == math.inf)):
+            if not (math.isfinite(v) or (name == "torque_limit" and v == math.inf)):
                 raise ValueError(f"{name} must be finite, got {v}")
             object.__setattr__(self, name, v)
-        if self.limit <= 0:
-            raise ValueError(f"limit must be positive, got {self.limit}")
+        if self.torque_limit <= 0:
+            raise ValueError(f"torque_limit must be positive, got {self.torque_limit}")
         self._pack_with_lqr(LAYOUT, k_e=self.k_e, k_p=self.k_p, k_d=self.k_d,
-                            threshold=self.threshold, limit=self.limit)  # fmt: skip
+                            threshold=self.threshold, limit=self.torque_limit)  # fmt: skip
 
     def __call__(self, t: float, x: np.ndarray) -> float:
         """Elbow torque [N m] at state ``x`` (shape (4,))."""

@@ -118,7 +118,7 @@ def controller_spec(controller) -> ControllerRow | None:
     if kind == _COMPILED:
         return _compiled_spec(controller, spec, data)
     s0 = np.ascontiguousarray(getattr(spec, "state0", np.zeros(0)), dtype=np.float64).ravel()
-    return ControllerRow(kind, data, float(spec.limit), s0, int(getattr(spec, "period", 1)))
+    return ControllerRow(kind, data, float(spec.torque_limit), s0, int(getattr(spec, "period", 1)))
 
 
 class Packed(NamedTuple):
@@ -139,7 +139,7 @@ def pack_specs(specs: list[ControllerRow], torque_limit: float) -> Packed:
     data = np.zeros((len(specs), m))
     for i, s in enumerate(specs):
         data[i, : s.data.size] = s.data
-    lims = np.array([min(s.limit, torque_limit) for s in specs], dtype=np.float64)
+    lims = np.array([min(s.torque_limit, torque_limit) for s in specs], dtype=np.float64)
     periods = np.array([s.period for s in specs], dtype=np.int64)
     state0 = np.zeros((len(specs), max(s.state0.size for s in specs)))
     for i, s in enumerate(specs):

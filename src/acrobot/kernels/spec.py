@@ -19,7 +19,7 @@ class ControllerRow(NamedTuple):
         Its kind (:data:`acrobot.kernels.CONTROL_KINDS`).
     data : ndarray, shape (m,)
         Its packed parameters (float64), laid out by its kind.
-    limit : float
+    torque_limit : float
         Its own torque limit [N m] (``inf``: none).
     state0 : ndarray, shape (s,)
         Initial state of a stateful controller (empty: stateless).
@@ -29,6 +29,6 @@ class ControllerRow(NamedTuple):
 
     kind: int
     data: np.ndarray
-    limit: float
+    torque_limit: float
     state0: np.ndarray
     period: int

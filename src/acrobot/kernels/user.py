@@ -125,7 +125,7 @@ def _compiled_spec(controller, spec, data: np.ndarray) -> _CompiledSpec:
     packed[_C_LEN] = float(data.size)
     packed[_C_STATEFUL] = 1.0 if user.stateful else 0.0  # type: ignore[attr-defined]
     packed[_C_DATA:] = data
-    out = _CompiledSpec(KIND_COMPILED, packed, float(spec.limit), s0, period)
+    out = _CompiledSpec(KIND_COMPILED, packed, float(spec.torque_limit), s0, period)
     out.controller = user
     return out
 

@@ -29,25 +29,25 @@ __all__ = [
 # ----------------------------------------------------------------------- our entries
 #: Gains of :class:`~acrobot.controllers.spong.SpongSwingUp` tuned for their plant, per
 #: score version: Optuna TPE searches (``multivariate=True``; log-uniform ranges k_e
-#: 0.01–1000, k_p 1–1000, k_d 0.001–100, threshold 0.1–1e5, R 0.01–100, uniform limit
+#: 0.01–1000, k_p 1–1000, k_d 0.001–100, threshold 0.1–1e5, R 0.01–100, uniform torque_limit
 #: 0.5–6 N m; Q = diag(10, 10, 1, 1)), rounded to 4 digits. v1, v2: maximising the
 #: version's score of :func:`leaderboard_run` on ``AcrobotParams.realaigym(version)``
 #: (1500 and 1200 + 1600 trials); v3: maximising the mean :func:`global_policy` score of
 #: 16 episodes (seed 1000; 250 trials), then of 24 episodes (seed 2000; 400 trials) on the
 #: v2 plant; reported on other seeds.
 TUNED_SPONG: dict[str, dict[str, Any]] = {
-    "v1": {"k_e": 1.961, "k_p": 32.27, "k_d": 33.48, "threshold": 13.32, "limit": 2.327,
+    "v1": {"k_e": 1.961, "k_p": 32.27, "k_d": 33.48, "threshold": 13.32, "torque_limit": 2.327,
            "R": 0.2103},
-    "v2": {"k_e": 2.088, "k_p": 30.25, "k_d": 63.77, "threshold": 12.47, "limit": 1.937,
+    "v2": {"k_e": 2.088, "k_p": 30.25, "k_d": 63.77, "threshold": 12.47, "torque_limit": 1.937,
            "R": 11.11},
-    "v3": {"k_e": 0.4573, "k_p": 19.60, "k_d": 6.048, "threshold": 183.6, "limit": 5.998,
+    "v3": {"k_e": 0.4573, "k_p": 19.60, "k_d": 6.048, "threshold": 183.6, "torque_limit": 5.998,
            "R": 1.844},
 }  # fmt: skip
 
 #: Settings of the ``ilqr`` entry (:func:`acrobot.controllers.planning.planned_swingup`),
-#: chosen from a small grid (t_plan 1.6–4 s, r 0.5–16, limit 2–6 N m, four Q) on the v1 and
+#: chosen from a small grid (t_plan 1.6–4 s, r 0.5–16, torque_limit 2–6 N m, four Q) on the v1 and
 #: v2 scores; the warm start is the tuned ``spong`` run of the same version.
-ILQR: dict[str, Any] = {"t_plan": 3.0, "r": 8.0, "limit": 2.5}
+ILQR: dict[str, Any] = {"t_plan": 3.0, "r": 8.0, "torque_limit": 2.5}
 
 #: Our entries: name -> short description (their table's second column).
 ENTRIES: dict[str, str] = {
@@ -65,7 +65,7 @@ def make_entry(name: str, params: AcrobotParams, version: str = "v1") -> Control
     the gains tuned for ``version`` (``v3``: the global-policy test)."""
 
     if name == "spong-drake":
-        return SpongSwingUp(params, limit=6.0)
+        return SpongSwingUp(params, torque_limit=6.0)
     if name == "ilqr":
         if version not in ("v1", "v2"):
             raise ValueError("the ilqr entry is a time-indexed plan from hanging: "
