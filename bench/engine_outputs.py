@@ -89,8 +89,10 @@ def _put(out: dict, key: str, value) -> None:
 
 def _batch(out: dict, key: str, res) -> None:
     for name in ("x_final", "converged", "settle_time", "max_abs_torque", "diverged",
-                 "t_diverged", "helicopter", "theta_a_range", "x", "u", "t_rec"):  # fmt: skip
+                 "t_diverged", "helicopter", "theta_a_range", "x", "u"):  # fmt: skip
         _put(out, f"{key}.{name}", getattr(res, name))
+    # the recorded times: ``t`` (``t_rec`` before the rename), so that the trees compare
+    _put(out, f"{key}.t", res.t if hasattr(res, "t") else res.t_rec)
     if "t_stopped" in res.info:
         _put(out, f"{key}.t_stopped", res.info["t_stopped"])
 

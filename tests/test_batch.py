@@ -89,7 +89,7 @@ def test_rows_equal_reference(name, loaded):
         assert (math.isnan(settle) and math.isnan(res.settle_time[i])) or (
             res.settle_time[i] == settle
         )
-    np.testing.assert_array_equal(res.t_rec, refs[0].t)
+    np.testing.assert_array_equal(res.t, refs[0].t)
     assert not res.diverged.any()
     if loaded and ctrl is not None:  # the limit must have been reached to test clipping
         assert res.max_abs_torque.max() == pytest.approx(25.0, abs=TOL)
@@ -270,7 +270,7 @@ def test_blocks_workers_and_record_stride(monkeypatch):
     for f in ("x_final", "x", "u", "max_abs_torque"):
         np.testing.assert_array_equal(getattr(whole, f), getattr(blocked, f))
     tr = simulate(PARAMS, ctrl, x0s[3], 0.3)
-    np.testing.assert_array_equal(whole.t_rec, tr.t[::7])
+    np.testing.assert_array_equal(whole.t, tr.t[::7])
     np.testing.assert_allclose(whole.x[3], tr.x[::7], rtol=0, atol=TOL)
     assert whole.info["steps"] == 5 * 300 and whole.steps_per_second > 0
 

@@ -136,5 +136,5 @@ def test_spong_on_the_paper_plant_differs_from_exact_by_its_own_rounding_amplifi
     assert own[-1] > 1e-4  # the loop itself amplifies one ulp to ~1e-3 in 1 s
     assert own[-1] > 1e6 * own[4]  # ... by growth over the run, not by one jump at the start
     later = own > 1e-12  # once the nudge has grown above the first roundings
-    table = np.c_[fast.t_rec[later], diff[later], own[later]]
+    table = np.c_[fast.t[later], diff[later], own[later]]
     assert np.all(diff[later] <= amplify * own[later]), table

@@ -179,9 +179,9 @@ def test_window_joint_criterion_is_the_projects_criterion(params):
     x0s = np.radians([[1.0, 0.0, 0.0, 0.0], [10.0, -35.0, 0.0, 0.0], [0.5, 0.5, 0.0, 0.0]])
     res = simulate_many(params, ctrl, x0s, 12.0, record_every=1)
     crit = ConvergenceCriterion()
-    last = res.t_rec >= res.t_rec[-1] - crit.hold - 1e-9
+    last = res.t >= res.t[-1] - crit.hold - 1e-9
     flags = window_flags(params, res.x[:, last], ctrl.r_des)
-    expected = [crit.evaluate(res.t_rec, res.x[i])[0] for i in range(len(x0s))]
+    expected = [crit.evaluate(res.t, res.x[i])[0] for i in range(len(x0s))]
     assert flags["joint_2"].tolist() == expected
     assert flags["joint_2"].tolist() == res.converged.tolist()
 
@@ -195,7 +195,7 @@ def test_tail_pass_is_the_continuation_of_the_run(params):
     short = simulate_many(params, ctrl, x0s, t, dt)
     long = simulate_many(params, ctrl, x0s, t + hold, dt, record_every=1)
     tail = tail_pass(params, ctrl, short.x_final, np.ones(2, bool), hold, dt, ctrl.r_des)
-    window = long.x[:, long.t_rec >= t - 1e-9]
+    window = long.x[:, long.t >= t - 1e-9]
     direct = window_flags(params, window, ctrl.r_des)
     for name in (*CRITERIA, "spin"):
         assert tail[name].tolist() == direct[name].tolist(), name

@@ -209,3 +209,25 @@ def test_the_plant_comes_first():
             if "params" in ps and ctrl in ps and ps.index(ctrl) < ps.index("params"):
                 bad.append(f"{qual}({', '.join(ps[:3])}, ...)")
     assert bad == [], "the plant first: " + ", ".join(bad)
+
+
+def test_one_name_for_the_recorded_time_axis():
+    """``simulate_many``'s recording is named as ``simulate``'s trajectory: ``t`` [s] with
+    ``x`` and ``u`` (``BatchResult.t_rec`` was renamed ``t``), and holds the same times."""
+    import dataclasses
+
+    import numpy as np
+
+    from acrobot.batch import BatchResult, simulate_many
+    from acrobot.params import AcrobotParams
+    from acrobot.simulate import Trajectory, simulate
+
+    batch = {f.name for f in dataclasses.fields(BatchResult)}
+    traj = {f.name for f in dataclasses.fields(Trajectory)}
+    assert {"t", "x", "u"} <= batch & traj and "t_rec" not in batch
+    p, x0 = AcrobotParams.paper(), np.array([0.1, 0.0, 0.0, 0.0])
+    res = simulate_many(p, None, x0[None], 0.05, record_every=5)
+    tr = simulate(p, None, x0, 0.05, method="rk4")
+    np.testing.assert_array_equal(res.t, tr.t[::5])
+    np.testing.assert_allclose(res.x[0], tr.x[::5], rtol=0, atol=1e-10)
+    assert simulate_many(p, None, x0[None], 0.05).t is None  # nothing recorded

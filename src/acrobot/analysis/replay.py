@@ -131,7 +131,7 @@ def replay_rows(
     res = simulate_many(params, controller, x0s[idx], t_final, dt, record_every=every,
                         torque_limit=torque_limit, workers=workers)  # fmt: skip
     assert res.x is not None  # recorded
-    return Replays(rows=idx, t=np.asarray(res.t_rec), angles=np.asarray(res.x[:, :, :2]),
+    return Replays(rows=idx, t=np.asarray(res.t), angles=np.asarray(res.x[:, :, :2]),
                    frame_dt=every * float(dt))  # fmt: skip
 
 

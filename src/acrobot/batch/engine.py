@@ -92,8 +92,8 @@ class BatchResult(Record):
         Recorded states (``record_every`` set), NaN after a divergence.
     u : ndarray, shape (N, n_rec), or None
         Torque applied from each recorded sample [N m].
-    t_rec : ndarray, shape (n_rec,), or None
-        Times of the recorded samples [s].
+    t : ndarray, shape (n_rec,), or None
+        Times of the recorded samples [s] (as :attr:`acrobot.simulate.Trajectory.t`).
     t_final, dt : float
         Duration actually simulated (``n dt``) and step [s].
     criterion : ConvergenceCriterion
@@ -115,7 +115,7 @@ class BatchResult(Record):
     criterion: ConvergenceCriterion
     x: np.ndarray | None = None
     u: np.ndarray | None = None
-    t_rec: np.ndarray | None = None
+    t: np.ndarray | None = None
     info: dict[str, Any] = field(default_factory=dict)
     controller_state: np.ndarray | None = None
 
@@ -239,7 +239,7 @@ def simulate_many(
     criterion : ConvergenceCriterion, optional
         Convergence box; default ``ConvergenceCriterion()``.
     record_every : int, optional
-        Keep every ``record_every``-th sample (``x``, ``u``, ``t_rec`` of the result); by
+        Keep every ``record_every``-th sample (``x``, ``u``, ``t`` of the result); by
         default nothing is recorded. Memory: ``N (n / record_every + 1) 40`` bytes.
     push : Push, (Fx, Fy, t_start, t_end), None, or sequence of N of them
         Force at the tip [N] over ``[t_start, t_end)`` [s].
@@ -545,6 +545,6 @@ def _assemble(out, t, n, dt, crit, rec, rows, engine, n_threads, elapsed) -> Bat
         criterion=crit,
         x=out["x"] if rec else None,
         u=out["u"] if rec else None,
-        t_rec=t[::rec] if rec else None,
+        t=t[::rec] if rec else None,
         info={"engine": engine, "workers": n_threads, "elapsed": elapsed, "steps": rows * n},
     )

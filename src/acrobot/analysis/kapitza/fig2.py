@@ -98,8 +98,8 @@ def simulate_recorded(
         "torque_limit": None,
         "record_every": int(record_every),
     }
-    assert res.t_rec is not None and res.x is not None and res.u is not None  # recorded
-    return Trajectory(t=res.t_rec.copy(), x=res.x[0].copy(), u=res.u[0].copy(), params=params,
+    assert res.t is not None and res.x is not None and res.u is not None  # recorded
+    return Trajectory(t=res.t.copy(), x=res.x[0].copy(), u=res.u[0].copy(), params=params,
                       info=info)  # fmt: skip
 
 
@@ -405,13 +405,13 @@ def step_check(
     x0 = np.asarray(x0, dtype=float)
     coarse = simulate_many(params, controller, x0[None], t_final, dt, record_every=record_every)
     fine_ths, _ = polar(params, fine.x)
-    assert coarse.x is not None and coarse.t_rec is not None  # recorded
+    assert coarse.x is not None and coarse.t is not None  # recorded
     coarse_x = coarse.x[0]
     coarse_ths, _ = polar(params, coarse_x)
     fell = np.flatnonzero(~(np.abs(coarse_ths) < 0.5 * math.pi))  # CoM below horizontal
     return StepCheck(
         diverged=bool(coarse.diverged[0]),
-        t_fell=float(coarse.t_rec[fell[0]]) if fell.size else math.nan,
+        t_fell=float(coarse.t[fell[0]]) if fell.size else math.nan,
         rate_max=float(np.nanmax(np.abs(coarse_x[:, 2:]))),
         fine_rate_max=float(np.max(np.abs(fine.x[:, 2:]))),
         fine_ths_max=float(np.max(np.abs(fine_ths))),

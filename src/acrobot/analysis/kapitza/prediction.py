@@ -129,8 +129,8 @@ def kapitza_prediction_vs_convergence(
         if res.diverged[i]:
             status[i] = "diverged"
             continue
-        assert res.t_rec is not None and res.x is not None and res.u is not None  # recorded
-        traj = Trajectory(t=res.t_rec, x=res.x[i], u=res.u[i], params=params, info={})
+        assert res.t is not None and res.x is not None and res.u is not None  # recorded
+        traj = Trajectory(t=res.t, x=res.x[i], u=res.u[i], params=params, info={})
         try:
             kr = kapitza_analysis(traj, **analysis_kwargs)
         except ValueError as e:
