@@ -18,7 +18,8 @@ from .user import _compiled_spec, _ctrl_compiled
 
 #: Kind of the passive plant (no controller, τa = 0): :attr:`Kind.PASSIVE` as an integer.
 KIND_PASSIVE = int(Kind.PASSIVE)
-# the kinds as plain integers, for the compiled dispatch (numba folds module-level ints)
+# the kinds as plain integers, for the compiled dispatch here and the SIMD block
+# (acrobot.batch.simd.block imports them; numba folds module-level ints)
 _COMSIP = int(Kind.COMSIP)
 _LQR = int(Kind.LQR)
 _SPONG = int(Kind.SPONG)

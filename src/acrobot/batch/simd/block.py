@@ -11,8 +11,10 @@ import numpy as np
 from numba import njit, prange
 
 from ...controllers import com_sip, energy, lqr, pfl, spong, switching
-from ...controllers.base import Kind
 from ...integrate import rk4_point, rk4_update
+
+# the kinds as plain integers (numba folds module-level ints), defined once by the kernels
+from ...kernels.kinds import _COMSIP, _COMSIP_THEN_LQR, _ENERGY_LQR, _LQR, _NCPFL, _SPONG
 from .._fastmath import FASTMATH, sincos, vjit, wrap
 from .lanes import _accel, _comsip, _cost, _lqr, _ncpfl, _spong, _stage, _xk
 
@@ -30,13 +32,6 @@ BLOCK_OUTPUTS = ("x_final", "k_fail", "last_out", "max_abs_torque", "tha_min", "
 #: Length of a block's stop vector: ``[ρ_stop, t_free, S (16, row-major)]``.
 STOP_LEN = 18
 
-# the kinds as plain integers (numba folds module-level ints)
-_COMSIP = int(Kind.COMSIP)
-_LQR = int(Kind.LQR)
-_SPONG = int(Kind.SPONG)
-_NCPFL = int(Kind.NCPFL)
-_COMSIP_THEN_LQR = int(Kind.COMSIP_THEN_LQR)
-_ENERGY_LQR = int(Kind.ENERGY_LQR)
 # offsets in each kind's kernel_spec() data, from its module's LAYOUT
 _CS = com_sip.LAYOUT
 _CS_P, _CS_G, _CS_VARIANT = _CS.offset("p"), _CS.offset("kp_theta"), _CS.offset("variant")
