@@ -174,7 +174,7 @@ def run_metrics(
     ----------
     p_rows : ndarray, shape (P, 13)
         Plant parameter vectors (``AcrobotParams.plant_array``); row ``i`` uses ``p_idx[i]``.
-    specs : list of (kind, data, limit)
+    specs : list of ControllerRow
         Controllers (:func:`acrobot.kernels.controller_spec`); row ``i`` uses
         ``c_idx[i]``.
     x0s : ndarray, shape (N, 4)

@@ -274,7 +274,7 @@ def run_perturbed(
     ----------
     p_rows : ndarray, shape (P, 13)
         Plant vectors (``AcrobotParams.plant_array``); row ``i`` uses ``p_idx[i]`` (default 0).
-    specs : list of (kind, data, limit)
+    specs : list of ControllerRow
         Controllers (:func:`acrobot.kernels.controller_spec`); row ``i`` uses
         ``c_idx[i]`` (default 0).
     x0s : ndarray, shape (N, 4)

@@ -96,7 +96,7 @@ class StopCertificate:
 
     def stop_vector(self, p_row, spec, lim, push, ang_tol, rate_tol) -> np.ndarray:
         """The block stop vector ``[ρ_stop, t_free, S]`` (:data:`STOP_LEN`) for rows of plant
-        ``p_row`` (13,), controller ``spec`` = (kind, data, limit) with effective limit
+        ``p_row`` (13,), controller ``spec`` (a ControllerRow) with effective limit
         ``lim``, push ``(Fx, Fy, t_start, t_end)``; ``ρ_stop = 0`` when it does not apply."""
         vec = np.zeros(STOP_LEN)
         vec[2:] = self.S.ravel()
