@@ -25,7 +25,7 @@ With ``--bundle DIR`` every row's outcome of each design is also written as one 
 ``DIR/<design>_<set>_t<T>.npz`` (with the design's name, the set's label, the limit, the
 run length and the engine digest it was computed at): ``docs/reproduction/planning/data/``
 holds the committed ones, from which ``tests/test_planning_data.py`` recomputes the
-report's table rows (:func:`acrobot.paper.upright.planning_cells`).
+report's table rows (:func:`acrobot.paper.upright_planning.planning_cells`).
 
 With ``--save DIR`` the rows run in chunks of ``--chunk`` rows and each finished chunk's
 outcomes are written to ``DIR/<design>_n<N>_<k>.npz``; a rerun of the same command skips
@@ -55,7 +55,7 @@ from acrobot.analysis.almost_global import (
 from acrobot.analysis.basin import engine_digest
 from acrobot.criteria import ConvergenceCriterion
 from acrobot.design import load
-from acrobot.paper.upright import planning_cells
+from acrobot.paper.upright_planning import planning_cells
 
 
 def _outcomes(d, path: str, name: str, x0: np.ndarray, t_final: float,

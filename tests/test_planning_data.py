@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from acrobot.paper.upright import planning_cells, planning_sets
+from acrobot.paper.upright_planning import planning_cells, planning_sets
 from tests.test_readme_numbers import _cells
 
 ROOT = Path(__file__).resolve().parents[1]

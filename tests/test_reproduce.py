@@ -322,7 +322,8 @@ def test_upright_section_sets_the_planning_designs_apart(quick_report):
     per run): the upright section does not rerun them on its sets but reads each one's
     committed sweeps (one outcome per state), spot-checks rows of them on the current engine,
     and lists them in a table of their own; the static designs' tables do not list them."""
-    from acrobot.paper.upright import DESIGNS_DIR, keeps_state, load_designs, planning_sets
+    from acrobot.paper.upright import DESIGNS_DIR, keeps_state, load_designs
+    from acrobot.paper.upright_planning import planning_sets
 
     designs = load_designs(DESIGNS_DIR)
     planning = [d for d in designs if keeps_state(d)]

@@ -15,16 +15,8 @@ from acrobot.analysis.almost_global import (
     verify_design,
 )
 from acrobot.design import load
-from acrobot.paper.upright import (
-    DESIGNS_DIR,
-    _effective_limit,
-    _run_key,
-    _set_states,
-    keeps_state,
-    load_designs,
-    planning_cells,
-    planning_sets,
-)
+from acrobot.paper.upright import DESIGNS_DIR, _effective_limit, _run_key, keeps_state, load_designs
+from acrobot.paper.upright_planning import _set_states, planning_cells, planning_sets
 
 
 def _by_name():
