@@ -18,6 +18,7 @@ Not covered (no committed output holds them): the speed paragraph and the tune t
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -133,9 +134,13 @@ def test_the_best_designs_table_is_the_reports():
 
 
 def _limits_table() -> tuple[list[float], dict[str, list[float]]]:
+    """The report's Pareto table: its limits, and each family's fractions by its first word
+    (``mpc (planning)`` is ``mpc``), NaN where it has no design at a limit ("—")."""
     rows = _table(UPRIGHT, "Converged fraction against the torque limit")
     limits = [_num(h) for h in rows[0] if h != "family"]
-    return limits, {r["family"]: [_num(v) for k, v in r.items() if k != "family"] for r in rows}
+    return limits, {r["family"].split()[0]: [math.nan if v == "—" else _num(v)
+                                             for k, v in r.items() if k != "family"]
+                    for r in rows}  # fmt: skip
 
 
 def test_the_per_limit_table_is_the_reports():
@@ -152,7 +157,8 @@ def test_the_per_limit_table_is_the_reports():
         family = cells[0].split()[0]
         assert family in report, f"README's family {family} is not in the report"
         got = [c.rstrip(" %") for c in cells[1:]]
-        assert all(_same(g, v) for g, v in zip(got, report[family], strict=True)), (family, got)
+        assert all(math.isnan(v) if g == "—" else _same(g, v)
+                   for g, v in zip(got, report[family], strict=True)), (family, got)  # fmt: skip
         seen.add(family)
     assert seen == set(report)
 
