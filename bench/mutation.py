@@ -135,6 +135,32 @@ TARGETS: dict[str, Target] = {
             "test_cli_types or number_parser or grid_axis or byte_size",
         ),
     ),  # fmt: skip
+    "energy": Target(
+        "controllers/energy.py",
+        ("tests/test_design.py", "-k", "energy_law or kick"),
+    ),
+    # in-process tests only: the subprocess and memory-measuring ones take minutes per run
+    # (without the JIT), the user-function one needs the JIT, and the energy_lqr cases of the
+    # factory test build its gain bounds in plain Python (~10 s) to test make_controller
+    "cli_options": Target(
+        "cli/options.py",
+        (
+            "tests/test_cli_common.py",
+            "tests/test_cli_options.py",
+            "-k",
+            "not kapitza and not user_function and not interrupted and not energy_lqr",
+        ),
+    ),  # fmt: skip
+    "cli_validate": Target(
+        "cli/validate.py",
+        (
+            "tests/test_validation.py",
+            "tests/test_cli_options.py",
+            "-k",
+            "partial_file or same_file or estimate_not or toml_preset or conflicting "
+            "or dt_that or push_after or design_for_another or design_file_missing",
+        ),
+    ),  # fmt: skip
 }
 
 #: Surviving mutants that cannot change any result, per target: name -> why.
