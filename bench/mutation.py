@@ -137,7 +137,7 @@ TARGETS: dict[str, Target] = {
     ),  # fmt: skip
     "energy": Target(
         "controllers/energy.py",
-        ("tests/test_design.py", "-k", "energy_law or kick"),
+        ("tests/test_energy_law.py", "tests/test_design.py", "-k", "energy_law or kick"),
     ),
     # in-process tests only: the subprocess and memory-measuring ones take minutes per run
     # (without the JIT), the user-function one needs the JIT, and the energy_lqr cases of the
