@@ -150,17 +150,19 @@ TARGETS: dict[str, Target] = {
             "-k",
             "not kapitza and not user_function and not interrupted and not energy_lqr",
         ),
-    ),  # fmt: skip
+    ),
     "cli_validate": Target(
         "cli/validate.py",
         (
+            "tests/test_cli_validate.py",
             "tests/test_validation.py",
             "tests/test_cli_options.py",
             "-k",
-            "partial_file or same_file or estimate_not or toml_preset or conflicting "
-            "or dt_that or push_after or design_for_another or design_file_missing",
+            "cli_validate or partial_file or same_file or estimate_not or toml_preset "
+            "or conflicting or dt_that or push_after or design_for_another "
+            "or design_file_missing",
         ),
-    ),  # fmt: skip
+    ),
 }
 
 #: Surviving mutants that cannot change any result, per target: name -> why.
