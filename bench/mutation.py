@@ -145,6 +145,7 @@ TARGETS: dict[str, Target] = {
     "cli_options": Target(
         "cli/options.py",
         (
+            "tests/test_cli_option_groups.py",
             "tests/test_cli_common.py",
             "tests/test_cli_options.py",
             "-k",
@@ -792,6 +793,12 @@ def write_report(results: dict[str, dict]) -> None:
                          "again after new tests (`--scope`, or `--survivors`: those that had "
                          "survived); the table counts the last outcome of each mutant, and its "
                          "times add all runs.")  # fmt: skip
+        first = r.get("first")
+        if first and first["tests"] != r["tests"]:
+            notes.append(f"- `{r['path']}` before the new tests: {first['killed']} of "
+                         f"{first['mutants']} mutants killed ({first['equivalent']} equivalent), "
+                         f"{100 * first['score']:.1f} %, by "
+                         f"{', '.join(f'`{t}`' for t in first['tests'])}.")  # fmt: skip
         if r.get("scopes") and _unrun(r):
             lines[-1] = lines[-1].replace(f"`{r['path']}`", f"`{r['path']}` (only "
                                           f"{', '.join(r['scopes'])})", 1)  # fmt: skip
@@ -845,7 +852,18 @@ def _merge(old: dict, new: dict) -> dict:
     eq = sum(o["status"] == "equivalent" for o in outcomes)
     seen_scopes = {s for s in new["scopes"] if any(_within(o["name"].split(":")[0], s)
                                                    for o in old["outcomes"])}  # fmt: skip
+    # the earlier run's figures (kept from the first merge on), its survivors now listed as
+    # equivalent counted as such
+    eq_names = EQUIVALENT.get(old["module"], {})
+    first_eq = sum(o["status"] == "equivalent" or (o["status"] == "survived" and o["name"]
+                   in eq_names) for o in old["outcomes"])  # fmt: skip
+    first = old.get("first") or {
+        "tests": old["tests"], "mutants": old["mutants"], "killed": old["killed"],
+        "equivalent": first_eq,
+        "score": old["killed"] / (old["mutants"] - first_eq) if old["mutants"] > first_eq else 1.0,
+    }  # fmt: skip
     return old | {
+        "first": first,  # the kill rate before the new tests
         "tests": new["tests"],  # the later run's: the same files, or more
         "outcomes": outcomes, "mutants": n, "killed": killed, "equivalent": eq,
         "survived": sum(o["status"] == "survived" for o in outcomes),
