@@ -140,8 +140,8 @@ TARGETS: dict[str, Target] = {
         ("tests/test_energy_law.py", "tests/test_design.py", "-k", "energy_law or kick"),
     ),
     # in-process tests only: the subprocess and memory-measuring ones take minutes per run
-    # (without the JIT), the user-function one needs the JIT, and the energy_lqr cases of the
-    # factory test build its gain bounds in plain Python (~10 s) to test make_controller
+    # (without the JIT), the user-function and mpc ones need the JIT, and the energy_lqr cases
+    # of the factory test build its gain bounds in plain Python (~10 s) to test make_controller
     "cli_options": Target(
         "cli/options.py",
         (
@@ -149,7 +149,7 @@ TARGETS: dict[str, Target] = {
             "tests/test_cli_common.py",
             "tests/test_cli_options.py",
             "-k",
-            "not kapitza and not user_function and not interrupted and not energy_lqr",
+            "not kapitza and not user_function and not interrupted and not energy_lqr and not mpc",
         ),
     ),
     "cli_validate": Target(
