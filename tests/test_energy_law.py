@@ -29,6 +29,10 @@ RIGID = AcrobotParams(lp=0.9, la=1.3, lcp=0.4, lca=0.7, mp=2.5, ma=3.5, Ip=0.21,
 #: A small plant: its k_P_min is below 1 J² (0.01 kg, 0.1 m links).
 SMALL = AcrobotParams(lp=0.1, la=0.12, lcp=0.05, lca=0.07, mp=0.01, ma=0.012, Ip=2e-5,
                       Ia=3e-5, g=9.81)  # fmt: skip
+#: A short first link and a long heavy forearm: off the curve ``bp = 0`` (θp = +φ instead of
+#: −φ, the CoM beside the base) the ratio would be six times its maximum on the curve.
+FOREARM = AcrobotParams(lp=0.1, la=2.5, lcp=0.05, lca=2.0, mp=1.0, ma=5.0, Ip=0.01, Ia=2.0,
+                        g=9.81)  # fmt: skip
 PLANTS = [AcrobotParams.paper(), RIGID]
 #: Off-upright states (angles beyond a turn), every entry distinct, energy above the kick band.
 STATES = np.array([
@@ -71,7 +75,7 @@ def rewrite_bounds(p: AcrobotParams, n: int) -> dict[str, float]:
 
 
 # ----------------------------------------------------------------------------- the bounds
-@pytest.mark.parametrize("p", [*PLANTS, SMALL])
+@pytest.mark.parametrize("p", [*PLANTS, SMALL, FOREARM])
 def test_bounds_are_the_docstring_s_maxima(p):
     got = _real_gain_bounds(p, n=201)
     want = rewrite_bounds(p, 201)
