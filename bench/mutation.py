@@ -231,6 +231,45 @@ EQUIVALENT: dict[str, dict[str, str]] = {
             "return the same value"
         ),
     },
+    "energy": {
+        "gain_bounds: 1 -> 2 #0": (
+            "`[2:-1]` drops the grid's first point −π + 2π/(n−1); Δ/Mpp and the curve's "
+            "`(E_r − V) ba / θa` are even in θa (the mirror image θ → −θ of the Acrobot), so "
+            "its mirror image π − 2π/(n−1) stays and the maxima change by rounding only"
+        ),
+        "gain_bounds: 1 -> 2 #1": (
+            "`[1:-2]` drops the grid's last point π − 2π/(n−1): its mirror image −π + 2π/(n−1) "
+            "stays, and both maxima are of functions even in θa (as for `[2:-1]`)"
+        ),
+        "gain_bounds: 0.0 -> 1.0 #0": (
+            "the mass matrix depends on θa alone (`_mass` never reads its θp argument), so "
+            "`mass_jit(p, 1.0, a)` is `mass_jit(p, 0.0, a)`"
+        ),
+        "gain_bounds: < -> <= #0": (
+            "`abs(a) <= 1e-9` differs from `< 1e-9` only at |θa| = 1e-9 exactly; the grid has "
+            "θa = 0 exactly (n odd) and its other points are 2π/(n−1) apart"
+        ),
+        "gain_bounds: 0.0 -> 1.0 #2": (
+            "only the potential energy V of `energy_jit` is used, and V does not depend on the "
+            "rates: θ̇p = 1 changes T alone"
+        ),
+        "gain_bounds: 0.0 -> 1.0 #3": (
+            "only V of `energy_jit` is used, and V does not depend on the rates: θ̇a = 1 "
+            "changes T alone"
+        ),
+        "gain_bounds: 0.0 -> 1.0 #5": (
+            "only ba of `bias_jit` is used, and `ba = h θ̇p² − ma lca g sin(θp + θa)` has no θ̇a "
+            "term (only bp has)"
+        ),
+        "EnergyLQR.lyapunov: 0.0 -> 1.0 #0": (
+            "after `__post_init__` k_p is a float above k_P_min ≥ 0, never 0 or None: "
+            "`self.k_p or 1.0` is `self.k_p`"
+        ),
+        "EnergyLQR.lyapunov: 0.0 -> 1.0 #1": (
+            "after `__post_init__` k_d is a float above k_D_min > 0: `self.k_d or 1.0` is "
+            "`self.k_d`"
+        ),
+    },
     "com": {
         "com_jdot_qdot: 8 -> 9 #0": (
             "`_com` returns 8 values, so the slice `[6:9]` of its tuple is `[6:8]`, the same "
