@@ -210,6 +210,18 @@ EQUIVALENT: dict[str, dict[str, str]] = {
             "before the first `=`: the option's name"
         ),
     },
+    "cli_validate": {
+        "_dividing_dt: <= -> < #0": (
+            "a tolerance's boundary: `|short − cand| < 1e-12 cand` and `<=` differ only at a "
+            "distance of exactly 1e-12 cand, one float per candidate; a candidate that is a "
+            "two-digit number is one to rounding (0 or a few ulps)"
+        ),
+        "check_args: > -> >= #1": (
+            "a tolerance's boundary: `|steps − round(steps)| >= 1e-9 steps` and `>` differ only "
+            "at a remainder of exactly 1e-9 steps, one float per (t_final, dt); a dividing step "
+            "leaves 0 or a few ulps"
+        ),
+    },
     "com_sip": {
         "_comsip: + -> - #4": (
             "the P term of CAP is zero: `cpxs - cpyc = -(xc Jx[p] + yc Jy[p]) / (rs Mpp)` is "
@@ -834,9 +846,10 @@ def write_report(results: dict[str, dict]) -> None:
                          "times add all runs.")  # fmt: skip
         first = r.get("first")
         if first and first["tests"] != r["tests"]:
+            eq = sum(n in EQUIVALENT.get(r["module"], {}) for n in first["not_killed"])
             notes.append(f"- `{r['path']}` before the new tests: {first['killed']} of "
-                         f"{first['mutants']} mutants killed ({first['equivalent']} equivalent), "
-                         f"{100 * first['score']:.1f} %, by "
+                         f"{first['mutants']} mutants killed ({eq} equivalent), "
+                         f"{100 * first['killed'] / (first['mutants'] - eq):.1f} %, by "
                          f"{', '.join(f'`{t}`' for t in first['tests'])}.")  # fmt: skip
         if r.get("scopes") and _unrun(r):
             lines[-1] = lines[-1].replace(f"`{r['path']}`", f"`{r['path']}` (only "
@@ -891,15 +904,12 @@ def _merge(old: dict, new: dict) -> dict:
     eq = sum(o["status"] == "equivalent" for o in outcomes)
     seen_scopes = {s for s in new["scopes"] if any(_within(o["name"].split(":")[0], s)
                                                    for o in old["outcomes"])}  # fmt: skip
-    # the earlier run's figures (kept from the first merge on), its survivors now listed as
-    # equivalent counted as such
-    eq_names = EQUIVALENT.get(old["module"], {})
-    first_eq = sum(o["status"] == "equivalent" or (o["status"] == "survived" and o["name"]
-                   in eq_names) for o in old["outcomes"])  # fmt: skip
+    # the earlier run's figures (kept from the first merge on): which mutants it left alive,
+    # so that the report counts those since listed as equivalent as such
     first = old.get("first") or {
         "tests": old["tests"], "mutants": old["mutants"], "killed": old["killed"],
-        "equivalent": first_eq,
-        "score": old["killed"] / (old["mutants"] - first_eq) if old["mutants"] > first_eq else 1.0,
+        "not_killed": sorted(o["name"] for o in old["outcomes"]
+                             if o["status"] in ("survived", "equivalent")),
     }  # fmt: skip
     return old | {
         "first": first,  # the kill rate before the new tests
