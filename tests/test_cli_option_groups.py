@@ -21,6 +21,7 @@ from acrobot.cli.options import (
     add_plant,
     add_precision,
     add_run,
+    check_design_plant,
     controller_from_args,
     controllers_from_args,
     plant_label,
@@ -114,6 +115,23 @@ def test_plant_label_says_where_the_plant_came_from():
     assert plant_label(ns(params=None, preset=None, design="d.json")) == "d.json (design)"
     assert plant_label(ns(params=None, preset="spong", design="d.json")) == "spong"
     assert plant_label(ns(params=None, preset=None, _default_preset="paper")) == "paper"
+
+
+def test_a_design_for_another_plant_names_the_fields_that_differ(paper):
+    import dataclasses
+    import types
+
+    heavier = dataclasses.replace(paper, ma=paper.ma + 1.0, g=9.7)
+    d = types.SimpleNamespace(params=paper)
+    check_design_plant(d, paper, "d.json", "--preset paper")  # its own plant
+    with pytest.raises(ValueError, match=r"^d\.json was designed for another plant than "
+                       r"--params h\.toml \(they differ in ma, g\): a design runs on its own "
+                       r"plant \(drop --params\)$"):  # fmt: skip
+        check_design_plant(d, heavier, "d.json", "--params h.toml", drop="--params")
+    with pytest.raises(
+        ValueError, match=r"\(they differ in ma, g\): a design runs on its own plant$"
+    ):
+        check_design_plant(d, heavier, "d.json", "--params h.toml")
 
 
 # ------------------------------------------------------------------------ the controller
