@@ -321,8 +321,21 @@ def test_the_planning_numbers_are_the_reports():
     assert _same(rr.group(1), conv(r100)) and _same(rr.group(2), conv(r60))
     slices = [r for r in big if r["limit [N m]"] == "150" and r["set"].startswith("slice 37²")]
     assert len(slices) == 4 and all(_same(rr.group(3), conv(r)) for r in slices)
-    low = _find(readme, rf"and from ({NUM}) % of the torus at 60 N m", "README")
+    low = _find(readme, rf"from ({NUM}) % of the torus at 60 N m", "README")
     assert _same(low.group(1), conv(t60))
+    t20 = {r["set"]: r for r in _table(PLANNING, "The 20 N m design on the issue's 73² torus")}
+    t20 = t20["torus 73² at rest"]
+    every = _find(readme, r"from every state of the 73² torus at 20 N m \((\d+)/(\d+)",
+                  "README")  # fmt: skip
+    assert conv(t20) == 100.0 and f"({every.group(1)}/{every.group(2)})" in t20["converged"]
+    assert every.group(1) == every.group(2)
+    m20 = _find(readme, rf"73² torus converges from ({NUM}) % \((\d+)/(\d+)\) at 20 N m, "
+                        rf"({NUM}) % of it without a helicopter phase \(settle p90 ({NUM}) s\)",
+                "README")  # fmt: skip
+    assert _same(m20.group(1), conv(t20)) and _same(
+        m20.group(4), _num(t20["converged, no helicopter"])
+    )
+    assert m20.group(5) == t20["settle median / p90 [s]"].split(" / ")[1]
     assert at  # the 12² rows stay in the report
 
 
