@@ -152,6 +152,21 @@ def test_gains_and_threshold_options_exist_only_where_a_choice_has_them(paper):
     assert "--design" not in _options(nodesign) and "--lqr-threshold" in _options(nodesign)
 
 
+def test_gains_of_the_wrong_length_are_refused_not_padded(paper):
+    """Three default gains (a command's) or three ``gains`` on the namespace: an error, never
+    the family's fourth gain filled in."""
+    three = Parser(prog="acrobot test")
+    add_controller(three, choices=("comsip",), default_gains=(1.0, 2.0, 3.0))  # type: ignore[arg-type]
+    with pytest.raises(ValueError):
+        controller_from_args(three.parse_args([]), paper)
+    p = Parser(prog="acrobot test")
+    add_controller(p)
+    args = p.parse_args([])
+    args.gains = (1.0, 2.0, 3.0)
+    with pytest.raises(ValueError):
+        controller_from_args(args, paper)
+
+
 def test_param_items_must_be_name_value_pairs(capsys):
     p = Parser(prog="acrobot test")
     add_controller(p)
