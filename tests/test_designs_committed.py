@@ -61,3 +61,21 @@ def test_design_reproduces_its_recorded_score(path):
         f"{path.name}: {now} converged, recorded {recorded}; {flipped} rows flip under a "
         f"last-bit change of the initial states (noise bound {noise})"
     )
+
+
+def test_a_planning_designs_committed_sweep_is_spot_checked_on_the_current_engine():
+    """The upright section's spot check of a planning design (``planning_rows``): rows drawn
+    from its committed sweeps rerun now on the exact kernel, each with the committed outcome
+    (here, after the mpc designs above compiled the kernel; a doctored set is caught by
+    spot_check in tests/test_upright_section.py)."""
+    import dataclasses
+
+    from acrobot.paper.config import ReproConfig
+    from acrobot.paper.upright_planning import planning_rows
+
+    path = ROOT / "paper" / "mpc_150.json"
+    d = load(path)
+    cfg = dataclasses.replace(ReproConfig.quick_run(), planning_spot=2)
+    (row,) = planning_rows(cfg, d.params, [(path, d)])
+    assert row["sets"] and row["spot"] == (2, 2)
+    assert row["engines"] and all(len(e) == 16 for e in row["engines"])

@@ -338,7 +338,6 @@ def test_upright_section_sets_the_planning_designs_apart(quick_report):
     files = sorted(DESIGNS_DIR.glob("mpc_*.json"))
     # one table row per committed sweep of each planning design
     assert len(rows) == sum(len(planning_sets(f)) for f in files) > 0
-    # every planning design's sweeps spot-checked on the quick run's one row, identically
-    for f in files:
-        if planning_sets(f):
-            assert f"`{f.name}` 1 of 1" in plan, f.name
+    # the quick run reruns no row (a cold mpc kernel compiles for half a minute): it says so;
+    # the spot check itself is tests/test_designs_committed.py's, the full run's 16 rows each
+    assert "no row is drawn in this run (`planning_spot` = 0)" in plan

@@ -187,7 +187,7 @@ class ReproConfig:
             upright_roa_samples=40,
             upright_switch_rows=3,
             upright_mujoco=2,
-            planning_spot=1,
+            planning_spot=0,
             spot_checks=20,
         )
 

@@ -160,7 +160,8 @@ def _planning_markdown(rows: list[dict[str, Any]]) -> list[str]:
                *s["cells"], f"`{s['engine']}`"]
               for r in rows for s in r["sets"]]  # fmt: skip
     missing = [f"`{r['file']}`" for r in rows if not r["sets"]]
-    spot = [f"`{r['file']}` {r['spot']['same']} of {r['spot']['n']}" for r in rows if r["sets"]]
+    spot = [f"`{r['file']}` {r['spot']['same']} of {r['spot']['n']}" for r in rows
+            if r["sets"] and r["spot"]["n"] > 0]  # fmt: skip
     out = [
         "**Planning designs** (a controller that keeps a plan between updates, e.g. `mpc`: "
         "about a core-second of planning per 30 s run, against microseconds for a static "
@@ -171,7 +172,7 @@ def _planning_markdown(rows: list[dict[str, Any]]) -> list[str]:
         "at the engine digest in the last column. Each design's sweeps are spot-checked now: "
         "rows drawn from them (seed 0) rerun on the current engine's exact kernel, with the "
         "identical outcome (converged, failure kind) for "
-        + (", ".join(spot) if spot else "none (no row drawn)")
+        + (", ".join(spot) if spot else "none: no row is drawn in this run (`planning_spot` = 0)")
         + ".",
         "",
     ]
